@@ -1,0 +1,1 @@
+//! Disc meshes conforming to kirigami cuts.

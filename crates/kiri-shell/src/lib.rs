@@ -1,0 +1,1 @@
+//! Forward shell solver.
