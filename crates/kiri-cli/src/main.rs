@@ -1,1 +1,35 @@
-fn main() {}
+//! `kiri-design`: inverse design of soft kirigami composites. This binary exposes the
+//! forward simulation and its benchmark; see `kiri-design --help`.
+
+mod commands;
+
+use clap::{Parser, Subcommand};
+
+/// Inverse design of soft kirigami composites (prestretched bilayer discs with cut top
+/// layers). Units everywhere: mm, kPa, rad; energies in kPa·mm³ (µJ).
+#[derive(Parser)]
+#[command(name = "kiri-design", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Solve for the equilibrium shape a design takes with no external load.
+    Simulate(commands::simulate::SimulateArgs),
+    /// Forward-solver benchmark; writes a Markdown report.
+    Bench(commands::bench::BenchArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Bench(a) => commands::bench::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,33 @@
+//! Writing a simulation's files (all atomically: temp file + rename).
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use kiri_mesh::{write_atomic, write_obj, write_vtk};
+use kiri_shell::forward::Simulation;
+
+/// Writes `shape.obj`, `shape.vtk` and `summary.json` of `sim` into `dir` (created if needed).
+pub fn write_simulation(dir: &Path, sim: &Simulation) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating output directory {}", dir.display()))?;
+    let pos = sim.positions();
+    let faces = &sim.scene.mesh.faces;
+    write_obj(&dir.join("shape.obj"), &pos, faces).context("writing shape.obj")?;
+    let disp = sim.displacements();
+    write_vtk(
+        &dir.join("shape.vtk"),
+        "kiri-design equilibrium shape (mm)",
+        &pos,
+        faces,
+        &[("top_layer_coverage", &sim.scene.coverage)],
+        &[("displacement_mm", &disp)],
+    )
+    .context("writing shape.vtk")?;
+    write_json(&dir.join("summary.json"), &sim.summary())
+}
+
+/// Serializes `value` as pretty JSON to `path` atomically.
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(value)?;
+    text.push('\n');
+    write_atomic(path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))
+}

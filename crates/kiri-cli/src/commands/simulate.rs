@@ -1,0 +1,132 @@
+//! `kiri-design simulate`: the equilibrium shape of one design.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use kiri_shell::design::Design;
+use kiri_shell::forward::simulate;
+
+use super::output::{write_json, write_simulation};
+
+/// Solve the equilibrium shape of a design, starting flat at the stress-free load and
+/// continuing in λ (bilayer) or κ0 (uniform layer) to the design's value.
+///
+/// Writes into DIR:
+///   shape.obj     deformed mid-surface (reference surface = bonded interface), mm
+///   shape.vtk     legacy VTK (ParaView): per-face `top_layer_coverage`, per-vertex `displacement_mm`
+///   summary.json  converged, energy (kPa·mm³), height_mm (centre to best-fit rim plane),
+///                 height_over_size (H/R), newton_iterations, continuation_steps, dofs,
+///                 free_dofs, faces, vertices, wall_s, timings (assembly/factorization/solve/
+///                 line search, s), stable (no negative eigenvalue of the rigid-mode-free
+///                 Hessian, from the LDLᵀ inertia), negative_eigenvalues, rim_fourier
+///                 (cos/sin/amplitude of the rim's offsets from its best-fit plane, k = 0..8, mm),
+///                 mode_k (dominant k ≥ 2 with amplitude > 1% of R, else 0), model, units.
+///
+/// A failed solve writes summary.json with "converged": false and the error (where it
+/// failed: parameter value, step, residual), writes no shape files, and exits with status 1.
+#[derive(Args)]
+#[command(verbatim_doc_comment)]
+pub struct SimulateArgs {
+    /// Design file (JSON; schema in README.md, examples in targets/).
+    #[arg(long, value_name = "FILE.json")]
+    pub design: PathBuf,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Override the prestretch λ of a bilayer design.
+    #[arg(long, value_name = "L")]
+    pub lambda: Option<f64>,
+    /// Override the natural curvature κ0 (1/mm) of a uniform design.
+    #[arg(long, value_name = "K")]
+    pub kappa0: Option<f64>,
+    /// Override the mesh's target edge length (mm).
+    #[arg(long, value_name = "H")]
+    pub edge_mm: Option<f64>,
+    /// Relative Newton tolerance on the gradient norm (default 1e-8).
+    #[arg(long, value_name = "TOL")]
+    pub tol: Option<f64>,
+    /// Worker threads (default 1; results are identical for any count).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Print nothing but errors.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs the command.
+pub fn run(a: SimulateArgs) -> Result<()> {
+    let mut design = Design::load(&a.design)?;
+    if let Some(l) = a.lambda {
+        if !matches!(design, Design::Bilayer(_)) {
+            bail!("--lambda applies to bilayer designs; this design is a uniform layer (use --kappa0)");
+        }
+        design.set_param(l);
+    }
+    if let Some(k) = a.kappa0 {
+        if !matches!(design, Design::Uniform(_)) {
+            bail!("--kappa0 applies to uniform designs; this design is a bilayer (use --lambda)");
+        }
+        design.set_param(k);
+    }
+    if let Some(h) = a.edge_mm {
+        design.mesh_mut().edge_mm = h;
+    }
+    if let Some(t) = a.tol {
+        if !(t.is_finite() && t > 0.0 && t < 1.0) {
+            bail!("--tol must lie in (0, 1) (got {t})");
+        }
+        design.solver_mut().newton.rel_tol = t;
+    }
+    design.validate()?;
+    let threads = a.threads.max(1);
+    design.solver_mut().newton.threads = threads;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting the thread pool")?;
+    let quiet = a.quiet;
+    let name = design.param_name();
+    let result = pool.install(|| {
+        simulate(&design, &mut |s| {
+            if !quiet {
+                eprintln!(
+                    "  {name} = {:.6}: {} Newton iterations, energy {:.6e} kPa·mm³, {} negative eigenvalues",
+                    s.param, s.iterations, s.energy, s.negative_eigenvalues
+                );
+            }
+        })
+    });
+    match result {
+        Ok(sim) => {
+            write_simulation(&a.out, &sim)?;
+            if !quiet {
+                let s = sim.summary();
+                eprintln!(
+                    "converged: H = {:.4} mm (H/R = {:.4}), mode k = {}, stable = {}, {} faces, {} DOFs, {} Newton iterations, {:.3} s → {}",
+                    s.height_mm,
+                    s.height_over_size,
+                    s.mode_k,
+                    s.stable,
+                    s.faces,
+                    s.dofs,
+                    s.newton_iterations,
+                    s.wall_s,
+                    a.out.display()
+                );
+            }
+            Ok(())
+        }
+        Err(e) => {
+            std::fs::create_dir_all(&a.out).ok();
+            let failure = serde_json::json!({
+                "converged": false,
+                "error": e.to_string(),
+                "param_name": design.param_name(),
+                "param": design.param(),
+            });
+            write_json(&a.out.join("summary.json"), &failure)?;
+            bail!("simulation failed: {e}");
+        }
+    }
+}

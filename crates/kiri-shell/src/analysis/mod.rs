@@ -1,0 +1,19 @@
+//! Post-processing of equilibrium shapes: best-fit planes, dome height, rim Fourier
+//! modes, and closed-form laminate references used to validate the solver.
+//!
+//! Units throughout: lengths in mm, moduli in kPa, angles in rad, curvatures in 1/mm.
+
+mod error;
+mod fourier;
+mod laminate;
+mod plane;
+mod shape_metrics;
+
+pub use error::AnalysisError;
+pub use fourier::RimFourier;
+pub use laminate::{bilayer_curvature, mooney_rivlin_small_strain, uniform_disc_cap_height};
+pub use plane::Plane;
+pub use shape_metrics::{
+    height_mm, mode_k, rim_fourier, rim_plane, shape_metrics, shape_metrics_with_kmax,
+    ShapeMetrics, DEFAULT_KMAX, MODE_THRESHOLD_FRACTION,
+};

@@ -1,0 +1,367 @@
+//! The design file (JSON): what composite to simulate. Two scene kinds:
+//!
+//! - `"bilayer"`: a prestretched layer bonded to an unstretched, possibly cut layer;
+//! - `"uniform"`: one layer with isotropic natural curvature κ0 (the closed-form checks).
+//!
+//! Units: mm, kPa, rad, 1/mm. See README.md for the schema with examples.
+
+pub mod material;
+pub mod pattern;
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+pub use material::{paper_vhb, LayerSpec};
+pub use pattern::Pattern;
+
+use crate::solve::continuation::ContinuationSettings;
+use crate::solve::newton::NewtonSettings;
+
+/// A design file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Design {
+    /// Prestretched bilayer disc with an optional kirigami pattern.
+    Bilayer(BilayerDesign),
+    /// One layer with isotropic natural curvature (disc or strip).
+    Uniform(UniformDesign),
+}
+
+/// How the prestretch enters the stretched layer's rest state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PrestrainLaw {
+    /// Rest metric `ā/λ²` (finite strain, default).
+    #[default]
+    Exact,
+    /// The paper's linearised prestrain `S = −(λ − 1) I`.
+    Linear,
+}
+
+/// Which layer was prestretched in the rig (the other one carries the cuts).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Stretched {
+    /// The bottom layer (the paper's set-up).
+    #[default]
+    Bottom,
+    /// The top layer.
+    Top,
+}
+
+/// The two layers: a named preset or explicit values.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Layers {
+    /// A preset name (`"paper-vhb"`).
+    Preset(String),
+    /// Explicit layers.
+    Explicit {
+        /// Bottom layer (z < 0 in the reference).
+        bottom: LayerSpec,
+        /// Top layer (z > 0).
+        top: LayerSpec,
+        /// Which layer is prestretched [bottom].
+        #[serde(default)]
+        prestretched: Stretched,
+    },
+}
+
+impl Layers {
+    /// `(bottom, top, which is prestretched)`.
+    pub fn resolve(&self) -> Result<(LayerSpec, LayerSpec, Stretched), String> {
+        let (b, t, s) = match self {
+            Layers::Preset(name) => match name.as_str() {
+                "paper-vhb" => {
+                    let (b, t) = paper_vhb();
+                    (b, t, Stretched::Bottom)
+                }
+                other => {
+                    return Err(format!(
+                        "unknown layers preset '{other}' (known: {})",
+                        material::PRESETS.join(", ")
+                    ))
+                }
+            },
+            Layers::Explicit {
+                bottom,
+                top,
+                prestretched,
+            } => (*bottom, *top, *prestretched),
+        };
+        b.validate("layers.bottom")?;
+        t.validate("layers.top")?;
+        Ok((b, t, s))
+    }
+}
+
+/// Mesh size control.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Target edge length (mm).
+    pub edge_mm: f64,
+}
+
+impl Default for MeshSpec {
+    fn default() -> Self {
+        MeshSpec { edge_mm: 1.0 }
+    }
+}
+
+/// Solver settings that a design may override.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverSpec {
+    /// Newton settings.
+    pub newton: NewtonSettings,
+    /// Continuation settings.
+    pub continuation: ContinuationSettings,
+}
+
+/// A prestretched bilayer disc.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BilayerDesign {
+    /// Disc radius R (mm).
+    pub radius_mm: f64,
+    /// The layers.
+    pub layers: Layers,
+    /// Kirigami pattern of the unstretched layer [uncut].
+    #[serde(default = "Pattern::uncut")]
+    pub pattern: Pattern,
+    /// Equibiaxial prestretch λ ≥ 1.
+    pub lambda: f64,
+    /// Prestrain law [exact].
+    #[serde(default)]
+    pub prestrain_law: PrestrainLaw,
+    /// Mesh size.
+    #[serde(default)]
+    pub mesh: MeshSpec,
+    /// Solver overrides.
+    #[serde(default)]
+    pub solver: SolverSpec,
+}
+
+/// The domain of a uniform scene.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Domain {
+    /// A disc of radius R (mm).
+    Disc {
+        /// Radius (mm).
+        radius_mm: f64,
+    },
+    /// A strip `[0, L] × [−w/2, w/2]` (mm).
+    Strip {
+        /// Length L (mm).
+        length_mm: f64,
+        /// Width w (mm).
+        width_mm: f64,
+    },
+}
+
+/// One layer with isotropic natural curvature κ0 (rest second fundamental form κ0·ā).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UniformDesign {
+    /// Disc or strip.
+    pub domain: Domain,
+    /// The layer (its mid-plane is the reference surface).
+    pub layer: LayerSpec,
+    /// Natural curvature κ0 (1/mm).
+    pub kappa0_per_mm: f64,
+    /// Mesh size.
+    #[serde(default)]
+    pub mesh: MeshSpec,
+    /// Solver overrides.
+    #[serde(default)]
+    pub solver: SolverSpec,
+}
+
+/// Errors in a design.
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    /// The file could not be read.
+    #[error("cannot read design file {path}: {source}")]
+    Read {
+        /// Path.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The JSON does not match the schema.
+    #[error("design file {path} is not a valid design: {message}")]
+    Parse {
+        /// Path.
+        path: String,
+        /// Cause.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("invalid design: {0}")]
+    Invalid(String),
+}
+
+impl Design {
+    /// Reads and validates a design file.
+    pub fn load(path: &Path) -> Result<Design, DesignError> {
+        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let design: Design = serde_json::from_str(&text).map_err(|e| DesignError::Parse {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        design.validate()?;
+        Ok(design)
+    }
+
+    /// Checks every value is finite and physically possible.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        let inv = DesignError::Invalid;
+        let edge = self.mesh().edge_mm;
+        if !(edge.is_finite() && edge > 0.0) {
+            return Err(inv(format!("mesh.edge_mm must be > 0 (got {edge})")));
+        }
+        match self {
+            Design::Bilayer(b) => {
+                if !(b.radius_mm.is_finite() && b.radius_mm > 0.0) {
+                    return Err(inv(format!("radius_mm must be > 0 (got {})", b.radius_mm)));
+                }
+                if !(b.lambda.is_finite() && b.lambda >= 1.0) {
+                    return Err(inv(format!(
+                        "lambda must be a finite prestretch ≥ 1 (got {})",
+                        b.lambda
+                    )));
+                }
+                if b.lambda > 3.0 {
+                    return Err(inv(format!("lambda = {} is beyond the model's range (≤ 3)", b.lambda)));
+                }
+                b.layers.resolve().map_err(inv)?;
+                b.pattern.gap().map_err(inv)?;
+            }
+            Design::Uniform(u) => {
+                u.layer.validate("layer").map_err(inv)?;
+                if !u.kappa0_per_mm.is_finite() {
+                    return Err(inv("kappa0_per_mm must be finite".into()));
+                }
+                match u.domain {
+                    Domain::Disc { radius_mm } => {
+                        if !(radius_mm.is_finite() && radius_mm > 0.0) {
+                            return Err(inv(format!("domain.disc.radius_mm must be > 0 (got {radius_mm})")));
+                        }
+                    }
+                    Domain::Strip { length_mm, width_mm } => {
+                        if !(length_mm.is_finite() && length_mm > 0.0 && width_mm.is_finite() && width_mm > 0.0) {
+                            return Err(inv("domain.strip: length_mm and width_mm must be > 0".into()));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Mesh settings.
+    pub fn mesh(&self) -> MeshSpec {
+        match self {
+            Design::Bilayer(b) => b.mesh,
+            Design::Uniform(u) => u.mesh,
+        }
+    }
+
+    /// Mutable mesh settings.
+    pub fn mesh_mut(&mut self) -> &mut MeshSpec {
+        match self {
+            Design::Bilayer(b) => &mut b.mesh,
+            Design::Uniform(u) => &mut u.mesh,
+        }
+    }
+
+    /// Solver settings.
+    pub fn solver(&self) -> &SolverSpec {
+        match self {
+            Design::Bilayer(b) => &b.solver,
+            Design::Uniform(u) => &u.solver,
+        }
+    }
+
+    /// Mutable solver settings.
+    pub fn solver_mut(&mut self) -> &mut SolverSpec {
+        match self {
+            Design::Bilayer(b) => &mut b.solver,
+            Design::Uniform(u) => &mut u.solver,
+        }
+    }
+
+    /// The load parameter's name: `"lambda"` or `"kappa0"`.
+    pub fn param_name(&self) -> &'static str {
+        match self {
+            Design::Bilayer(_) => "lambda",
+            Design::Uniform(_) => "kappa0",
+        }
+    }
+
+    /// The load parameter's value (λ or κ0).
+    pub fn param(&self) -> f64 {
+        match self {
+            Design::Bilayer(b) => b.lambda,
+            Design::Uniform(u) => u.kappa0_per_mm,
+        }
+    }
+
+    /// Sets the load parameter.
+    pub fn set_param(&mut self, value: f64) {
+        match self {
+            Design::Bilayer(b) => b.lambda = value,
+            Design::Uniform(u) => u.kappa0_per_mm = value,
+        }
+    }
+
+    /// The value of the load parameter at which the flat disc is stress-free (1 or 0).
+    pub fn param_rest(&self) -> f64 {
+        match self {
+            Design::Bilayer(_) => 1.0,
+            Design::Uniform(_) => 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_both_kinds_and_rejects_bad_values() {
+        let d: Design = serde_json::from_str(
+            r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb",
+                "pattern":{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4},"lambda":1.25}"#,
+        )
+        .unwrap();
+        d.validate().unwrap();
+        let u: Design = serde_json::from_str(
+            r#"{"kind":"uniform","domain":{"disc":{"radius_mm":20}},
+                "layer":{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45},"kappa0_per_mm":0.025}"#,
+        )
+        .unwrap();
+        u.validate().unwrap();
+        let mut bad = d.clone();
+        bad.set_param(0.9);
+        assert!(bad.validate().unwrap_err().to_string().contains("lambda"));
+        let mut bad = d.clone();
+        bad.set_param(f64::NAN);
+        assert!(bad.validate().is_err());
+        let r: Result<Design, _> = serde_json::from_str(
+            r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1,"typo":1}"#,
+        );
+        assert!(r.is_err());
+        let r: Design = serde_json::from_str(
+            r#"{"kind":"bilayer","radius_mm":20,"layers":"nope","lambda":1.1}"#,
+        )
+        .unwrap();
+        assert!(r.validate().unwrap_err().to_string().contains("unknown layers preset"));
+    }
+}

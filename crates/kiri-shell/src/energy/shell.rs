@@ -1,0 +1,204 @@
+//! The discrete shell over a whole mesh: DOF layout, per-face stencils and rest data,
+//! and the total energy with its gradient and the per-face Hessian blocks.
+//!
+//! DOF vector `x` (length `3·n_vertices + n_edges`): vertex positions first
+//! (`x[3v..3v+3]`, mm), then one director angle per edge (`x[3·n_vertices + e]`, rad).
+
+use kiri_mesh::{Topology, TriMesh};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use super::face_quadratic::FaceQuadratic;
+use super::midedge_face::{DegenerateFace, FaceState, LocalGrad, LocalHess};
+
+/// Marker for a stencil slot with no DOF (boundary: no vertex across the edge).
+pub const NO_DOF: usize = usize::MAX;
+
+/// Faces processed per parallel block; the scatter into global arrays is sequential in
+/// face order, so results do not depend on the thread count.
+const BLOCK: usize = 256;
+
+/// A discrete shell: topology, rest state per face, and DOF bookkeeping.
+#[derive(Clone, Debug)]
+pub struct Shell {
+    /// Reference (flat) vertex positions (mm).
+    pub reference: Vec<[f64; 2]>,
+    /// Triangles (counter-clockwise in the reference).
+    pub faces: Vec<[usize; 3]>,
+    /// Number of edges (one director angle each).
+    pub n_edges: usize,
+    /// Per face: the 21 global DOF indices of its stencil (`NO_DOF` where absent).
+    pub stencils: Vec<[usize; 21]>,
+    /// Per face: vertex across each local edge.
+    pub opposite: Vec<[Option<usize>; 3]>,
+    /// Per face: edge index of each local edge.
+    pub face_edges: Vec<[usize; 3]>,
+    /// Per face: orientation (±1) of each local edge's director angle.
+    pub face_edge_sign: Vec<[f64; 3]>,
+    /// Per face: the energy as a quadratic in its strain measures.
+    pub quads: Vec<FaceQuadratic>,
+}
+
+/// Error from evaluating the shell energy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ShellError {
+    /// A face degenerated (zero area or zero-length edge) or produced a non-finite value.
+    #[error("face {face} is degenerate or non-finite in the current state")]
+    Degenerate {
+        /// Index of the face.
+        face: usize,
+    },
+}
+
+impl Shell {
+    /// Builds a shell on `mesh` with one energy quadratic per face (see [`FaceQuadratic`]).
+    pub fn new(mesh: &TriMesh, topo: &Topology, quads: Vec<FaceQuadratic>) -> Shell {
+        let nv = mesh.vertices.len();
+        let mut stencils = Vec::with_capacity(mesh.faces.len());
+        for (f, face) in mesh.faces.iter().enumerate() {
+            let mut st = [NO_DOF; 21];
+            for j in 0..3 {
+                for k in 0..3 {
+                    st[3 * j + k] = 3 * face[j] + k;
+                    if let Some(d) = topo.face_opposite[f][j] {
+                        st[9 + 3 * j + k] = 3 * d + k;
+                    }
+                }
+                st[18 + j] = 3 * nv + topo.face_edges[f][j];
+            }
+            stencils.push(st);
+        }
+        Shell {
+            reference: mesh.vertices.clone(),
+            faces: mesh.faces.clone(),
+            n_edges: topo.edges.len(),
+            stencils,
+            opposite: topo.face_opposite.clone(),
+            face_edges: topo.face_edges.clone(),
+            face_edge_sign: topo.face_edge_sign.clone(),
+            quads,
+        }
+    }
+
+    /// Number of vertices.
+    pub fn n_vertices(&self) -> usize {
+        self.reference.len()
+    }
+
+    /// Total number of DOFs (`3·n_vertices + n_edges`).
+    pub fn n_dofs(&self) -> usize {
+        3 * self.n_vertices() + self.n_edges
+    }
+
+    /// The flat reference state: vertices at their reference positions, z = 0, θ = 0.
+    pub fn flat_state(&self) -> Vec<f64> {
+        let mut x = vec![0.0; self.n_dofs()];
+        for (v, p) in self.reference.iter().enumerate() {
+            x[3 * v] = p[0];
+            x[3 * v + 1] = p[1];
+        }
+        x
+    }
+
+    /// Vertex `v`'s position in state `x` (mm).
+    #[inline]
+    pub fn position(&self, x: &[f64], v: usize) -> Vector3<f64> {
+        Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2])
+    }
+
+    /// The stencil geometry of face `f` in state `x`.
+    #[inline]
+    pub fn face_state(&self, x: &[f64], f: usize) -> FaceState {
+        let face = &self.faces[f];
+        let nv3 = 3 * self.n_vertices();
+        FaceState {
+            q: [
+                self.position(x, face[0]),
+                self.position(x, face[1]),
+                self.position(x, face[2]),
+            ],
+            d: [0, 1, 2].map(|j| self.opposite[f][j].map(|v| self.position(x, v))),
+            theta: [0, 1, 2].map(|j| x[nv3 + self.face_edges[f][j]]),
+            sign: self.face_edge_sign[f],
+        }
+    }
+
+    /// Total elastic energy (kPa·mm³ = µJ).
+    pub fn energy(&self, x: &[f64]) -> Result<f64, ShellError> {
+        let per_face: Vec<Result<f64, DegenerateFace>> = (0..self.faces.len())
+            .into_par_iter()
+            .with_min_len(BLOCK)
+            .map(|f| self.face_state(x, f).energy(&self.quads[f]))
+            .collect();
+        let mut e = 0.0;
+        for (f, r) in per_face.into_iter().enumerate() {
+            e += r.map_err(|_| ShellError::Degenerate { face: f })?;
+        }
+        Ok(e)
+    }
+
+    /// Energy and gradient (length `n_dofs`), and, if `hess_sink` is given, every face's local
+    /// Hessian handed to it in face order (`hess_sink(face, &local)`).
+    pub fn evaluate(
+        &self,
+        x: &[f64],
+        grad: &mut [f64],
+        mut hess_sink: Option<&mut dyn FnMut(usize, &LocalHess)>,
+    ) -> Result<f64, ShellError> {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let want_hess = hess_sink.is_some();
+        let nf = self.faces.len();
+        let mut energy = 0.0;
+        let mut block: Vec<FaceEval> = (0..BLOCK.min(nf)).map(|_| FaceEval::default()).collect();
+        let mut start = 0;
+        while start < nf {
+            let end = (start + BLOCK).min(nf);
+            block[..end - start]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, out)| {
+                    let f = start + i;
+                    let st = self.face_state(x, f);
+                    out.energy = st.derivatives(
+                        &self.quads[f],
+                        &mut out.grad,
+                        if want_hess { Some(&mut out.hess) } else { None },
+                    );
+                });
+            for (i, out) in block[..end - start].iter().enumerate() {
+                let f = start + i;
+                energy += out
+                    .energy
+                    .map_err(|_| ShellError::Degenerate { face: f })?;
+                let st = &self.stencils[f];
+                for r in 0..21 {
+                    if st[r] != NO_DOF {
+                        grad[st[r]] += out.grad[r];
+                    }
+                }
+                if let Some(sink) = hess_sink.as_mut() {
+                    sink(f, &out.hess);
+                }
+            }
+            start = end;
+        }
+        Ok(energy)
+    }
+}
+
+/// Reusable buffer for one face's evaluation.
+struct FaceEval {
+    energy: Result<f64, DegenerateFace>,
+    grad: LocalGrad,
+    hess: Box<LocalHess>,
+}
+
+impl Default for FaceEval {
+    fn default() -> Self {
+        FaceEval {
+            energy: Ok(0.0),
+            grad: LocalGrad::zeros(),
+            hess: Box::new(LocalHess::zeros()),
+        }
+    }
+}

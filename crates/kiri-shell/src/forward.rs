@@ -1,0 +1,235 @@
+//! The forward problem end to end: design → scene → continuation from the flat,
+//! stress-free state to the design's load → equilibrium shape, stability and shape metrics.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::analysis::{shape_metrics, ShapeMetrics};
+use crate::design::{Design, PrestrainLaw};
+use crate::scene::{Scene, SceneError};
+use crate::solve::continuation::{continue_to, ContinuationError, ContinuationReport, ContinuationStep};
+use crate::solve::linear::Inertia;
+use crate::solve::newton::{NewtonSolver, NewtonTimings};
+
+/// The model that ran, stated in every summary.
+pub const MODEL: &str = "discrete Kirchhoff–Love shell: mid-edge (Morley-type) bending with edge director angles, \
+St Venant–Kirchhoff layers integrated exactly through the thickness";
+
+/// A converged forward simulation.
+pub struct Simulation {
+    /// The scene (mesh, layers, pins).
+    pub scene: Scene,
+    /// Equilibrium DOFs (positions mm, director angles rad).
+    pub x: Vec<f64>,
+    /// Continuation history.
+    pub continuation: ContinuationReport,
+    /// Shape metrics of the equilibrium.
+    pub metrics: ShapeMetrics,
+    /// Inertia of the free-DOF Hessian at the equilibrium.
+    pub inertia: Inertia,
+    /// Wall time of the whole run (s).
+    pub wall_s: f64,
+    /// Number of free DOFs.
+    pub free_dofs: usize,
+}
+
+/// Errors of a forward run.
+#[derive(Debug, thiserror::Error)]
+pub enum ForwardError {
+    /// The scene could not be built.
+    #[error("{0}")]
+    Scene(#[from] SceneError),
+    /// The solver failed to converge; says where.
+    #[error("{0}")]
+    Solve(#[from] ContinuationError),
+    /// Linear algebra set-up failed.
+    #[error("linear solver set-up: {0}")]
+    Linear(#[from] crate::solve::linear::LinearError),
+    /// Post-processing failed.
+    #[error("shape analysis: {0}")]
+    Analysis(#[from] crate::analysis::AnalysisError),
+}
+
+/// Runs the design to equilibrium. `progress` is called after each accepted continuation step.
+pub fn simulate(design: &Design, progress: &mut dyn FnMut(&ContinuationStep)) -> Result<Simulation, ForwardError> {
+    let start = Instant::now();
+    let scene = Scene::new(design)?;
+    let solver = design.solver().clone();
+    let rest = design.param_rest();
+    let target = design.param();
+    let shell0 = scene.shell_at(rest)?;
+    let mut newton = NewtonSolver::new(&shell0, &scene.pins, solver.newton.clone())?;
+    let flat = shell0.flat_state();
+    let mut x = flat.clone();
+    let shell_at = |t: f64| scene.shell_at(t).expect("reference faces were checked at set-up");
+    let flat_ref = flat.clone();
+    let g_ref = move |shell: &crate::energy::shell::Shell, nw: &mut NewtonSolver| {
+        nw.residual(shell, &flat_ref).ok().filter(|g| *g > 0.0)
+    };
+    let continuation = continue_to(
+        &mut newton,
+        &solver.continuation,
+        design.param_name(),
+        rest,
+        target,
+        &mut x,
+        &shell_at,
+        &g_ref,
+        progress,
+    )?;
+    let inertia = continuation.last.inertia;
+    let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
+        .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+        .collect();
+    let metrics = shape_metrics(&deformed, &scene.mesh.vertices, scene.center_vertex, &scene.rim, scene.size_mm)?;
+    Ok(Simulation {
+        free_dofs: newton.n_free(),
+        scene,
+        x,
+        continuation,
+        metrics,
+        inertia,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+impl Simulation {
+    /// Deformed vertex positions (mm).
+    pub fn positions(&self) -> Vec<[f64; 3]> {
+        (0..self.scene.mesh.vertices.len())
+            .map(|v| [self.x[3 * v], self.x[3 * v + 1], self.x[3 * v + 2]])
+            .collect()
+    }
+
+    /// Per-vertex displacement from the flat reference (mm).
+    pub fn displacements(&self) -> Vec<[f64; 3]> {
+        self.scene
+            .mesh
+            .vertices
+            .iter()
+            .enumerate()
+            .map(|(v, p)| [self.x[3 * v] - p[0], self.x[3 * v + 1] - p[1], self.x[3 * v + 2]])
+            .collect()
+    }
+
+    /// The machine-readable summary.
+    pub fn summary(&self) -> Summary {
+        let d = &self.scene.design;
+        let (alpha, law) = match d {
+            Design::Bilayer(b) => (b.pattern.alpha().unwrap_or(0.0), Some(b.prestrain_law)),
+            Design::Uniform(_) => (0.0, None),
+        };
+        let last = &self.continuation.last;
+        Summary {
+            converged: true,
+            model: MODEL.to_string(),
+            scene: match d {
+                Design::Bilayer(_) => "bilayer",
+                Design::Uniform(_) => "uniform",
+            },
+            param_name: d.param_name(),
+            param: d.param(),
+            prestrain_law: law,
+            alpha,
+            size_mm: self.scene.size_mm,
+            edge_mm: d.mesh().edge_mm,
+            energy: last.energy,
+            height_mm: self.metrics.height_mm,
+            height_over_size: self.metrics.height_mm / self.scene.size_mm,
+            newton_iterations: self.continuation.total_iterations,
+            continuation_steps: self.continuation.steps.len(),
+            rejected_steps: self.continuation.rejected_steps,
+            residual: last.residual,
+            residual_reference: last.residual_reference,
+            dofs: self.scene.mesh.vertices.len() * 3 + self.scene.topology.edges.len(),
+            free_dofs: self.free_dofs,
+            vertices: self.scene.mesh.vertices.len(),
+            faces: self.scene.mesh.faces.len(),
+            wall_s: self.wall_s,
+            timings: self.continuation.timings,
+            stable: self.inertia.negative == 0 && self.inertia.zero == 0,
+            negative_eigenvalues: self.inertia.negative,
+            rim_fourier: RimFourierSummary {
+                cos: self.metrics.rim_fourier.cos.clone(),
+                sin: self.metrics.rim_fourier.sin.clone(),
+                amplitude: self.metrics.rim_fourier.amplitude.clone(),
+            },
+            mode_k: self.metrics.mode_k,
+            units: "lengths mm, energy kPa·mm³ (µJ), moduli kPa, angles rad, time s",
+        }
+    }
+}
+
+/// Rim Fourier coefficients (mm) for k = 0..=8.
+#[derive(Clone, Debug, Serialize)]
+pub struct RimFourierSummary {
+    /// Cosine coefficients (mm).
+    pub cos: Vec<f64>,
+    /// Sine coefficients (mm).
+    pub sin: Vec<f64>,
+    /// Amplitudes `hypot(cos, sin)` (mm).
+    pub amplitude: Vec<f64>,
+}
+
+/// `summary.json` of `kiri-design simulate`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// The solve converged to the tolerance.
+    pub converged: bool,
+    /// The model that ran.
+    pub model: String,
+    /// `"bilayer"` or `"uniform"`.
+    pub scene: &'static str,
+    /// `"lambda"` or `"kappa0"`.
+    pub param_name: &'static str,
+    /// Its value (λ, or κ0 in 1/mm).
+    pub param: f64,
+    /// Prestrain law (bilayer only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prestrain_law: Option<PrestrainLaw>,
+    /// Removed area fraction α of the cut layer.
+    pub alpha: f64,
+    /// Disc radius or strip length (mm).
+    pub size_mm: f64,
+    /// Target mesh edge length (mm).
+    pub edge_mm: f64,
+    /// Elastic energy (kPa·mm³).
+    pub energy: f64,
+    /// Distance of the disc centre to the best-fit plane of the rim (mm).
+    pub height_mm: f64,
+    /// height_mm / R.
+    pub height_over_size: f64,
+    /// Newton iterations over the whole continuation.
+    pub newton_iterations: usize,
+    /// Accepted continuation steps.
+    pub continuation_steps: usize,
+    /// Rejected (halved) continuation steps.
+    pub rejected_steps: usize,
+    /// Final free-DOF gradient norm.
+    pub residual: f64,
+    /// Reference gradient norm (flat state at the target load).
+    pub residual_reference: f64,
+    /// DOFs (3 per vertex + 1 per edge).
+    pub dofs: usize,
+    /// DOFs after removing the 6 rigid pins.
+    pub free_dofs: usize,
+    /// Mesh vertices.
+    pub vertices: usize,
+    /// Mesh faces.
+    pub faces: usize,
+    /// Wall time, meshing to metrics (s).
+    pub wall_s: f64,
+    /// Time split (s).
+    pub timings: NewtonTimings,
+    /// No negative (or zero) eigenvalue of the rigid-mode-free Hessian (LDLᵀ inertia).
+    pub stable: bool,
+    /// Count of negative eigenvalues of the rigid-mode-free Hessian.
+    pub negative_eigenvalues: usize,
+    /// Rim offsets' Fourier coefficients (mm).
+    pub rim_fourier: RimFourierSummary,
+    /// Dominant rim mode k ≥ 2 when its amplitude exceeds 1% of R, else 0.
+    pub mode_k: usize,
+    /// Units of every field.
+    pub units: &'static str,
+}

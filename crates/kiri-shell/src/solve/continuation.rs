@@ -1,0 +1,184 @@
+//! Continuation in the load parameter (λ or κ0): march from the stress-free value to the
+//! target, each step a Newton solve from a secant predictor; steps shrink on failure and
+//! grow when Newton converges quickly. One step when one step is enough.
+
+use serde::{Deserialize, Serialize};
+
+use super::newton::{NewtonError, NewtonReport, NewtonSolver, NewtonTimings};
+use crate::energy::shell::Shell;
+
+/// Continuation settings (defaults in brackets).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ContinuationSettings {
+    /// Largest parameter step; `None` = try the whole way at once [None].
+    pub max_step: Option<f64>,
+    /// Smallest step before giving up [1e-5].
+    pub min_step: f64,
+    /// Newton iterations at or below which the next step grows [6].
+    pub fast_iterations: usize,
+    /// Growth factor of the step after a fast solve [1.6].
+    pub growth: f64,
+    /// Newton iteration cap per continuation step [40].
+    pub step_iterations: usize,
+}
+
+impl Default for ContinuationSettings {
+    fn default() -> Self {
+        ContinuationSettings {
+            max_step: None,
+            min_step: 1e-5,
+            fast_iterations: 6,
+            growth: 1.6,
+            step_iterations: 40,
+        }
+    }
+}
+
+/// One accepted continuation step.
+#[derive(Clone, Debug, Serialize)]
+pub struct ContinuationStep {
+    /// Parameter value reached.
+    pub param: f64,
+    /// Newton iterations of this step.
+    pub iterations: usize,
+    /// Energy at the step's equilibrium (kPa·mm³).
+    pub energy: f64,
+    /// Negative eigenvalues of the free-DOF Hessian there.
+    pub negative_eigenvalues: usize,
+}
+
+/// Result of a continuation run.
+#[derive(Clone, Debug, Serialize)]
+pub struct ContinuationReport {
+    /// Accepted steps, in order.
+    pub steps: Vec<ContinuationStep>,
+    /// Steps that failed and were retried smaller.
+    pub rejected_steps: usize,
+    /// Newton iterations over all steps (accepted and rejected).
+    pub total_iterations: usize,
+    /// Report of the final Newton solve.
+    pub last: NewtonReport,
+    /// Timings summed over all steps.
+    pub timings: NewtonTimings,
+}
+
+/// Failure of a continuation run, with where it happened.
+#[derive(Debug, thiserror::Error)]
+#[error("continuation failed at {param_name} = {param:.6} (last converged {last_ok:.6}, step {step:.2e}): {cause}")]
+pub struct ContinuationError {
+    /// Name of the parameter.
+    pub param_name: String,
+    /// Parameter value that could not be reached.
+    pub param: f64,
+    /// Last converged value.
+    pub last_ok: f64,
+    /// Step size at the failure.
+    pub step: f64,
+    /// The Newton failure.
+    pub cause: NewtonError,
+}
+
+/// Follows the equilibrium from `(t0, x)` (an equilibrium at `t0`) to `t1`, updating `x`.
+/// `shell_at(t)` builds the shell's rest state at parameter `t`; `g_ref(shell)` gives the
+/// residual scale the Newton tolerance is relative to; `progress` is called per accepted step.
+pub fn continue_to(
+    newton: &mut NewtonSolver,
+    settings: &ContinuationSettings,
+    param_name: &str,
+    t0: f64,
+    t1: f64,
+    x: &mut Vec<f64>,
+    shell_at: &dyn Fn(f64) -> Shell,
+    g_ref: &dyn Fn(&Shell, &mut NewtonSolver) -> Option<f64>,
+    progress: &mut dyn FnMut(&ContinuationStep),
+) -> Result<ContinuationReport, ContinuationError> {
+    let span = t1 - t0;
+    let mut step = settings.max_step.map(|m| m.min(span.abs())).unwrap_or(span.abs()) * span.signum();
+    let min_step = settings.min_step.max(1e-14 * t1.abs().max(1.0));
+    let mut t = t0;
+    let mut prev: Option<(f64, Vec<f64>)> = None;
+    let mut steps = Vec::new();
+    let mut rejected = 0;
+    let mut total_iterations = 0;
+    let mut timings = NewtonTimings::default();
+    let saved_cap = newton.settings.max_iterations;
+    let result = loop {
+        let t_next = if (t1 - t - step) * span.signum() <= 0.0 { t1 } else { t + step };
+        let shell = shell_at(t_next);
+        // Secant predictor from the last two equilibria.
+        let mut trial = x.clone();
+        if let Some((tp, xp)) = &prev {
+            let r = (t_next - t) / (t - tp);
+            for ((xi, &xc), &xo) in trial.iter_mut().zip(x.iter()).zip(xp.iter()) {
+                *xi = xc + r * (xc - xo);
+            }
+        }
+        newton.settings.max_iterations = if steps.is_empty() && prev.is_none() && t_next == t1 {
+            saved_cap
+        } else {
+            settings.step_iterations.min(saved_cap)
+        };
+        let reference = g_ref(&shell, newton);
+        let outcome = newton.solve(&shell, &mut trial, reference).or_else(|e| {
+            // The secant predictor can overshoot: retry from the last equilibrium.
+            if prev.is_some() {
+                trial.copy_from_slice(x);
+                newton.solve(&shell, &mut trial, reference)
+            } else {
+                Err(e)
+            }
+        });
+        match outcome {
+            Ok(report) => {
+                total_iterations += report.iterations;
+                timings.add(&report.timings);
+                let s = ContinuationStep {
+                    param: t_next,
+                    iterations: report.iterations,
+                    energy: report.energy,
+                    negative_eigenvalues: report.inertia.negative,
+                };
+                progress(&s);
+                steps.push(s);
+                prev = Some((t, std::mem::replace(x, trial)));
+                let fast = report.iterations <= settings.fast_iterations;
+                t = t_next;
+                if t == t1 {
+                    break Ok(ContinuationReport {
+                        steps,
+                        rejected_steps: rejected,
+                        total_iterations,
+                        last: report,
+                        timings,
+                    });
+                }
+                if fast {
+                    step *= settings.growth;
+                    if let Some(m) = settings.max_step {
+                        step = step.signum() * step.abs().min(m);
+                    }
+                }
+            }
+            Err(cause) => {
+                rejected += 1;
+                if let NewtonError::NotConverged { iterations, .. } = &cause {
+                    total_iterations += iterations;
+                }
+                let next = 0.5 * (t_next - t);
+                if next.abs() < min_step {
+                    break Err(ContinuationError {
+                        param_name: param_name.to_string(),
+                        param: t_next,
+                        last_ok: t,
+                        step: t_next - t,
+                        cause,
+                    });
+                }
+                step = next;
+            }
+        }
+    };
+    newton.settings.max_iterations = saved_cap;
+    result
+}

@@ -1,0 +1,235 @@
+//! Sparse symmetric factorization on faer: the symbolic analysis is done once per
+//! pattern, every Newton iteration refactorizes numerically (unpivoted supernodal LDLᵀ),
+//! and the signs of D give the inertia (Sylvester's law of inertia).
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
+    SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use super::sparse_pattern::SparsePattern;
+
+/// Inertia of a symmetric matrix: counts of negative, zero and positive pivots.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Inertia {
+    /// Number of negative eigenvalues.
+    pub negative: usize,
+    /// Number of (numerically exactly) zero pivots.
+    pub zero: usize,
+    /// Number of positive eigenvalues.
+    pub positive: usize,
+}
+
+/// Error from the sparse factorization.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum LinearError {
+    /// The symbolic analysis failed (out of memory or invalid pattern).
+    #[error("symbolic factorization failed: {0}")]
+    Symbolic(String),
+    /// An exact zero pivot was met.
+    #[error("zero pivot in LDLᵀ at index {index}")]
+    ZeroPivot {
+        /// Pivot index.
+        index: usize,
+    },
+    /// Solve requested before a successful factorization.
+    #[error("no numeric factorization available")]
+    NotFactorized,
+}
+
+/// A reusable LDLᵀ factorization for one sparsity pattern.
+pub struct LdltSolver {
+    symbolic: SymbolicCholesky<usize>,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    diag_pos: Vec<usize>,
+    shifted: Vec<f64>,
+    l_values: Vec<f64>,
+    mem: MemBuffer,
+    par: Par,
+    factorized: bool,
+}
+
+impl LdltSolver {
+    /// Symbolic analysis (AMD ordering, supernodal) of `pattern`. `threads` = 1 runs
+    /// sequentially (fastest on this problem size), more uses rayon.
+    pub fn new(pattern: &SparsePattern, threads: usize) -> Result<LdltSolver, LinearError> {
+        let n = pattern.n;
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        };
+        let symbolic = factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, params)
+            .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
+        let par = if threads <= 1 { Par::Seq } else { Par::rayon(threads) };
+        let req = symbolic
+            .factorize_numeric_ldlt_scratch::<f64>(par, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, par));
+        let mem = MemBuffer::try_new(req).map_err(|_| LinearError::Symbolic("out of memory".into()))?;
+        let l_values = vec![0.0; symbolic.len_val()];
+        Ok(LdltSolver {
+            symbolic,
+            col_ptr: pattern.col_ptr.clone(),
+            row_idx: pattern.row_idx.clone(),
+            diag_pos: pattern.diag_pos.clone(),
+            shifted: vec![0.0; pattern.nnz()],
+            l_values,
+            mem,
+            par,
+            factorized: false,
+        })
+    }
+
+    /// Dimension.
+    pub fn n(&self) -> usize {
+        self.diag_pos.len()
+    }
+
+    /// Factorizes `A + shift·I` (lower-triangle values in pattern order) and returns the
+    /// inertia of the shifted matrix.
+    pub fn factorize(&mut self, values: &[f64], shift: f64) -> Result<Inertia, LinearError> {
+        self.shifted.copy_from_slice(values);
+        if shift != 0.0 {
+            for &p in &self.diag_pos {
+                self.shifted[p] += shift;
+            }
+        }
+        self.factorize_shifted()
+    }
+
+    /// Factorizes `A + rel·diag(|A|)` (a unit-consistent shift, `floor` the smallest
+    /// diagonal magnitude used) and returns the inertia of the shifted matrix.
+    pub fn factorize_relative(&mut self, values: &[f64], rel: f64, floor: f64) -> Result<Inertia, LinearError> {
+        self.shifted.copy_from_slice(values);
+        if rel != 0.0 {
+            for &p in &self.diag_pos {
+                self.shifted[p] += rel * values[p].abs().max(floor);
+            }
+        }
+        self.factorize_shifted()
+    }
+
+    fn factorize_shifted(&mut self) -> Result<Inertia, LinearError> {
+        self.factorized = false;
+        let n = self.n();
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+        let a = SparseColMatRef::new(sym, &self.shifted);
+        let stack = MemStack::new(&mut self.mem);
+        let res = self.symbolic.factorize_numeric_ldlt(
+            &mut self.l_values,
+            a,
+            Side::Lower,
+            LdltRegularization::default(),
+            self.par,
+            stack,
+            Default::default(),
+        );
+        match res {
+            Ok(_) => {}
+            Err(e) => {
+                let index = match e {
+                    faer::linalg::cholesky::ldlt::factor::LdltError::ZeroPivot { index } => index,
+                };
+                return Err(LinearError::ZeroPivot { index });
+            }
+        }
+        self.factorized = true;
+        Ok(self.inertia())
+    }
+
+    fn inertia(&self) -> Inertia {
+        let mut out = Inertia::default();
+        if let SymbolicCholeskyRaw::Supernodal(sn) = self.symbolic.raw() {
+            let sref = faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef::new(sn, &self.l_values);
+            for s in 0..sn.n_supernodes() {
+                let node = sref.supernode(s);
+                let val = node.val();
+                let size = val.ncols();
+                for i in 0..size {
+                    let d = val[(i, i)];
+                    if d < 0.0 {
+                        out.negative += 1;
+                    } else if d > 0.0 {
+                        out.positive += 1;
+                    } else {
+                        out.zero += 1;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Solves `(A + shift·I) x = rhs` in place with the last factorization.
+    pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
+        if !self.factorized {
+            return Err(LinearError::NotFactorized);
+        }
+        let n = rhs.len();
+        let ldlt = LdltRef::new(&self.symbolic, &self.l_values);
+        let stack = MemStack::new(&mut self.mem);
+        let mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
+        ldlt.solve_in_place_with_conj(Conj::No, mat, self.par, stack);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small symmetric matrix with known inertia: tridiagonal with diagonal d_i and
+    /// off-diagonal 0.1 (eigenvalues close to d_i).
+    #[test]
+    fn inertia_counts_negative_eigenvalues() {
+        let n = 400;
+        let mut col_ptr = vec![0];
+        let mut row_idx = Vec::new();
+        let mut vals = Vec::new();
+        let mut diag_pos = Vec::new();
+        for c in 0..n {
+            diag_pos.push(row_idx.len());
+            row_idx.push(c);
+            vals.push(if c % 7 == 3 { -2.0 } else { 3.0 });
+            if c + 1 < n {
+                row_idx.push(c + 1);
+                vals.push(0.1);
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let pattern = SparsePattern {
+            n,
+            col_ptr,
+            row_idx,
+            diag_pos,
+            scatter_offsets: vec![0],
+            scatter: vec![],
+        };
+        let expected_neg = (0..n).filter(|c| c % 7 == 3).count();
+        let mut solver = LdltSolver::new(&pattern, 1).unwrap();
+        let inertia = solver.factorize(&vals, 0.0).unwrap();
+        assert_eq!(inertia.negative, expected_neg);
+        assert_eq!(inertia.positive, n - expected_neg);
+        // Shift past the negative eigenvalues: all positive.
+        let inertia = solver.factorize(&vals, 2.5).unwrap();
+        assert_eq!(inertia.negative, 0);
+        // Solve accuracy: A x = b for b = A·1.
+        solver.factorize(&vals, 0.0).unwrap();
+        let mut b = vec![0.0; n];
+        for c in 0..n {
+            b[c] += vals[pattern.diag_pos[c]];
+            if c + 1 < n {
+                b[c] += 0.1;
+                b[c + 1] += 0.1;
+            }
+        }
+        solver.solve_in_place(&mut b).unwrap();
+        assert!(b.iter().all(|v| (v - 1.0).abs() < 1e-12));
+    }
+}

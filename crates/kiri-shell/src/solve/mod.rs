@@ -1,0 +1,8 @@
+//! Equilibrium solvers: sparse factorization with inertia, Newton with line search and
+//! inertia-aware shifts, continuation in the load parameter.
+
+pub mod continuation;
+pub mod linear;
+pub mod newton;
+pub mod rigid;
+pub mod sparse_pattern;

@@ -1,0 +1,325 @@
+//! Newton's method for the shell equilibrium `∇E(x) = 0` on the free DOFs.
+//!
+//! Each iteration: assemble the gradient and the Hessian (sparse, pattern fixed), factorize
+//! with LDLᵀ reusing the symbolic analysis, read the inertia; if the Hessian is not positive
+//! definite, shift it (`H + μI`, μ grown until the inertia is positive) so the step is a
+//! descent direction; backtracking (Armijo) line search on the energy. Converged when
+//! `|g| ≤ rel_tol · g_ref` on the free DOFs.
+
+use std::time::Instant;
+
+use super::linear::{Inertia, LdltSolver, LinearError};
+use super::sparse_pattern::SparsePattern;
+use crate::energy::shell::{Shell, ShellError, NO_DOF};
+
+/// Settings of the Newton solver (defaults in brackets).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct NewtonSettings {
+    /// Relative tolerance on the free-DOF gradient norm [1e-8].
+    pub rel_tol: f64,
+    /// Maximum Newton iterations per solve [60].
+    pub max_iterations: usize,
+    /// Maximum backtracking halvings per line search [40].
+    pub max_backtracks: usize,
+    /// Armijo sufficient-decrease constant [1e-4].
+    pub armijo: f64,
+    /// Threads for the factorization; 1 = sequential [1].
+    pub threads: usize,
+}
+
+impl Default for NewtonSettings {
+    fn default() -> Self {
+        NewtonSettings {
+            rel_tol: 1e-8,
+            max_iterations: 60,
+            max_backtracks: 40,
+            armijo: 1e-4,
+            threads: 1,
+        }
+    }
+}
+
+/// Wall-clock split of a solve (s).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct NewtonTimings {
+    /// Energy, gradient and Hessian assembly.
+    pub assembly_s: f64,
+    /// Numeric factorizations (including shifted retries).
+    pub factorization_s: f64,
+    /// Triangular solves.
+    pub solve_s: f64,
+    /// Energy evaluations in the line search.
+    pub line_search_s: f64,
+}
+
+impl NewtonTimings {
+    /// Adds another solve's timings.
+    pub fn add(&mut self, o: &NewtonTimings) {
+        self.assembly_s += o.assembly_s;
+        self.factorization_s += o.factorization_s;
+        self.solve_s += o.solve_s;
+        self.line_search_s += o.line_search_s;
+    }
+}
+
+/// Result of a converged solve.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct NewtonReport {
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// Factorizations performed (≥ iterations + 1 with shifted retries).
+    pub factorizations: usize,
+    /// Final free-DOF gradient norm.
+    pub residual: f64,
+    /// Reference gradient norm the tolerance is relative to.
+    pub residual_reference: f64,
+    /// Energy at the solution (kPa·mm³).
+    pub energy: f64,
+    /// Inertia of the unshifted free-DOF Hessian at the solution.
+    pub inertia: Inertia,
+    /// Timings.
+    pub timings: NewtonTimings,
+}
+
+/// Why a solve failed; every variant says where.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum NewtonError {
+    /// Iteration limit reached.
+    #[error("Newton did not converge in {iterations} iterations: residual {residual:.3e} > target {target:.3e}")]
+    NotConverged {
+        /// Iterations taken.
+        iterations: usize,
+        /// Residual reached.
+        residual: f64,
+        /// Residual required.
+        target: f64,
+    },
+    /// The line search could not decrease the energy.
+    #[error("line search failed at Newton iteration {iteration} (residual {residual:.3e})")]
+    LineSearch {
+        /// Iteration of the failure.
+        iteration: usize,
+        /// Residual at that point.
+        residual: f64,
+    },
+    /// The state degenerated.
+    #[error("shell energy: {0}")]
+    Shell(#[from] ShellError),
+    /// Linear algebra failure.
+    #[error("linear solver: {0}")]
+    Linear(#[from] LinearError),
+    /// A non-finite residual.
+    #[error("non-finite gradient at Newton iteration {iteration}")]
+    NonFinite {
+        /// Iteration of the failure.
+        iteration: usize,
+    },
+}
+
+/// Newton solver bound to one mesh: the free-DOF map, sparsity pattern and symbolic
+/// factorization are built once and reused for every solve on that mesh.
+pub struct NewtonSolver {
+    /// Settings.
+    pub settings: NewtonSettings,
+    /// Global DOF → free index (`NO_DOF` if pinned).
+    pub free: Vec<usize>,
+    /// Free index → global DOF.
+    pub free_dofs: Vec<usize>,
+    /// Pattern of the free-DOF Hessian.
+    pub pattern: SparsePattern,
+    ldlt: LdltSolver,
+    values: Vec<f64>,
+    grad: Vec<f64>,
+    last_shift: f64,
+}
+
+impl NewtonSolver {
+    /// Prepares the solver for `shell` with the given pinned global DOFs.
+    pub fn new(shell: &Shell, pinned: &[usize], settings: NewtonSettings) -> Result<Self, LinearError> {
+        let n = shell.n_dofs();
+        let mut free = vec![0usize; n];
+        let mut free_dofs = Vec::with_capacity(n);
+        for g in 0..n {
+            if pinned.contains(&g) {
+                free[g] = NO_DOF;
+            } else {
+                free[g] = free_dofs.len();
+                free_dofs.push(g);
+            }
+        }
+        let pattern = SparsePattern::new(shell, &free, free_dofs.len());
+        let ldlt = LdltSolver::new(&pattern, settings.threads)?;
+        let values = vec![0.0; pattern.nnz()];
+        Ok(NewtonSolver {
+            settings,
+            free,
+            free_dofs,
+            pattern,
+            ldlt,
+            values,
+            grad: vec![0.0; n],
+            last_shift: 0.0,
+        })
+    }
+
+    /// Number of free DOFs.
+    pub fn n_free(&self) -> usize {
+        self.free_dofs.len()
+    }
+
+    /// Free-DOF gradient norm at `x`.
+    pub fn residual(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, ShellError> {
+        shell.evaluate(x, &mut self.grad, None)?;
+        Ok(self.free_norm())
+    }
+
+    fn free_norm(&self) -> f64 {
+        self.free_dofs
+            .iter()
+            .map(|&g| self.grad[g] * self.grad[g])
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// Assembles gradient (into `self.grad`) and the free-DOF Hessian (into `self.values`).
+    fn assemble(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, ShellError> {
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+        let pattern = &self.pattern;
+        let values = &mut self.values;
+        let mut sink = |f: usize, h: &crate::energy::midedge_face::LocalHess| {
+            pattern.scatter_face(f, h.as_slice(), values);
+        };
+        shell.evaluate(x, &mut self.grad, Some(&mut sink))
+    }
+
+    /// Factorizes the current Hessian at shift 0 and returns its inertia.
+    pub fn factorize_current(&mut self) -> Result<Inertia, LinearError> {
+        self.ldlt.factorize(&self.values, 0.0)
+    }
+
+    /// Assembles and factorizes the free-DOF Hessian at `x` (no shift) and returns its inertia.
+    pub fn inertia_at(&mut self, shell: &Shell, x: &[f64]) -> Result<Inertia, NewtonError> {
+        self.assemble(shell, x)?;
+        Ok(self.factorize_current()?)
+    }
+
+    /// Minimizes the energy from `x` (updated in place) to `|g| ≤ rel_tol·g_ref`
+    /// (`g_ref = None`: the initial residual).
+    pub fn solve(&mut self, shell: &Shell, x: &mut [f64], g_ref: Option<f64>) -> Result<NewtonReport, NewtonError> {
+        let s = self.settings.clone();
+        let mut timings = NewtonTimings::default();
+        let mut factorizations = 0;
+        let mut trial = x.to_vec();
+        let mut step = vec![0.0; self.n_free()];
+        let mut reference = g_ref;
+        let mut iteration = 0;
+        loop {
+            let t0 = Instant::now();
+            let energy = self.assemble(shell, x)?;
+            timings.assembly_s += t0.elapsed().as_secs_f64();
+            let residual = self.free_norm();
+            if !residual.is_finite() {
+                return Err(NewtonError::NonFinite { iteration });
+            }
+            let g_ref = *reference.get_or_insert(residual);
+            let target = s.rel_tol * g_ref;
+            if residual <= target {
+                let t1 = Instant::now();
+                let inertia = self.ldlt.factorize(&self.values, 0.0);
+                timings.factorization_s += t1.elapsed().as_secs_f64();
+                factorizations += 1;
+                let inertia = match inertia {
+                    Ok(i) => i,
+                    Err(LinearError::ZeroPivot { .. }) => Inertia {
+                        negative: 0,
+                        zero: 1,
+                        positive: self.n_free() - 1,
+                    },
+                    Err(e) => return Err(e.into()),
+                };
+                return Ok(NewtonReport {
+                    iterations: iteration,
+                    factorizations,
+                    residual,
+                    residual_reference: g_ref,
+                    energy,
+                    inertia,
+                    timings,
+                });
+            }
+            if iteration >= s.max_iterations {
+                return Err(NewtonError::NotConverged {
+                    iterations: iteration,
+                    residual,
+                    target,
+                });
+            }
+            // Factorize, shifting until positive definite.
+            let t1 = Instant::now();
+            let floor = 1e-8 * self.diag_scale();
+            let mut shift = 0.0;
+            loop {
+                factorizations += 1;
+                match self.ldlt.factorize_relative(&self.values, shift, floor) {
+                    Ok(inertia) if inertia.negative == 0 && inertia.zero == 0 => break,
+                    Ok(_) | Err(LinearError::ZeroPivot { .. }) => {
+                        shift = if shift == 0.0 {
+                            (self.last_shift * 0.25).max(1e-6)
+                        } else {
+                            shift * 4.0
+                        };
+                        if shift > 1e8 {
+                            return Err(NewtonError::LineSearch { iteration, residual });
+                        }
+                    }
+                    Err(e) => return Err(e.into()),
+                }
+            }
+            self.last_shift = shift;
+            timings.factorization_s += t1.elapsed().as_secs_f64();
+            let t2 = Instant::now();
+            for (k, &g) in self.free_dofs.iter().enumerate() {
+                step[k] = -self.grad[g];
+            }
+            self.ldlt.solve_in_place(&mut step)?;
+            timings.solve_s += t2.elapsed().as_secs_f64();
+            let slope: f64 = self
+                .free_dofs
+                .iter()
+                .zip(&step)
+                .map(|(&g, p)| self.grad[g] * p)
+                .sum();
+            // Backtracking line search.
+            let t3 = Instant::now();
+            let mut alpha = 1.0;
+            let tol_e = 1e-12 * energy.abs().max(1e-300);
+            let mut accepted = false;
+            for _ in 0..=s.max_backtracks {
+                trial.copy_from_slice(x);
+                for (k, &g) in self.free_dofs.iter().enumerate() {
+                    trial[g] += alpha * step[k];
+                }
+                if let Ok(e_new) = shell.energy(&trial) {
+                    if e_new.is_finite() && e_new <= energy + s.armijo * alpha * slope + tol_e {
+                        accepted = true;
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            timings.line_search_s += t3.elapsed().as_secs_f64();
+            if !accepted {
+                return Err(NewtonError::LineSearch { iteration, residual });
+            }
+            x.copy_from_slice(&trial);
+            iteration += 1;
+        }
+    }
+
+    fn diag_scale(&self) -> f64 {
+        let d = &self.pattern.diag_pos;
+        let sum: f64 = d.iter().map(|&p| self.values[p].abs()).sum();
+        (sum / d.len().max(1) as f64).max(1e-300)
+    }
+}
