@@ -1,4 +1,5 @@
-//! Meshes awkward cut layouts and prints quality statistics:
+//! Meshes awkward cut layouts (thin petals, tiny inner radius, extreme scales) and prints
+//! quality statistics:
 //! `cargo run --release -p kiri-mesh --example mesh_stress`.
 
 use kiri_mesh::{disc_mesh, Topology, WedgeCuts};
@@ -24,7 +25,12 @@ fn main() {
         (20.0, 1.0, 8, 0.3, 1e-200),
     ];
     for (r, h, count, gap, rho) in cases {
-        let cuts = WedgeCuts { count, gap_rad: gap, inner_ratio: rho, phase_rad: 0.3 };
+        let cuts = WedgeCuts {
+            count,
+            gap_rad: gap,
+            inner_ratio: rho,
+            phase_rad: 0.3,
+        };
         match disc_mesh(r, h, Some(&cuts)) {
             Ok(d) => {
                 let topo = Topology::new(&d.mesh).expect("topology");

@@ -62,7 +62,10 @@ mod tests {
         write_atomic(&p, b"first").unwrap();
         write_atomic(&p, b"second").unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"second");
-        let names: Vec<_> = fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("out.txt")]);
         fs::remove_dir_all(&d).unwrap();
     }
@@ -74,7 +77,10 @@ mod tests {
         let target = d.join("busy");
         fs::create_dir_all(target.join("x")).unwrap();
         assert!(write_atomic(&target, b"data").is_err());
-        let names: Vec<_> = fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("busy")]);
         // Missing directory and empty path are errors, not panics.
         assert!(write_atomic(&d.join("missing/out.txt"), b"x").is_err());

@@ -11,7 +11,7 @@
 /// `r0 > 0`, `r1 > r0`, `h > 0` and `slope > 0` are required (checked by the callers).
 pub(crate) fn graded_radii(r0: f64, r1: f64, h: f64, slope: f64) -> Vec<f64> {
     let r_star = h / slope; // where slope·r reaches h
-    // "Number of segments" coordinate N(r) = ∫ dr / min(h, slope·r) and its inverse.
+                            // "Number of segments" coordinate N(r) = ∫ dr / min(h, slope·r) and its inverse.
     let count = |r: f64| {
         if r <= r_star {
             (r / r0).ln() / slope
@@ -61,7 +61,10 @@ mod tests {
             assert!(step > 0.0);
             // Spacing within ~35% of the local target min(h, slope·r).
             let target = h.min(slope * w[0]);
-            assert!(step < 1.35 * h.min(slope * w[1]) && step > 0.65 * target, "{w:?}");
+            assert!(
+                step < 1.35 * h.min(slope * w[1]) && step > 0.65 * target,
+                "{w:?}"
+            );
         }
     }
 }

@@ -9,7 +9,10 @@ pub(crate) fn invalid(msg: String) -> io::Error {
 
 /// Rejects non-finite positions and faces with out-of-range indices.
 pub(crate) fn check_geometry(positions: &[[f64; 3]], faces: &[[usize; 3]]) -> io::Result<()> {
-    if let Some(i) = positions.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
+    if let Some(i) = positions
+        .iter()
+        .position(|p| p.iter().any(|x| !x.is_finite()))
+    {
         return Err(invalid(format!(
             "position {i} {:?} is not finite",
             positions[i]

@@ -34,7 +34,9 @@ pub fn write_vtk(
             )));
         }
         if values.iter().any(|x| !x.is_finite()) {
-            return Err(invalid(format!("cell scalar `{name}` has a non-finite value")));
+            return Err(invalid(format!(
+                "cell scalar `{name}` has a non-finite value"
+            )));
         }
     }
     for (name, values) in point_vectors {
@@ -47,12 +49,15 @@ pub fn write_vtk(
             )));
         }
         if values.iter().flatten().any(|x| !x.is_finite()) {
-            return Err(invalid(format!("point vector `{name}` has a non-finite value")));
+            return Err(invalid(format!(
+                "point vector `{name}` has a non-finite value"
+            )));
         }
     }
 
     let mut s = String::with_capacity(
-        64 * positions.len() * (1 + point_vectors.len()) + 32 * faces.len() * (1 + cell_scalars.len()),
+        64 * positions.len() * (1 + point_vectors.len())
+            + 32 * faces.len() * (1 + cell_scalars.len()),
     );
     let mut title: String = title
         .chars()
@@ -113,7 +118,12 @@ mod tests {
         let d = std::env::temp_dir().join(format!("kiri-mesh-vtk-{}", std::process::id()));
         std::fs::create_dir_all(&d).unwrap();
         let p = d.join("m.vtk");
-        let pos = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+        let pos = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
         let faces = [[0, 1, 2], [0, 2, 3]];
         let cov = [1.0, 0.0];
         let energy = [1e-12, 3.5];

@@ -3,14 +3,36 @@
 //! All lengths are in mm, angles in radians. Meshes live in the flat reference plane
 //! with counter-clockwise faces seen from +z.
 //!
-//! Meshing uses spade's constrained Delaunay triangulation with Delaunay refinement
-//! (minimum angle [`ANGLE_LIMIT_DEG`], area bound calibrated so the mean edge length is close
-//! to the requested edge). Boundaries and cut lines are pre-split into segments of about the
-//! requested edge length and refinement never splits them, so rim vertices lie exactly on
-//! the circle and faces never straddle a cut.
+//! # How the meshes are made
+//!
+//! spade's constrained Delaunay triangulation plus Delaunay refinement (minimum angle
+//! [`ANGLE_LIMIT_DEG`]; maximum area `1.46·(√3/4)·h²`, calibrated so that the mean edge length
+//! is within about 1 % of the requested `h` for R = 20 mm, h = 0.4–2 mm).
+//!
+//! Rim, gap sides and inner arcs are input constraint segments, pre-split to about `h`, and
+//! refinement runs with `keep_constraint_edges`, so spade **never inserts a vertex on a
+//! constraint segment**. Consequences:
+//! - every rim vertex is exactly `R·(cos θ, sin θ)` — no off-circle chord midpoints; the disc
+//!   is the inscribed polygon, whose area falls short of πR² by a relative `≈ (L/R)²/6` for
+//!   chord length L (4e-4 at h = 1 mm, R = 20 mm);
+//! - inner-arc vertices are exactly on the circle of radius r̄R and gap-side vertices exactly
+//!   on their rays, so every face lies entirely inside or outside a gap;
+//! - near narrow features (thin petals or gaps close to a small inner radius) the gap sides
+//!   are graded (segments ≈ the local channel width) and inner-arc segments are limited to the
+//!   narrowest channel at r̄R, so no slivers form against the unsplittable segments; such
+//!   meshes have more faces than the uniform estimate.
+//!
+//! The output is deterministic: input points are inserted one by one in a fixed order,
+//! spade's refinement is driven by queues (its hash maps are only looked up, never iterated),
+//! and vertices/faces are read out in spade's storage order.
+
+#![warn(missing_docs)]
 
 mod atomic;
+mod coverage;
+mod cuts;
 mod disc;
+mod disc_layout;
 mod error;
 mod grading;
 mod io_check;
@@ -23,7 +45,8 @@ mod trimesh;
 mod validate;
 
 pub use atomic::write_atomic;
-pub use disc::{disc_mesh, DiscMesh, WedgeCuts};
+pub use cuts::WedgeCuts;
+pub use disc::{disc_mesh, DiscMesh};
 pub use error::MeshError;
 pub use io_obj::write_obj;
 pub use io_vtk::write_vtk;

@@ -7,6 +7,7 @@
 //! with vertices placed exactly where they belong (e.g. on the rim circle). The outer boundary
 //! must be convex (it is then the convex hull, so there are no outer faces to discard).
 
+use spade::handles::FixedVertexHandle;
 use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
 };
@@ -44,7 +45,7 @@ pub fn num_segments(len_mm: f64, edge_mm: f64) -> usize {
 pub struct Pslg {
     /// Input points (mm); all become mesh vertices, with the same indices.
     pub points: Vec<[f64; 2]>,
-    /// Segments as point-index pairs; each becomes a chain of exactly one mesh edge.
+    /// Segments as point-index pairs; each becomes exactly one mesh edge (never split).
     pub segments: Vec<[usize; 2]>,
 }
 
@@ -63,47 +64,55 @@ impl Pslg {
     }
 }
 
-/// Meshes the convex region bounded by `pslg` with target edge length `edge_mm` (mm).
+/// Meshes the convex region bounded by `pslg` with target edge length `edge_mm` (mm);
+/// `domain_area_mm2` (mm²) sizes the refinement vertex budget.
 ///
 /// The first `pslg.points.len()` mesh vertices are the input points in input order.
 pub fn triangulate(pslg: &Pslg, edge_mm: f64, domain_area_mm2: f64) -> Result<TriMesh, MeshError> {
-    let points: Vec<Point2<f64>> = pslg
-        .points
-        .iter()
-        .map(|p| Point2::new(p[0], p[1]))
-        .collect();
-    let n_input = points.len();
-    let mut conflict = None;
-    let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::try_bulk_load_cdt(
-        points,
-        pslg.segments.clone(),
-        |e| {
-            conflict.get_or_insert(e);
-        },
-    )
-    .map_err(|e| {
-        MeshError::Triangulation(format!(
-            "could not insert input points ({e:?}): coordinates must be finite and, if non-zero, \
-             between about 2e-43 and 3e60 in magnitude"
-        ))
-    })?;
-    if let Some([a, b]) = conflict {
-        return Err(MeshError::Triangulation(format!(
-            "input segment ({a}, {b}) crosses another input segment"
-        )));
+    let n_input = pslg.points.len();
+    let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
+    // Incremental insertion in input order (not `bulk_load_cdt`, which re-inserts points it
+    // skips, e.g. points on a common ray from its centre, in hash-set order: with our many
+    // co-circular points that could make the output depend on the hash seed).
+    for (i, p) in pslg.points.iter().enumerate() {
+        let v = cdt.insert(Point2::new(p[0], p[1])).map_err(|e| {
+            MeshError::Triangulation(format!(
+                "could not insert input point {i} {p:?} ({e:?}): coordinates must be finite \
+                 and, if non-zero, between about 2e-43 and 3e60 in magnitude"
+            ))
+        })?;
+        if v.index() != i {
+            return Err(MeshError::Triangulation(format!(
+                "input point {i} {p:?} duplicates input point {}",
+                v.index()
+            )));
+        }
     }
-    if cdt.num_vertices() != n_input {
-        return Err(MeshError::Triangulation(
-            "input contains duplicate points".into(),
-        ));
+    for &[a, b] in &pslg.segments {
+        if a >= n_input || b >= n_input || a == b {
+            return Err(MeshError::Triangulation(format!(
+                "input segment ({a}, {b}) is degenerate or refers to a missing point"
+            )));
+        }
+        let added = cdt.try_add_constraint(
+            FixedVertexHandle::from_index(a),
+            FixedVertexHandle::from_index(b),
+        );
+        if added.len() != 1 {
+            return Err(MeshError::Triangulation(format!(
+                "input segment ({a}, {b}) crosses another input segment or passes through a point"
+            )));
+        }
     }
 
     let h2 = edge_mm * edge_mm;
     let max_area = MAX_AREA_FACTOR * 3f64.sqrt() / 4.0 * h2;
     // Room for graded refinement near small features; the face limit is checked up front.
     let expected_vertices = 0.5 * estimate_faces(domain_area_mm2, edge_mm);
-    let budget = (4.0 * expected_vertices + 10.0 * n_input as f64 + 1000.0)
-        .min(0.5 * MAX_FACES as f64 + 10_000.0) as usize;
+    // A planar triangulation has about two faces per vertex: past this many vertices the
+    // face limit is exceeded anyway.
+    let cap = MAX_FACES / 2 + 10_000;
+    let budget = ((4.0 * expected_vertices + 10.0 * n_input as f64 + 1000.0) as usize).min(cap);
     let params = RefinementParameters::<f64>::new()
         .with_angle_limit(AngleLimit::from_deg(ANGLE_LIMIT_DEG))
         .with_max_allowed_area(max_area)
@@ -118,6 +127,13 @@ pub fn triangulate(pslg: &Pslg, edge_mm: f64, domain_area_mm2: f64) -> Result<Tr
             )
         })?;
     if !result.refinement_complete {
+        if budget == cap {
+            return Err(MeshError::TooManyFaces {
+                edge_mm,
+                estimated_faces: 2 * cdt.num_vertices(),
+                limit: MAX_FACES,
+            });
+        }
         return Err(MeshError::Triangulation(format!(
             "Delaunay refinement did not finish within {budget} extra vertices \
              (geometry has features much smaller than the edge length {edge_mm} mm)"

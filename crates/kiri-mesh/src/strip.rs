@@ -49,7 +49,8 @@ pub fn strip_mesh(length_mm: f64, width_mm: f64, edge_mm: f64) -> Result<TriMesh
         }
     }
     pslg.add_chain(&boundary);
-    pslg.segments.push([boundary[boundary.len() - 1], boundary[0]]);
+    pslg.segments
+        .push([boundary[boundary.len() - 1], boundary[0]]);
 
     let mesh = triangulate(&pslg, edge_mm, area)?;
     mesh.validate()?;

@@ -16,11 +16,7 @@ pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<(), MeshE
 
 /// Rejects an edge length (mm) that is not finite, not positive, or larger than `limit_mm`
 /// (the smallest dimension of the domain, described by `limit_what`).
-pub(crate) fn check_edge(
-    edge_mm: f64,
-    limit_mm: f64,
-    limit_what: &str,
-) -> Result<(), MeshError> {
+pub(crate) fn check_edge(edge_mm: f64, limit_mm: f64, limit_what: &str) -> Result<(), MeshError> {
     check_positive("edge_mm", edge_mm)?;
     if edge_mm > limit_mm {
         return Err(MeshError::InvalidParameter {

@@ -31,7 +31,11 @@ fn mean_edge_length_matches_request() {
                 c.is_some()
             );
             // Quality: Delaunay refinement with a 28° limit.
-            assert!(d.mesh.min_angle_deg() > 25.0, "min angle {}", d.mesh.min_angle_deg());
+            assert!(
+                d.mesh.min_angle_deg() > 25.0,
+                "min angle {}",
+                d.mesh.min_angle_deg()
+            );
         }
     }
 }
@@ -44,7 +48,10 @@ fn rim_centre_and_area_uncut() {
     assert_eq!(d.mesh.vertices[d.center_vertex], [0.0, 0.0]);
     for &v in &d.rim {
         let p = d.mesh.vertices[v];
-        assert!((p[0].hypot(p[1]) - R).abs() < 1e-12 * R, "rim vertex off the circle");
+        assert!(
+            (p[0].hypot(p[1]) - R).abs() < 1e-12 * R,
+            "rim vertex off the circle"
+        );
     }
     // Only rim vertices are at radius R (no vertex outside or on the circle elsewhere).
     let on_circle = d
@@ -111,12 +118,15 @@ fn conforms_to_cuts() {
                 [-0.5, 0.5].iter().any(|s| {
                     let a = c.gap_center(i) + s * c.gap_rad;
                     let (u, w) = (a.cos(), a.sin());
-                    [p, q].iter().all(|x| {
-                        (x[0] * w - x[1] * u).abs() < 1e-9 && x[0] * u + x[1] * w > 0.0
-                    })
+                    [p, q]
+                        .iter()
+                        .all(|x| (x[0] * w - x[1] * u).abs() < 1e-9 && x[0] * u + x[1] * w > 0.0)
                 })
             });
-            assert!(on_arc || on_side, "edge {e} between coverage classes is not on a cut");
+            assert!(
+                on_arc || on_side,
+                "edge {e} between coverage classes is not on a cut"
+            );
         }
         assert!(interface > 0);
 
@@ -166,10 +176,7 @@ fn gaps_across_the_angle_wrap_and_single_gap() {
 
 #[test]
 fn zero_gap_count_is_an_uncut_disc() {
-    let c = WedgeCuts {
-        count: 0,
-        ..cuts()
-    };
+    let c = WedgeCuts { count: 0, ..cuts() };
     assert_eq!(
         disc_mesh(R, 2.0, Some(&c)).unwrap(),
         disc_mesh(R, 2.0, None).unwrap()
@@ -205,7 +212,11 @@ fn narrow_features_stay_well_shaped() {
     ] {
         let d = disc_mesh(R, 1.0, Some(&c)).unwrap();
         check_topology(&d.mesh);
-        assert!(d.mesh.min_angle_deg() > 25.0, "min angle {}", d.mesh.min_angle_deg());
+        assert!(
+            d.mesh.min_angle_deg() > 25.0,
+            "min angle {}",
+            d.mesh.min_angle_deg()
+        );
     }
 }
 
@@ -216,14 +227,59 @@ fn err(r: f64, edge: f64, c: Option<WedgeCuts>) -> MeshError {
 #[test]
 fn validation_errors() {
     use MeshError::*;
-    assert!(matches!(err(0.0, 1.0, None), InvalidParameter { name: "radius_mm", .. }));
-    assert!(matches!(err(-1.0, 1.0, None), InvalidParameter { name: "radius_mm", .. }));
-    assert!(matches!(err(f64::NAN, 1.0, None), InvalidParameter { name: "radius_mm", .. }));
-    assert!(matches!(err(f64::INFINITY, 1.0, None), InvalidParameter { .. }));
-    assert!(matches!(err(R, 0.0, None), InvalidParameter { name: "edge_mm", .. }));
-    assert!(matches!(err(R, -2.0, None), InvalidParameter { name: "edge_mm", .. }));
-    assert!(matches!(err(R, f64::NAN, None), InvalidParameter { name: "edge_mm", .. }));
-    assert!(matches!(err(R, 21.0, None), InvalidParameter { name: "edge_mm", .. }));
+    assert!(matches!(
+        err(0.0, 1.0, None),
+        InvalidParameter {
+            name: "radius_mm",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(-1.0, 1.0, None),
+        InvalidParameter {
+            name: "radius_mm",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(f64::NAN, 1.0, None),
+        InvalidParameter {
+            name: "radius_mm",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(f64::INFINITY, 1.0, None),
+        InvalidParameter { .. }
+    ));
+    assert!(matches!(
+        err(R, 0.0, None),
+        InvalidParameter {
+            name: "edge_mm",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(R, -2.0, None),
+        InvalidParameter {
+            name: "edge_mm",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(R, f64::NAN, None),
+        InvalidParameter {
+            name: "edge_mm",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(R, 21.0, None),
+        InvalidParameter {
+            name: "edge_mm",
+            ..
+        }
+    ));
     assert!(matches!(err(R, 0.02, None), TooManyFaces { .. }));
 
     let c = cuts();
@@ -232,15 +288,42 @@ fn validation_errors() {
         f(&mut c);
         Some(c)
     };
-    assert!(matches!(err(R, 1.0, with(&|c| c.gap_rad = 0.0)), InvalidCuts(_)));
-    assert!(matches!(err(R, 1.0, with(&|c| c.gap_rad = -0.1)), InvalidCuts(_)));
-    assert!(matches!(err(R, 1.0, with(&|c| c.gap_rad = f64::NAN)), InvalidCuts(_)));
-    assert!(matches!(err(R, 1.0, with(&|c| c.gap_rad = TAU / 8.0)), InvalidCuts(_)));
-    assert!(matches!(err(R, 1.0, with(&|c| c.gap_rad = 1.0)), InvalidCuts(_)));
-    assert!(matches!(err(R, 1.0, with(&|c| c.inner_ratio = 0.0)), InvalidCuts(_)));
-    assert!(matches!(err(R, 1.0, with(&|c| c.inner_ratio = 1.0)), InvalidCuts(_)));
-    assert!(matches!(err(R, 1.0, with(&|c| c.inner_ratio = 1.5)), InvalidCuts(_)));
-    assert!(matches!(err(R, 1.0, with(&|c| c.phase_rad = f64::INFINITY)), InvalidCuts(_)));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.gap_rad = 0.0)),
+        InvalidCuts(_)
+    ));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.gap_rad = -0.1)),
+        InvalidCuts(_)
+    ));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.gap_rad = f64::NAN)),
+        InvalidCuts(_)
+    ));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.gap_rad = TAU / 8.0)),
+        InvalidCuts(_)
+    ));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.gap_rad = 1.0)),
+        InvalidCuts(_)
+    ));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.inner_ratio = 0.0)),
+        InvalidCuts(_)
+    ));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.inner_ratio = 1.0)),
+        InvalidCuts(_)
+    ));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.inner_ratio = 1.5)),
+        InvalidCuts(_)
+    ));
+    assert!(matches!(
+        err(R, 1.0, with(&|c| c.phase_rad = f64::INFINITY)),
+        InvalidCuts(_)
+    ));
     // Gap 0.4 mm wide at the rim with edge 1 mm.
     let e = err(R, 1.0, with(&|c| c.gap_rad = 0.02));
     assert!(matches!(e, FeatureTooSmall { .. }));

@@ -33,19 +33,31 @@ fn strip_geometry_and_size() {
 fn strip_validation() {
     assert!(matches!(
         strip_mesh(0.0, 5.0, 1.0),
-        Err(MeshError::InvalidParameter { name: "length_mm", .. })
+        Err(MeshError::InvalidParameter {
+            name: "length_mm",
+            ..
+        })
     ));
     assert!(matches!(
         strip_mesh(10.0, f64::NAN, 1.0),
-        Err(MeshError::InvalidParameter { name: "width_mm", .. })
+        Err(MeshError::InvalidParameter {
+            name: "width_mm",
+            ..
+        })
     ));
     assert!(matches!(
         strip_mesh(10.0, 5.0, 6.0),
-        Err(MeshError::InvalidParameter { name: "edge_mm", .. })
+        Err(MeshError::InvalidParameter {
+            name: "edge_mm",
+            ..
+        })
     ));
     assert!(matches!(
         strip_mesh(10.0, 5.0, -1.0),
-        Err(MeshError::InvalidParameter { name: "edge_mm", .. })
+        Err(MeshError::InvalidParameter {
+            name: "edge_mm",
+            ..
+        })
     ));
     assert!(matches!(
         strip_mesh(1000.0, 1000.0, 0.5),

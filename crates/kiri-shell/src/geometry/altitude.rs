@@ -43,6 +43,11 @@
 //! whose area is zero to working precision (sine of the angle at `c` below
 //! [`DEGENERACY_TOLERANCE`](super::DEGENERACY_TOLERANCE); the gradient of `h` is not defined
 //! at `h = 0`), and for non-finite coordinates.
+//!
+//! # Cost
+//!
+//! ≈ 150 ns per [`altitude`] call (value, gradient, 9×9 Hessian) in release on the 2-core
+//! development machine; ignored test `bench_altitude_hessian`.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -167,8 +172,8 @@ mod tests {
 
     fn pack(p: &[Vector3<f64>; 3]) -> SVector<f64, 9> {
         let mut x = SVector::<f64, 9>::zeros();
-        for k in 0..3 {
-            x.fixed_rows_mut::<3>(3 * k).copy_from(&p[k]);
+        for (k, pk) in p.iter().enumerate() {
+            x.fixed_rows_mut::<3>(3 * k).copy_from(pk);
         }
         x
     }

@@ -50,9 +50,11 @@
 //!
 //! # Cost
 //!
-//! One [`dihedral`] call (value, gradient and full 12×12 Hessian) takes about 0.1 µs in
-//! release on the development machine; see the ignored test `bench_dihedral_hessian`
-//! (`cargo test --release -p kiri-shell bench_dihedral -- --ignored --nocapture`).
+//! Measured in release on the 2-core development machine (single thread): one [`dihedral`]
+//! call (value, gradient and full 12×12 Hessian) ≈ 125 ns, i.e. ≈ 1.5 ms for 12k edges per
+//! Newton iteration; [`dihedral_angle`] alone ≈ 25 ns. Re-measure with the ignored test
+//! `bench_dihedral_hessian`:
+//! `cargo test --release -p kiri-shell bench_ -- --ignored --nocapture --test-threads=1`.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -86,9 +88,10 @@ pub fn dihedral_angle(
     let (qb, qa) = (b - d, a - d);
     let nf = pa.cross(&pb);
     let ng = qb.cross(&qa);
-    if !(edge_ok(l2) && triangle_ok(&pa, &pb, nf.norm_squared()))
-        || !triangle_ok(&qb, &qa, ng.norm_squared())
-    {
+    let ok = edge_ok(l2)
+        && triangle_ok(&pa, &pb, nf.norm_squared())
+        && triangle_ok(&qb, &qa, ng.norm_squared());
+    if !ok {
         return None;
     }
     let y = l2.sqrt() * ng.dot(&(c - d));
@@ -223,8 +226,8 @@ mod tests {
 
     fn pack(p: &[Vector3<f64>; 4]) -> SVector<f64, 12> {
         let mut x = SVector::<f64, 12>::zeros();
-        for k in 0..4 {
-            x.fixed_rows_mut::<3>(3 * k).copy_from(&p[k]);
+        for (k, pk) in p.iter().enumerate() {
+            x.fixed_rows_mut::<3>(3 * k).copy_from(pk);
         }
         x
     }

@@ -6,19 +6,23 @@
 //! rad; a derivative of a quantity with unit `U` by a coordinate has unit `U/mm`, a second
 //! derivative `U/mm²`.
 //!
-//! - [`dihedral`]: signed bending angle `δ` at an interior edge, its gradient and Hessian with
+//! - [`dihedral()`]: signed bending angle `δ` at an interior edge, its gradient and Hessian with
 //!   respect to the 12 coordinates of the edge stencil `[a, b, c, d]`. Smooth through the
 //!   flat state `δ = 0` and valid for `|δ|` up to `π − ε` (the derivatives are even smooth
 //!   through `±π`; only the value wraps there). [`dihedral_angle`] gives the value alone.
-//! - [`altitude`]: distance of a vertex `c` from the line through `a`, `b`, its gradient and
+//! - [`altitude()`]: distance of a vertex `c` from the line through `a`, `b`, its gradient and
 //!   Hessian with respect to `[c, a, b]`. [`altitude_value`] gives the value alone.
+//!
+//! The formulas, derivations, variable orderings and units are in the docs of the
+//! [`dihedral`](mod@dihedral) and [`altitude`](mod@altitude) submodules; their items are
+//! re-exported here.
 //!
 //! Degenerate input — a zero-length edge, a triangle whose area is zero to working precision
 //! (see [`DEGENERACY_TOLERANCE`]), or a non-finite coordinate — makes every routine return
 //! `None` instead of producing NaN or meaningless huge numbers.
 
-mod altitude;
-mod dihedral;
+pub mod altitude;
+pub mod dihedral;
 #[cfg(test)]
 mod test_util;
 

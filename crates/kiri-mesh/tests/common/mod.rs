@@ -35,7 +35,11 @@ pub fn check_topology(mesh: &TriMesh) -> Topology {
             let mut pair = [face[(j + 1) % 3], face[(j + 2) % 3]];
             pair.sort_unstable();
             assert_eq!(t.edges[e], pair);
-            let sign = if t.edge_faces[e][0] == Some(f) { 1.0 } else { -1.0 };
+            let sign = if t.edge_faces[e][0] == Some(f) {
+                1.0
+            } else {
+                -1.0
+            };
             assert_eq!(t.face_edge_sign[f][j], sign);
             match t.face_neighbors[f][j] {
                 Some(g) => {
@@ -68,7 +72,10 @@ pub fn check_topology(mesh: &TriMesh) -> Topology {
         assert!(t.is_boundary_edge(e));
     }
     assert!(area > 0.0, "boundary loop counter-clockwise");
-    assert!((area - mesh.area()).abs() < 1e-9 * area, "loop encloses the mesh");
+    assert!(
+        (area - mesh.area()).abs() < 1e-9 * area,
+        "loop encloses the mesh"
+    );
     let mut loop_set = b.clone();
     loop_set.sort_unstable();
     let n = loop_set.len();
