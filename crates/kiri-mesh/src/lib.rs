@@ -33,6 +33,7 @@ mod coverage;
 mod cuts;
 mod disc;
 mod disc_layout;
+mod ears;
 mod error;
 mod grading;
 mod io_check;

@@ -158,5 +158,8 @@ pub fn triangulate(pslg: &Pslg, edge_mm: f64, domain_area_mm2: f64) -> Result<Tr
             limit: MAX_FACES,
         });
     }
-    Ok(TriMesh { vertices, faces })
+    Ok(crate::ears::split_boundary_ears(TriMesh {
+        vertices,
+        faces,
+    }))
 }

@@ -8,12 +8,15 @@ use serde::Serialize;
 use crate::analysis::{shape_metrics, ShapeMetrics};
 use crate::design::{Design, PrestrainLaw};
 use crate::scene::{Scene, SceneError};
-use crate::solve::continuation::{continue_to, ContinuationError, ContinuationReport, ContinuationStep};
+use crate::solve::continuation::{
+    continue_to, ContinuationError, ContinuationReport, ContinuationStep,
+};
 use crate::solve::linear::Inertia;
 use crate::solve::newton::{NewtonSolver, NewtonTimings};
 
 /// The model that ran, stated in every summary.
-pub const MODEL: &str = "discrete Kirchhoff–Love shell: mid-edge (Morley-type) bending with edge director angles, \
+pub const MODEL: &str =
+    "discrete Kirchhoff–Love shell: mid-edge (Morley-type) bending with edge director angles, \
 St Venant–Kirchhoff layers integrated exactly through the thickness";
 
 /// A converged forward simulation.
@@ -24,8 +27,8 @@ pub struct Simulation {
     pub x: Vec<f64>,
     /// Continuation history.
     pub continuation: ContinuationReport,
-    /// Shape metrics of the equilibrium.
-    pub metrics: ShapeMetrics,
+    /// Shape metrics of the equilibrium (discs only; `None` for a strip).
+    pub metrics: Option<ShapeMetrics>,
     /// Inertia of the free-DOF Hessian at the equilibrium.
     pub inertia: Inertia,
     /// Wall time of the whole run (s).
@@ -52,7 +55,10 @@ pub enum ForwardError {
 }
 
 /// Runs the design to equilibrium. `progress` is called after each accepted continuation step.
-pub fn simulate(design: &Design, progress: &mut dyn FnMut(&ContinuationStep)) -> Result<Simulation, ForwardError> {
+pub fn simulate(
+    design: &Design,
+    progress: &mut dyn FnMut(&ContinuationStep),
+) -> Result<Simulation, ForwardError> {
     let start = Instant::now();
     let scene = Scene::new(design)?;
     let solver = design.solver().clone();
@@ -62,7 +68,11 @@ pub fn simulate(design: &Design, progress: &mut dyn FnMut(&ContinuationStep)) ->
     let mut newton = NewtonSolver::new(&shell0, &scene.pins, solver.newton.clone())?;
     let flat = shell0.flat_state();
     let mut x = flat.clone();
-    let shell_at = |t: f64| scene.shell_at(t).expect("reference faces were checked at set-up");
+    let shell_at = |t: f64| {
+        scene
+            .shell_at(t)
+            .expect("reference faces were checked at set-up")
+    };
     let flat_ref = flat.clone();
     let g_ref = move |shell: &crate::energy::shell::Shell, nw: &mut NewtonSolver| {
         nw.residual(shell, &flat_ref).ok().filter(|g| *g > 0.0)
@@ -82,7 +92,24 @@ pub fn simulate(design: &Design, progress: &mut dyn FnMut(&ContinuationStep)) ->
     let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
         .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
         .collect();
-    let metrics = shape_metrics(&deformed, &scene.mesh.vertices, scene.center_vertex, &scene.rim, scene.size_mm)?;
+    let is_disc = !matches!(
+        design,
+        Design::Uniform(crate::design::UniformDesign {
+            domain: crate::design::Domain::Strip { .. },
+            ..
+        })
+    );
+    let metrics = if is_disc {
+        Some(shape_metrics(
+            &deformed,
+            &scene.mesh.vertices,
+            scene.center_vertex,
+            &scene.rim,
+            scene.size_mm,
+        )?)
+    } else {
+        None
+    };
     Ok(Simulation {
         free_dofs: newton.n_free(),
         scene,
@@ -109,7 +136,13 @@ impl Simulation {
             .vertices
             .iter()
             .enumerate()
-            .map(|(v, p)| [self.x[3 * v] - p[0], self.x[3 * v + 1] - p[1], self.x[3 * v + 2]])
+            .map(|(v, p)| {
+                [
+                    self.x[3 * v] - p[0],
+                    self.x[3 * v + 1] - p[1],
+                    self.x[3 * v + 2],
+                ]
+            })
             .collect()
     }
 
@@ -135,8 +168,11 @@ impl Simulation {
             size_mm: self.scene.size_mm,
             edge_mm: d.mesh().edge_mm,
             energy: last.energy,
-            height_mm: self.metrics.height_mm,
-            height_over_size: self.metrics.height_mm / self.scene.size_mm,
+            height_mm: self.metrics.as_ref().map(|m| m.height_mm),
+            height_over_size: self
+                .metrics
+                .as_ref()
+                .map(|m| m.height_mm / self.scene.size_mm),
             newton_iterations: self.continuation.total_iterations,
             continuation_steps: self.continuation.steps.len(),
             rejected_steps: self.continuation.rejected_steps,
@@ -150,12 +186,12 @@ impl Simulation {
             timings: self.continuation.timings,
             stable: self.inertia.negative == 0 && self.inertia.zero == 0,
             negative_eigenvalues: self.inertia.negative,
-            rim_fourier: RimFourierSummary {
-                cos: self.metrics.rim_fourier.cos.clone(),
-                sin: self.metrics.rim_fourier.sin.clone(),
-                amplitude: self.metrics.rim_fourier.amplitude.clone(),
-            },
-            mode_k: self.metrics.mode_k,
+            rim_fourier: self.metrics.as_ref().map(|m| RimFourierSummary {
+                cos: m.rim_fourier.cos.clone(),
+                sin: m.rim_fourier.sin.clone(),
+                amplitude: m.rim_fourier.amplitude.clone(),
+            }),
+            mode_k: self.metrics.as_ref().map(|m| m.mode_k),
             units: "lengths mm, energy kPa·mm³ (µJ), moduli kPa, angles rad, time s",
         }
     }
@@ -196,10 +232,10 @@ pub struct Summary {
     pub edge_mm: f64,
     /// Elastic energy (kPa·mm³).
     pub energy: f64,
-    /// Distance of the disc centre to the best-fit plane of the rim (mm).
-    pub height_mm: f64,
+    /// Distance of the disc centre to the best-fit plane of the rim (mm; discs only).
+    pub height_mm: Option<f64>,
     /// height_mm / R.
-    pub height_over_size: f64,
+    pub height_over_size: Option<f64>,
     /// Newton iterations over the whole continuation.
     pub newton_iterations: usize,
     /// Accepted continuation steps.
@@ -226,10 +262,10 @@ pub struct Summary {
     pub stable: bool,
     /// Count of negative eigenvalues of the rigid-mode-free Hessian.
     pub negative_eigenvalues: usize,
-    /// Rim offsets' Fourier coefficients (mm).
-    pub rim_fourier: RimFourierSummary,
-    /// Dominant rim mode k ≥ 2 when its amplitude exceeds 1% of R, else 0.
-    pub mode_k: usize,
+    /// Rim offsets' Fourier coefficients (mm; discs only).
+    pub rim_fourier: Option<RimFourierSummary>,
+    /// Dominant rim mode k ≥ 2 when its amplitude exceeds 1% of R, else 0 (discs only).
+    pub mode_k: Option<usize>,
     /// Units of every field.
     pub units: &'static str,
 }

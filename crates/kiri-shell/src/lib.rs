@@ -4,9 +4,9 @@
 //! → equilibrium (Newton with continuation) → analysis (height, rim Fourier modes).
 
 pub mod analysis;
-pub mod geometry;
-pub mod energy;
-pub mod solve;
 pub mod design;
-pub mod scene;
+pub mod energy;
 pub mod forward;
+pub mod geometry;
+pub mod scene;
+pub mod solve;

@@ -54,16 +54,22 @@ pub enum SceneError {
 impl Scene {
     /// Meshes the design's domain and prepares the layer fields.
     pub fn new(design: &Design) -> Result<Scene, SceneError> {
-        design.validate().map_err(|e| SceneError::Design(e.to_string()))?;
+        design
+            .validate()
+            .map_err(|e| SceneError::Design(e.to_string()))?;
         let edge = design.mesh().edge_mm;
         let (mesh, coverage, center_vertex, rim, size) = match design {
             Design::Bilayer(b) => {
-                let cuts = b.pattern.gap().map_err(SceneError::Design)?.map(|gap| WedgeCuts {
-                    count: b.pattern.n_c,
-                    gap_rad: gap,
-                    inner_ratio: b.pattern.inner_ratio,
-                    phase_rad: b.pattern.phase_rad,
-                });
+                let cuts = b
+                    .pattern
+                    .gap()
+                    .map_err(SceneError::Design)?
+                    .map(|gap| WedgeCuts {
+                        count: b.pattern.n_c,
+                        gap_rad: gap,
+                        inner_ratio: b.pattern.inner_ratio,
+                        phase_rad: b.pattern.phase_rad,
+                    });
                 let d = disc_mesh(b.radius_mm, edge, cuts.as_ref())?;
                 (d.mesh, d.top_coverage, d.center_vertex, d.rim, b.radius_mm)
             }
@@ -73,7 +79,10 @@ impl Scene {
                     let cov = vec![1.0; d.mesh.faces.len()];
                     (d.mesh, cov, d.center_vertex, d.rim, radius_mm)
                 }
-                Domain::Strip { length_mm, width_mm } => {
+                Domain::Strip {
+                    length_mm,
+                    width_mm,
+                } => {
                     let m = strip_mesh(length_mm, width_mm, edge)?;
                     let target = [0.5 * length_mm, 0.0];
                     let center = nearest(&m.vertices, target);
@@ -83,7 +92,11 @@ impl Scene {
             },
         };
         let topology = Topology::new(&mesh)?;
-        let rim = if rim.is_empty() { topology.boundary_loop.clone() } else { rim };
+        let rim = if rim.is_empty() {
+            topology.boundary_loop.clone()
+        } else {
+            rim
+        };
         let pins = rigid_pins(&mesh.vertices, center_vertex)
             .ok_or_else(|| SceneError::Design("mesh too degenerate to pin rigid motions".into()))?;
         Ok(Scene {
@@ -112,24 +125,70 @@ impl Scene {
                 match stretched {
                     Stretched::Bottom => vec![
                         (
-                            LayerLaw::new(bottom.youngs_kpa, bottom.poisson, -bottom.thickness_mm / thin, 0.0, p, q, 0.0),
+                            LayerLaw::new(
+                                bottom.youngs_kpa,
+                                bottom.poisson,
+                                -bottom.thickness_mm / thin,
+                                0.0,
+                                p,
+                                q,
+                                0.0,
+                            ),
                             false,
                         ),
-                        (LayerLaw::new(top.youngs_kpa, top.poisson, 0.0, top.thickness_mm, 1.0, 0.0, 0.0), true),
+                        (
+                            LayerLaw::new(
+                                top.youngs_kpa,
+                                top.poisson,
+                                0.0,
+                                top.thickness_mm,
+                                1.0,
+                                0.0,
+                                0.0,
+                            ),
+                            true,
+                        ),
                     ],
                     Stretched::Top => vec![
                         (
-                            LayerLaw::new(bottom.youngs_kpa, bottom.poisson, -bottom.thickness_mm, 0.0, 1.0, 0.0, 0.0),
+                            LayerLaw::new(
+                                bottom.youngs_kpa,
+                                bottom.poisson,
+                                -bottom.thickness_mm,
+                                0.0,
+                                1.0,
+                                0.0,
+                                0.0,
+                            ),
                             true,
                         ),
-                        (LayerLaw::new(top.youngs_kpa, top.poisson, 0.0, top.thickness_mm / thin, p, q, 0.0), false),
+                        (
+                            LayerLaw::new(
+                                top.youngs_kpa,
+                                top.poisson,
+                                0.0,
+                                top.thickness_mm / thin,
+                                p,
+                                q,
+                                0.0,
+                            ),
+                            false,
+                        ),
                     ],
                 }
             }
             Design::Uniform(u) => {
                 let h = u.layer.thickness_mm;
                 vec![(
-                    LayerLaw::new(u.layer.youngs_kpa, u.layer.poisson, -0.5 * h, 0.5 * h, 1.0, 0.0, -param),
+                    LayerLaw::new(
+                        u.layer.youngs_kpa,
+                        u.layer.poisson,
+                        -0.5 * h,
+                        0.5 * h,
+                        1.0,
+                        0.0,
+                        -param,
+                    ),
                     false,
                 )]
             }

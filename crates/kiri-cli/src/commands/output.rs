@@ -8,7 +8,8 @@ use kiri_shell::forward::Simulation;
 
 /// Writes `shape.obj`, `shape.vtk` and `summary.json` of `sim` into `dir` (created if needed).
 pub fn write_simulation(dir: &Path, sim: &Simulation) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating output directory {}", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("creating output directory {}", dir.display()))?;
     let pos = sim.positions();
     let faces = &sim.scene.mesh.faces;
     write_obj(&dir.join("shape.obj"), &pos, faces).context("writing shape.obj")?;

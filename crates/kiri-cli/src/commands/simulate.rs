@@ -104,9 +104,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 let s = sim.summary();
                 eprintln!(
                     "converged: H = {:.4} mm (H/R = {:.4}), mode k = {}, stable = {}, {} faces, {} DOFs, {} Newton iterations, {:.3} s → {}",
-                    s.height_mm,
-                    s.height_over_size,
-                    s.mode_k,
+                    s.height_mm.unwrap_or(f64::NAN),
+                    s.height_over_size.unwrap_or(f64::NAN),
+                    s.mode_k.map(|k| k.to_string()).unwrap_or_else(|| "n/a".into()),
                     s.stable,
                     s.faces,
                     s.dofs,

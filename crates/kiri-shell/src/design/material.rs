@@ -18,13 +18,22 @@ impl LayerSpec {
     /// Checks the values are finite and physical; `what` names the layer in the message.
     pub fn validate(&self, what: &str) -> Result<(), String> {
         if !(self.thickness_mm.is_finite() && self.thickness_mm > 0.0) {
-            return Err(format!("{what}: thickness_mm must be > 0 (got {})", self.thickness_mm));
+            return Err(format!(
+                "{what}: thickness_mm must be > 0 (got {})",
+                self.thickness_mm
+            ));
         }
         if !(self.youngs_kpa.is_finite() && self.youngs_kpa > 0.0) {
-            return Err(format!("{what}: youngs_kpa must be > 0 (got {})", self.youngs_kpa));
+            return Err(format!(
+                "{what}: youngs_kpa must be > 0 (got {})",
+                self.youngs_kpa
+            ));
         }
         if !(self.poisson.is_finite() && self.poisson > -1.0 && self.poisson < 0.5) {
-            return Err(format!("{what}: poisson must lie in (-1, 0.5) (got {})", self.poisson));
+            return Err(format!(
+                "{what}: poisson must lie in (-1, 0.5) (got {})",
+                self.poisson
+            ));
         }
         Ok(())
     }

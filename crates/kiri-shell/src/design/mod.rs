@@ -238,7 +238,10 @@ impl Design {
                     )));
                 }
                 if b.lambda > 3.0 {
-                    return Err(inv(format!("lambda = {} is beyond the model's range (≤ 3)", b.lambda)));
+                    return Err(inv(format!(
+                        "lambda = {} is beyond the model's range (≤ 3)",
+                        b.lambda
+                    )));
                 }
                 b.layers.resolve().map_err(inv)?;
                 b.pattern.gap().map_err(inv)?;
@@ -251,12 +254,23 @@ impl Design {
                 match u.domain {
                     Domain::Disc { radius_mm } => {
                         if !(radius_mm.is_finite() && radius_mm > 0.0) {
-                            return Err(inv(format!("domain.disc.radius_mm must be > 0 (got {radius_mm})")));
+                            return Err(inv(format!(
+                                "domain.disc.radius_mm must be > 0 (got {radius_mm})"
+                            )));
                         }
                     }
-                    Domain::Strip { length_mm, width_mm } => {
-                        if !(length_mm.is_finite() && length_mm > 0.0 && width_mm.is_finite() && width_mm > 0.0) {
-                            return Err(inv("domain.strip: length_mm and width_mm must be > 0".into()));
+                    Domain::Strip {
+                        length_mm,
+                        width_mm,
+                    } => {
+                        if !(length_mm.is_finite()
+                            && length_mm > 0.0
+                            && width_mm.is_finite()
+                            && width_mm > 0.0)
+                        {
+                            return Err(inv(
+                                "domain.strip: length_mm and width_mm must be > 0".into()
+                            ));
                         }
                     }
                 }
@@ -362,6 +376,10 @@ mod tests {
             r#"{"kind":"bilayer","radius_mm":20,"layers":"nope","lambda":1.1}"#,
         )
         .unwrap();
-        assert!(r.validate().unwrap_err().to_string().contains("unknown layers preset"));
+        assert!(r
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("unknown layers preset"));
     }
 }

@@ -45,7 +45,10 @@ impl Pattern {
             return Ok(None);
         }
         if !(self.inner_ratio.is_finite() && self.inner_ratio > 0.0 && self.inner_ratio < 1.0) {
-            return Err(format!("pattern.inner_ratio must lie in (0, 1) (got {})", self.inner_ratio));
+            return Err(format!(
+                "pattern.inner_ratio must lie in (0, 1) (got {})",
+                self.inner_ratio
+            ));
         }
         let dtheta = match (self.gap_rad, self.alpha) {
             (Some(g), None) => g,
@@ -53,7 +56,8 @@ impl Pattern {
                 if !(a.is_finite() && a > 0.0 && a < 1.0) {
                     return Err(format!("pattern.alpha must lie in (0, 1) (got {a})"));
                 }
-                2.0 * std::f64::consts::PI * a / (self.n_c as f64 * (1.0 - self.inner_ratio.powi(2)))
+                2.0 * std::f64::consts::PI * a
+                    / (self.n_c as f64 * (1.0 - self.inner_ratio.powi(2)))
             }
             (Some(_), Some(_)) => return Err("pattern: give gap_rad or alpha, not both".into()),
             (None, None) => return Err("pattern: n_c > 0 needs gap_rad or alpha".into()),
@@ -94,13 +98,25 @@ mod tests {
         let a = removed_fraction(10, 0.1, 0.4);
         assert!((a - 0.84 / (2.0 * std::f64::consts::PI)).abs() < 1e-15);
         assert!((a - 0.134).abs() < 5e-4);
-        let p = Pattern { n_c: 10, gap_rad: None, alpha: Some(a), inner_ratio: 0.4, phase_rad: 0.0 };
+        let p = Pattern {
+            n_c: 10,
+            gap_rad: None,
+            alpha: Some(a),
+            inner_ratio: 0.4,
+            phase_rad: 0.0,
+        };
         assert!((p.gap().unwrap().unwrap() - 0.1).abs() < 1e-14);
     }
 
     #[test]
     fn overlapping_gaps_rejected() {
-        let p = Pattern { n_c: 10, gap_rad: Some(0.7), alpha: None, inner_ratio: 0.4, phase_rad: 0.0 };
+        let p = Pattern {
+            n_c: 10,
+            gap_rad: Some(0.7),
+            alpha: None,
+            inner_ratio: 0.4,
+            phase_rad: 0.0,
+        };
         assert!(p.gap().unwrap_err().contains("overlap"));
     }
 }

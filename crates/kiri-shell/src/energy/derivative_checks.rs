@@ -11,7 +11,10 @@ use super::shell::{Shell, NO_DOF};
 pub(crate) struct Rng(u64);
 impl Rng {
     pub(crate) fn new(seed: u64) -> Rng {
-        Rng(seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407) | 1)
+        Rng(seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407)
+            | 1)
     }
     pub(crate) fn uniform(&mut self) -> f64 {
         self.0 ^= self.0 << 13;
@@ -38,7 +41,14 @@ fn scenes() -> Vec<(Scene, f64)> {
             "mesh":{"edge_mm":1.5}}"#,
     )
     .unwrap();
+    let strip: Design = serde_json::from_str(
+        r#"{"kind":"uniform","domain":{"strip":{"length_mm":8,"width_mm":1.5}},
+            "layer":{"thickness_mm":0.2,"youngs_kpa":300,"poisson":0.3},"kappa0_per_mm":0.1,
+            "mesh":{"edge_mm":0.75}}"#,
+    )
+    .unwrap();
     vec![
+        (Scene::new(&strip).unwrap(), 0.1),
         (Scene::new(&bilayer).unwrap(), 1.2),
         (Scene::new(&linear).unwrap(), 1.2),
         (Scene::new(&uniform).unwrap(), 0.1),
@@ -115,8 +125,14 @@ fn gradient_and_hessian_match_central_differences() {
             }
         }
         // Central differences: truncation O(ε²·|f'''|), round-off O(1e-16·|E|/ε).
-        assert!(max_g_err <= 1e-6 * gnorm.max(1.0), "gradient error {max_g_err:.3e} vs |g| {gnorm:.3e}");
-        assert!(max_h_err <= 1e-6 * h_scale, "Hessian error {max_h_err:.3e} vs scale {h_scale:.3e}");
+        assert!(
+            max_g_err <= 1e-6 * gnorm.max(1.0),
+            "gradient error {max_g_err:.3e} vs |g| {gnorm:.3e}"
+        );
+        assert!(
+            max_h_err <= 1e-6 * h_scale,
+            "Hessian error {max_h_err:.3e} vs scale {h_scale:.3e}"
+        );
         // Symmetry.
         for i in 0..n {
             for j in 0..i {
@@ -173,7 +189,106 @@ fn flat_reference_is_stress_free_at_rest() {
         }
         let scale = shell.energy(&y).unwrap();
         let gmax = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        assert!(e.abs() < 1e-12 * scale, "rest energy {e:.3e} vs scale {scale:.3e}");
-        assert!(gmax < 1e-10 * scale, "rest gradient {gmax:.3e} vs scale {scale:.3e}");
+        assert!(
+            e.abs() < 1e-12 * scale,
+            "rest energy {e:.3e} vs scale {scale:.3e}"
+        );
+        assert!(
+            gmax < 1e-10 * scale,
+            "rest gradient {gmax:.3e} vs scale {scale:.3e}"
+        );
+    }
+}
+
+#[test]
+#[ignore]
+fn debug_strip_spectrum() {
+    let (scene, _) = scenes().remove(0);
+    let shell = scene.shell_at(0.0).unwrap();
+    let x = shell.flat_state();
+    let h = dense_hessian(&shell, &x);
+    let n = shell.n_dofs();
+    let free: Vec<usize> = (0..n).filter(|g| !scene.pins.contains(g)).collect();
+    let m = nalgebra::DMatrix::from_fn(free.len(), free.len(), |i, j| h[free[i]][free[j]]);
+    let eig = m.clone().symmetric_eigen();
+    let mut ev: Vec<(f64, usize)> = eig.eigenvalues.iter().cloned().zip(0..).collect();
+    ev.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (v, i) in ev.iter().take(8) {
+        let vec = eig.eigenvectors.column(*i);
+        let (mut pos, mut th) = (0.0, 0.0);
+        for (k, &g) in free.iter().enumerate() {
+            if g < 3 * shell.n_vertices() {
+                pos += vec[k] * vec[k]
+            } else {
+                th += vec[k] * vec[k]
+            }
+        }
+        eprintln!("eig {v:.3e}: position part {pos:.3}, angle part {th:.3}");
+    }
+    eprintln!("max {:.3e}", ev.last().unwrap().0);
+}
+
+#[test]
+#[ignore]
+fn debug_strip_newton_direction() {
+    let d: Design = serde_json::from_str(
+        r#"{"kind":"uniform","domain":{"strip":{"length_mm":40,"width_mm":1.5}},
+            "layer":{"thickness_mm":0.2,"youngs_kpa":300,"poisson":0.3},"kappa0_per_mm":0.00015,
+            "mesh":{"edge_mm":0.75}}"#,
+    )
+    .unwrap();
+    let scene = Scene::new(&d).unwrap();
+    let shell = scene.shell_at(0.00015).unwrap();
+    let x = shell.flat_state();
+    let n = shell.n_dofs();
+    let h = dense_hessian(&shell, &x);
+    let mut g = vec![0.0; n];
+    shell.evaluate(&x, &mut g, None).unwrap();
+    let free: Vec<usize> = (0..n).filter(|g| !scene.pins.contains(g)).collect();
+    let m = nalgebra::DMatrix::from_fn(free.len(), free.len(), |i, j| h[free[i]][free[j]]);
+    let rhs = nalgebra::DVector::from_fn(free.len(), |i, _| -g[free[i]]);
+    let p = m.clone().lu().solve(&rhs).unwrap();
+    let mut dir = vec![0.0; n];
+    for (k, &gi) in free.iter().enumerate() {
+        dir[gi] = p[k];
+    }
+    let e0 = shell.energy(&x).unwrap();
+    let php: f64 = (p.transpose() * &m * &p)[(0, 0)];
+    for eps in [1e-1, 1e-2, 1e-3, 1e-4] {
+        let ep = shell
+            .energy(
+                &x.iter()
+                    .zip(&dir)
+                    .map(|(a, b)| a + eps * b)
+                    .collect::<Vec<_>>(),
+            )
+            .unwrap();
+        let em = shell
+            .energy(
+                &x.iter()
+                    .zip(&dir)
+                    .map(|(a, b)| a - eps * b)
+                    .collect::<Vec<_>>(),
+            )
+            .unwrap();
+        eprintln!("eps {eps:.0e}: FD second derivative {:.6e} vs pHp {php:.6e}; FD slope {:.6e} vs g.p {:.6e}",
+            (ep - 2.0 * e0 + em) / (eps * eps), (ep - em) / (2.0 * eps), -rhs.dot(&p));
+    }
+    // Which DOFs carry the step?
+    let nv = shell.n_vertices();
+    let mut big: Vec<(f64, usize)> = dir.iter().map(|v| v.abs()).zip(0..).collect();
+    big.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (v, i) in big.iter().take(6) {
+        if *i < 3 * nv {
+            let r = shell.reference[i / 3];
+            eprintln!(
+                "dof {i} (vertex {} comp {}, at {:?}) step {v:.3e}",
+                i / 3,
+                i % 3,
+                r
+            );
+        } else {
+            eprintln!("dof {i} (edge {}) step {v:.3e}", i - 3 * nv);
+        }
     }
 }

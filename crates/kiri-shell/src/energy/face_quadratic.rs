@@ -6,20 +6,25 @@
 //! `e₁ = E₂ = q₁ − q₀`, `e₂ = −E₁ = q₂ − q₀` a symmetric form with edge values `xᵢ`
 //! has components `x₁₁ = x₂, x₂₂ = x₁, x₁₂ = (x₁ + x₂ − x₀)/2`. Because every layer law
 //! is St Venant–Kirchhoff and the strain is affine in `(a, b)`, the face energy is
-//! exactly `E(s) = c + kᵀ s + ½ sᵀ K s` with `K`, `k`, `c` fixed by the rest state.
+//! exactly quadratic in `s`. It is stored expanded about the flat reference state `s̄`
+//! (`ds = s − s̄`): `E = c + kᵀ ds + ½ dsᵀ K ds`, so that small strains are not lost to
+//! cancellation between large terms (the membrane energy of a strain ε is O(ε²) and would
+//! drown in round-off of O(1e-16) relative to `K s̄²` in the plain expansion).
 
 use super::layer_law::{LayerLaw, Mat2};
 
-/// Coefficients of one face's energy `E(s) = c + kᵀs + ½ sᵀKs` (kPa·mm³ when `s` is in mm²
-/// and mm).
+/// Coefficients of one face's energy `E(s) = c + kᵀds + ½ dsᵀK ds`, `ds = s − s̄`
+/// (kPa·mm³ when `s` is in mm² and mm).
 #[derive(Clone, Debug)]
 pub struct FaceQuadratic {
     /// Hessian of the energy in `s` (row-major 6×6).
     pub k_mat: [[f64; 6]; 6],
-    /// Gradient of the energy in `s` at `s = 0`.
+    /// Gradient of the energy in `s` at `s̄`.
     pub k_vec: [f64; 6],
-    /// Energy at `s = 0`.
+    /// Energy at `s̄`.
     pub c: f64,
+    /// The flat reference state's strain measures `s̄ = (l̄₀², l̄₁², l̄₂², 0, 0, 0)`.
+    pub s_ref: [f64; 6],
 }
 
 /// Edge-value basis: the 2×2 form whose edge values are the unit vector `m`.
@@ -90,6 +95,7 @@ impl FaceQuadratic {
             k_mat: [[0.0; 6]; 6],
             k_vec: [0.0; 6],
             c: 0.0,
+            s_ref: [ref_l2[0], ref_l2[1], ref_l2[2], 0.0, 0.0, 0.0],
         };
         for (law, weight) in layers {
             if *weight == 0.0 {
@@ -97,8 +103,8 @@ impl FaceQuadratic {
             }
             let w = weight * area;
             let (z0, z1, z2) = law.moments();
-            // M0 = C0 + Σ s_m D_m,  M1 = C1 + Σ s_m F_m.
-            let c0 = scale(&id, law.q - 0.5 * law.p);
+            // About s̄: M0 = C0 + Σ ds_m D_m, M1 = C1 + Σ ds_m F_m (G(s̄) = 0, H(s̄) = 0).
+            let c0 = scale(&id, law.q);
             let c1 = scale(&id, law.r);
             let mut d = [zero; 6];
             let mut f = [zero; 6];
@@ -127,27 +133,38 @@ impl FaceQuadratic {
     /// Energy at `s`.
     #[inline]
     pub fn energy(&self, s: &[f64; 6]) -> f64 {
-        let mut e = self.c;
+        let ds = self.deviation(s);
+        let mut e = 0.0;
         for m in 0..6 {
             let mut ks = 0.0;
             for n in 0..6 {
-                ks += self.k_mat[m][n] * s[n];
+                ks += self.k_mat[m][n] * ds[n];
             }
-            e += s[m] * (self.k_vec[m] + 0.5 * ks);
+            e += ds[m] * (self.k_vec[m] + 0.5 * ks);
         }
-        e
+        self.c + e
     }
 
-    /// Gradient `∂E/∂s = k + K s`.
+    /// Gradient `∂E/∂s = k + K ds`.
     #[inline]
     pub fn gradient(&self, s: &[f64; 6]) -> [f64; 6] {
+        let ds = self.deviation(s);
         let mut g = self.k_vec;
         for m in 0..6 {
             for n in 0..6 {
-                g[m] += self.k_mat[m][n] * s[n];
+                g[m] += self.k_mat[m][n] * ds[n];
             }
         }
         g
+    }
+
+    #[inline]
+    fn deviation(&self, s: &[f64; 6]) -> [f64; 6] {
+        let mut ds = *s;
+        for m in 0..3 {
+            ds[m] -= self.s_ref[m];
+        }
+        ds
     }
 }
 

@@ -42,7 +42,12 @@ pub struct FaceState {
 pub struct DegenerateFace;
 
 #[inline]
-fn signed_bending_angle(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>, d: &Vector3<f64>) -> f64 {
+fn signed_bending_angle(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    c: &Vector3<f64>,
+    d: &Vector3<f64>,
+) -> f64 {
     let nf = (a - c).cross(&(b - c));
     let ng = (b - d).cross(&(a - d));
     let e = b - a;

@@ -143,9 +143,24 @@ impl Shell {
         &self,
         x: &[f64],
         grad: &mut [f64],
+        hess_sink: Option<&mut dyn FnMut(usize, &LocalHess)>,
+    ) -> Result<f64, ShellError> {
+        self.evaluate_with_magnitude(x, grad, None, hess_sink)
+    }
+
+    /// As [`Shell::evaluate`], also accumulating `Σ_faces |local gradient|` per DOF into
+    /// `grad_abs` when given: the scale of the round-off in the summed gradient.
+    pub fn evaluate_with_magnitude(
+        &self,
+        x: &[f64],
+        grad: &mut [f64],
+        mut grad_abs: Option<&mut [f64]>,
         mut hess_sink: Option<&mut dyn FnMut(usize, &LocalHess)>,
     ) -> Result<f64, ShellError> {
         grad.iter_mut().for_each(|g| *g = 0.0);
+        if let Some(ga) = grad_abs.as_mut() {
+            ga.iter_mut().for_each(|g| *g = 0.0);
+        }
         let want_hess = hess_sink.is_some();
         let nf = self.faces.len();
         let mut energy = 0.0;
@@ -167,13 +182,18 @@ impl Shell {
                 });
             for (i, out) in block[..end - start].iter().enumerate() {
                 let f = start + i;
-                energy += out
-                    .energy
-                    .map_err(|_| ShellError::Degenerate { face: f })?;
+                energy += out.energy.map_err(|_| ShellError::Degenerate { face: f })?;
                 let st = &self.stencils[f];
                 for r in 0..21 {
                     if st[r] != NO_DOF {
                         grad[st[r]] += out.grad[r];
+                    }
+                }
+                if let Some(ga) = grad_abs.as_mut() {
+                    for r in 0..21 {
+                        if st[r] != NO_DOF {
+                            ga[st[r]] += out.grad[r].abs();
+                        }
                     }
                 }
                 if let Some(sink) = hess_sink.as_mut() {

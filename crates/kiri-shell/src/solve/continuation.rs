@@ -13,7 +13,7 @@ use crate::energy::shell::Shell;
 pub struct ContinuationSettings {
     /// Largest parameter step; `None` = try the whole way at once [None].
     pub max_step: Option<f64>,
-    /// Smallest step before giving up [1e-5].
+    /// Smallest step before giving up [1e-4].
     pub min_step: f64,
     /// Newton iterations at or below which the next step grows [6].
     pub fast_iterations: usize,
@@ -27,7 +27,7 @@ impl Default for ContinuationSettings {
     fn default() -> Self {
         ContinuationSettings {
             max_step: None,
-            min_step: 1e-5,
+            min_step: 1e-4,
             fast_iterations: 6,
             growth: 1.6,
             step_iterations: 40,
@@ -94,7 +94,11 @@ pub fn continue_to(
     progress: &mut dyn FnMut(&ContinuationStep),
 ) -> Result<ContinuationReport, ContinuationError> {
     let span = t1 - t0;
-    let mut step = settings.max_step.map(|m| m.min(span.abs())).unwrap_or(span.abs()) * span.signum();
+    let mut step = settings
+        .max_step
+        .map(|m| m.min(span.abs()))
+        .unwrap_or(span.abs())
+        * span.signum();
     let min_step = settings.min_step.max(1e-14 * t1.abs().max(1.0));
     let mut t = t0;
     let mut prev: Option<(f64, Vec<f64>)> = None;
@@ -104,7 +108,11 @@ pub fn continue_to(
     let mut timings = NewtonTimings::default();
     let saved_cap = newton.settings.max_iterations;
     let result = loop {
-        let t_next = if (t1 - t - step) * span.signum() <= 0.0 { t1 } else { t + step };
+        let t_next = if (t1 - t - step) * span.signum() <= 0.0 {
+            t1
+        } else {
+            t + step
+        };
         let shell = shell_at(t_next);
         // Secant predictor from the last two equilibria.
         let mut trial = x.clone();

@@ -60,18 +60,25 @@ impl LdltSolver {
     /// sequentially (fastest on this problem size), more uses rayon.
     pub fn new(pattern: &SparsePattern, threads: usize) -> Result<LdltSolver, LinearError> {
         let n = pattern.n;
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
+        let sym =
+            SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
         };
-        let symbolic = factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, params)
-            .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
-        let par = if threads <= 1 { Par::Seq } else { Par::rayon(threads) };
+        let symbolic =
+            factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, params)
+                .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
+        let par = if threads <= 1 {
+            Par::Seq
+        } else {
+            Par::rayon(threads)
+        };
         let req = symbolic
             .factorize_numeric_ldlt_scratch::<f64>(par, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, par));
-        let mem = MemBuffer::try_new(req).map_err(|_| LinearError::Symbolic("out of memory".into()))?;
+        let mem =
+            MemBuffer::try_new(req).map_err(|_| LinearError::Symbolic("out of memory".into()))?;
         let l_values = vec![0.0; symbolic.len_val()];
         Ok(LdltSolver {
             symbolic,
@@ -105,7 +112,12 @@ impl LdltSolver {
 
     /// Factorizes `A + rel·diag(|A|)` (a unit-consistent shift, `floor` the smallest
     /// diagonal magnitude used) and returns the inertia of the shifted matrix.
-    pub fn factorize_relative(&mut self, values: &[f64], rel: f64, floor: f64) -> Result<Inertia, LinearError> {
+    pub fn factorize_relative(
+        &mut self,
+        values: &[f64],
+        rel: f64,
+        floor: f64,
+    ) -> Result<Inertia, LinearError> {
         self.shifted.copy_from_slice(values);
         if rel != 0.0 {
             for &p in &self.diag_pos {
@@ -146,7 +158,10 @@ impl LdltSolver {
     fn inertia(&self) -> Inertia {
         let mut out = Inertia::default();
         if let SymbolicCholeskyRaw::Supernodal(sn) = self.symbolic.raw() {
-            let sref = faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef::new(sn, &self.l_values);
+            let sref = faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef::new(
+                sn,
+                &self.l_values,
+            );
             for s in 0..sn.n_supernodes() {
                 let node = sref.supernode(s);
                 let val = node.val();

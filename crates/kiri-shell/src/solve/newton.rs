@@ -12,6 +12,10 @@ use super::linear::{Inertia, LdltSolver, LinearError};
 use super::sparse_pattern::SparsePattern;
 use crate::energy::shell::{Shell, ShellError, NO_DOF};
 
+/// The tolerance never asks for less than this many machine epsilons times the summed
+/// magnitude of the per-face gradient contributions (the round-off level of the gradient).
+pub const ROUNDOFF_FACTOR: f64 = 1000.0;
+
 /// Settings of the Newton solver (defaults in brackets).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
@@ -131,12 +135,17 @@ pub struct NewtonSolver {
     ldlt: LdltSolver,
     values: Vec<f64>,
     grad: Vec<f64>,
+    grad_abs: Vec<f64>,
     last_shift: f64,
 }
 
 impl NewtonSolver {
     /// Prepares the solver for `shell` with the given pinned global DOFs.
-    pub fn new(shell: &Shell, pinned: &[usize], settings: NewtonSettings) -> Result<Self, LinearError> {
+    pub fn new(
+        shell: &Shell,
+        pinned: &[usize],
+        settings: NewtonSettings,
+    ) -> Result<Self, LinearError> {
         let n = shell.n_dofs();
         let mut free = vec![0usize; n];
         let mut free_dofs = Vec::with_capacity(n);
@@ -159,6 +168,7 @@ impl NewtonSolver {
             ldlt,
             values,
             grad: vec![0.0; n],
+            grad_abs: vec![0.0; n],
             last_shift: 0.0,
         })
     }
@@ -190,7 +200,19 @@ impl NewtonSolver {
         let mut sink = |f: usize, h: &crate::energy::midedge_face::LocalHess| {
             pattern.scatter_face(f, h.as_slice(), values);
         };
-        shell.evaluate(x, &mut self.grad, Some(&mut sink))
+        shell.evaluate_with_magnitude(x, &mut self.grad, Some(&mut self.grad_abs), Some(&mut sink))
+    }
+
+    /// Round-off floor of the free-DOF gradient norm: `ROUNDOFF · |Σ_faces |g_f||`.
+    fn residual_floor(&self) -> f64 {
+        ROUNDOFF_FACTOR
+            * f64::EPSILON
+            * self
+                .free_dofs
+                .iter()
+                .map(|&g| self.grad_abs[g] * self.grad_abs[g])
+                .sum::<f64>()
+                .sqrt()
     }
 
     /// Factorizes the current Hessian at shift 0 and returns its inertia.
@@ -206,7 +228,12 @@ impl NewtonSolver {
 
     /// Minimizes the energy from `x` (updated in place) to `|g| ≤ rel_tol·g_ref`
     /// (`g_ref = None`: the initial residual).
-    pub fn solve(&mut self, shell: &Shell, x: &mut [f64], g_ref: Option<f64>) -> Result<NewtonReport, NewtonError> {
+    pub fn solve(
+        &mut self,
+        shell: &Shell,
+        x: &mut [f64],
+        g_ref: Option<f64>,
+    ) -> Result<NewtonReport, NewtonError> {
         let s = self.settings.clone();
         let mut timings = NewtonTimings::default();
         let mut factorizations = 0;
@@ -223,7 +250,7 @@ impl NewtonSolver {
                 return Err(NewtonError::NonFinite { iteration });
             }
             let g_ref = *reference.get_or_insert(residual);
-            let target = s.rel_tol * g_ref;
+            let target = (s.rel_tol * g_ref).max(self.residual_floor());
             if residual <= target {
                 let t1 = Instant::now();
                 let inertia = self.ldlt.factorize(&self.values, 0.0);
@@ -255,62 +282,100 @@ impl NewtonSolver {
                     target,
                 });
             }
-            // Factorize, shifting until positive definite.
-            let t1 = Instant::now();
+            // Factorize (shifting until positive definite), solve, line search. If the
+            // line search fails, retry with a larger shift (a shorter, more gradient-like step).
             let floor = 1e-8 * self.diag_scale();
-            let mut shift = 0.0;
-            loop {
-                factorizations += 1;
-                match self.ldlt.factorize_relative(&self.values, shift, floor) {
-                    Ok(inertia) if inertia.negative == 0 && inertia.zero == 0 => break,
-                    Ok(_) | Err(LinearError::ZeroPivot { .. }) => {
-                        shift = if shift == 0.0 {
-                            (self.last_shift * 0.25).max(1e-6)
-                        } else {
-                            shift * 4.0
-                        };
-                        if shift > 1e8 {
-                            return Err(NewtonError::LineSearch { iteration, residual });
+            let mut min_shift = 0.0;
+            let mut accepted = false;
+            for _attempt in 0..8 {
+                let t1 = Instant::now();
+                let mut shift = min_shift;
+                loop {
+                    factorizations += 1;
+                    match self.ldlt.factorize_relative(&self.values, shift, floor) {
+                        Ok(inertia) if inertia.negative == 0 && inertia.zero == 0 => break,
+                        Ok(_) | Err(LinearError::ZeroPivot { .. }) => {
+                            shift = if shift == 0.0 {
+                                (self.last_shift * 0.25).max(1e-6)
+                            } else {
+                                shift * 4.0
+                            };
+                            if shift > 1e8 {
+                                return Err(NewtonError::LineSearch {
+                                    iteration,
+                                    residual,
+                                });
+                            }
+                        }
+                        Err(e) => return Err(e.into()),
+                    }
+                }
+                self.last_shift = shift;
+                timings.factorization_s += t1.elapsed().as_secs_f64();
+                let t2 = Instant::now();
+                for (k, &g) in self.free_dofs.iter().enumerate() {
+                    step[k] = -self.grad[g];
+                }
+                self.ldlt.solve_in_place(&mut step)?;
+                timings.solve_s += t2.elapsed().as_secs_f64();
+                let slope: f64 = self
+                    .free_dofs
+                    .iter()
+                    .zip(&step)
+                    .map(|(&g, p)| self.grad[g] * p)
+                    .sum();
+                min_shift = (shift * 16.0).max(1e-3);
+                if !(slope < 0.0) {
+                    continue;
+                }
+                // Backtracking line search.
+                let t3 = Instant::now();
+                let mut alpha = 1.0;
+                let tol_e = 1e-12 * energy.abs().max(1e-300);
+                for _ in 0..=s.max_backtracks {
+                    trial.copy_from_slice(x);
+                    for (k, &g) in self.free_dofs.iter().enumerate() {
+                        trial[g] += alpha * step[k];
+                    }
+                    if let Ok(e_new) = shell.energy(&trial) {
+                        if e_new.is_finite() && e_new <= energy + s.armijo * alpha * slope + tol_e {
+                            accepted = true;
+                            break;
                         }
                     }
-                    Err(e) => return Err(e.into()),
+                    alpha *= 0.5;
                 }
-            }
-            self.last_shift = shift;
-            timings.factorization_s += t1.elapsed().as_secs_f64();
-            let t2 = Instant::now();
-            for (k, &g) in self.free_dofs.iter().enumerate() {
-                step[k] = -self.grad[g];
-            }
-            self.ldlt.solve_in_place(&mut step)?;
-            timings.solve_s += t2.elapsed().as_secs_f64();
-            let slope: f64 = self
-                .free_dofs
-                .iter()
-                .zip(&step)
-                .map(|(&g, p)| self.grad[g] * p)
-                .sum();
-            // Backtracking line search.
-            let t3 = Instant::now();
-            let mut alpha = 1.0;
-            let tol_e = 1e-12 * energy.abs().max(1e-300);
-            let mut accepted = false;
-            for _ in 0..=s.max_backtracks {
-                trial.copy_from_slice(x);
-                for (k, &g) in self.free_dofs.iter().enumerate() {
-                    trial[g] += alpha * step[k];
-                }
-                if let Ok(e_new) = shell.energy(&trial) {
-                    if e_new.is_finite() && e_new <= energy + s.armijo * alpha * slope + tol_e {
-                        accepted = true;
-                        break;
+                timings.line_search_s += t3.elapsed().as_secs_f64();
+                if std::env::var_os("KIRI_DEBUG").is_some() {
+                    let e_full = {
+                        trial.copy_from_slice(x);
+                        for (k, &g) in self.free_dofs.iter().enumerate() {
+                            trial[g] += step[k];
+                        }
+                        shell.energy(&trial).unwrap_or(f64::NAN)
+                    };
+                    eprintln!("  slope {slope:.3e}, alpha {alpha:.3e}, E(full) - E = {:.3e}, |p|max = {:.3e}", e_full - energy,
+                        step.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+                    trial.copy_from_slice(x);
+                    for (k, &g) in self.free_dofs.iter().enumerate() {
+                        trial[g] += alpha * step[k];
                     }
                 }
-                alpha *= 0.5;
+                if accepted {
+                    break;
+                }
             }
-            timings.line_search_s += t3.elapsed().as_secs_f64();
             if !accepted {
-                return Err(NewtonError::LineSearch { iteration, residual });
+                return Err(NewtonError::LineSearch {
+                    iteration,
+                    residual,
+                });
+            }
+            if std::env::var_os("KIRI_DEBUG").is_some() {
+                eprintln!(
+                    "newton {iteration}: E = {energy:.12e}, |g| = {residual:.3e}, shift = {:.2e}",
+                    self.last_shift
+                );
             }
             x.copy_from_slice(&trial);
             iteration += 1;

@@ -70,7 +70,9 @@ impl SparsePattern {
                         continue;
                     }
                     let col = &row_idx[col_ptr[c]..col_ptr[c + 1]];
-                    let k = col.binary_search(&r).expect("pattern holds every stencil pair");
+                    let k = col
+                        .binary_search(&r)
+                        .expect("pattern holds every stencil pair");
                     scatter.push(((lr * 21 + lc) as u16, (col_ptr[c] + k) as u32));
                 }
             }
