@@ -1,13 +1,136 @@
-//! `kiri-design bench`: the forward-solver benchmark (placeholder until filled).
+//! `kiri-design bench`: forward-solver benchmark. Times the uniform disc (R = 20 mm,
+//! h = 2.1 mm, E = 300 kPa, ν = 0.45, κ0 = 0.025/mm) at about 1k, 4k and 8k faces and the
+//! paper's kirigami disc (paper-vhb, n_c = 10, r̄ = 0.4, dθ = 0.1) at λ = 1.05, 1.15, 1.25,
+//! one thread, and writes a Markdown report.
 
-use anyhow::Result;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
 use clap::Args;
+use kiri_mesh::write_atomic;
+use kiri_shell::design::Design;
+use kiri_shell::forward::{simulate, Simulation};
 
-/// Benchmark arguments.
+/// Forward-solver benchmark (build with --release). Single-threaded; writes a Markdown table.
 #[derive(Args)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    /// Report file to write.
+    #[arg(long, default_value = "results/forward_benchmark.md")]
+    pub out: PathBuf,
+    /// Mesh edge length (mm) of the kirigami runs.
+    #[arg(long, default_value_t = 0.62)]
+    pub kirigami_edge_mm: f64,
+    /// Skip the kirigami runs (uniform disc only).
+    #[arg(long)]
+    pub skip_kirigami: bool,
+}
+
+fn uniform(edge: f64) -> Design {
+    serde_json::from_str(&format!(
+        r#"{{"kind":"uniform","domain":{{"disc":{{"radius_mm":20}}}},
+            "layer":{{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45}},
+            "kappa0_per_mm":0.025,"mesh":{{"edge_mm":{edge}}}}}"#
+    ))
+    .expect("built-in design")
+}
+
+fn kirigami(edge: f64, lambda: f64) -> Design {
+    serde_json::from_str(&format!(
+        r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb",
+            "pattern":{{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}},"lambda":{lambda},
+            "mesh":{{"edge_mm":{edge}}}}}"#
+    ))
+    .expect("built-in design")
+}
+
+fn run_one(d: &Design) -> Result<Simulation> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    Ok(pool.install(|| simulate(d, &mut |_| {}))?)
+}
 
 /// Runs the benchmark.
-pub fn run(_a: BenchArgs) -> Result<()> {
-    anyhow::bail!("not implemented yet")
+pub fn run(a: BenchArgs) -> Result<()> {
+    let mut md = String::new();
+    writeln!(md, "# Forward-solver benchmark\n")?;
+    writeln!(
+        md,
+        "Regenerate: `cargo run --release -p kiri-cli -- bench --out results/forward_benchmark.md` \
+         (one thread, this machine; numbers vary with load — compare ratios within one run).\n"
+    )?;
+    writeln!(
+        md,
+        "Convergence: free-DOF gradient norm ≤ 1e-8 × that of the flat state at the target load.\n"
+    )?;
+    writeln!(
+        md,
+        "## Uniform disc (R = 20 mm, h = 2.1 mm, E = 300 kPa, ν = 0.45, κ0 = 0.025/mm)\n"
+    )?;
+    writeln!(
+        md,
+        "| edge (mm) | faces | DOFs | Newton it. | factorizations | total (s) | assembly / it. (ms) | factorization / it. (ms) | solve / it. (ms) | line search (s) | H (mm) |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|")?;
+    for edge in [1.75, 0.87, 0.62] {
+        eprintln!("uniform disc, edge {edge} mm ...");
+        let sim = run_one(&uniform(edge))?;
+        let s = sim.summary();
+        let it = s.newton_iterations.max(1) as f64;
+        let t = s.timings;
+        writeln!(
+            md,
+            "| {edge} | {} | {} | {} | {} | {:.3} | {:.1} | {:.1} | {:.1} | {:.3} | {:.4} |",
+            s.faces,
+            s.dofs,
+            s.newton_iterations,
+            sim.continuation.last.factorizations,
+            s.wall_s,
+            1e3 * t.assembly_s / it,
+            1e3 * t.factorization_s / it,
+            1e3 * t.solve_s / it,
+            t.line_search_s,
+            s.height_mm.unwrap_or(f64::NAN)
+        )?;
+    }
+    if !a.skip_kirigami {
+        writeln!(
+            md,
+            "\n## Paper kirigami disc (paper-vhb, R = 20 mm, n_c = 10, r̄ = 0.4, dθ = 0.1, edge {} mm)\n",
+            a.kirigami_edge_mm
+        )?;
+        writeln!(
+            md,
+            "| λ | faces | DOFs | continuation steps | rejected | Newton it. | total (s) | H/R | mode k | stable | negative eigenvalues |"
+        )?;
+        writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|")?;
+        for lambda in [1.05, 1.15, 1.25] {
+            eprintln!("kirigami disc, λ = {lambda} ...");
+            match run_one(&kirigami(a.kirigami_edge_mm, lambda)) {
+                Ok(sim) => {
+                    let s = sim.summary();
+                    writeln!(
+                        md,
+                        "| {lambda} | {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} |",
+                        s.faces,
+                        s.dofs,
+                        s.continuation_steps,
+                        s.rejected_steps,
+                        s.newton_iterations,
+                        s.wall_s,
+                        s.height_over_size.unwrap_or(f64::NAN),
+                        s.mode_k.unwrap_or(0),
+                        s.stable,
+                        s.negative_eigenvalues
+                    )?;
+                }
+                Err(e) => writeln!(md, "| {lambda} | failed: {e} |||||||||")?,
+            }
+        }
+    }
+    if let Some(dir) = a.out.parent() {
+        std::fs::create_dir_all(dir).ok();
+    }
+    write_atomic(&a.out, md.as_bytes()).with_context(|| format!("writing {}", a.out.display()))?;
+    print!("{md}");
+    Ok(())
 }

@@ -1,0 +1,146 @@
+//! End-to-end runs of `kiri-design simulate`: files written, summary fields, and clear
+//! errors on bad input without partial output.
+
+use std::path::Path;
+use std::process::Command;
+
+use kiri_design_e2e::{kiri_design, scratch_dir};
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(kiri_design())
+        .args(args)
+        .output()
+        .expect("running kiri-design")
+}
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn simulate_writes_shape_vtk_and_summary() {
+    let out = scratch_dir("simulate_ok");
+    let design = root().join("targets/designs/paper-uncut.json");
+    let o = run(&[
+        "simulate",
+        "--design",
+        design.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--edge-mm",
+        "2.0",
+        "--lambda",
+        "1.01",
+    ]);
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "converged",
+        "energy",
+        "height_mm",
+        "newton_iterations",
+        "dofs",
+        "faces",
+        "wall_s",
+        "stable",
+        "rim_fourier",
+        "mode_k",
+    ] {
+        assert!(s.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(s["converged"], true);
+    assert_eq!(s["stable"], true);
+    assert_eq!(s["mode_k"], 0);
+    assert_eq!(s["rim_fourier"]["amplitude"].as_array().unwrap().len(), 9);
+    let faces = s["faces"].as_u64().unwrap() as usize;
+    let obj = std::fs::read_to_string(out.join("shape.obj")).unwrap();
+    assert_eq!(obj.lines().filter(|l| l.starts_with("f ")).count(), faces);
+    let vtk = std::fs::read_to_string(out.join("shape.vtk")).unwrap();
+    assert!(vtk.starts_with("# vtk DataFile Version"));
+    assert!(vtk.contains("top_layer_coverage") && vtk.contains("displacement_mm"));
+    // Height is the cap height: positive and below R.
+    let h = s["height_mm"].as_f64().unwrap();
+    assert!(h > 0.0 && h < 20.0);
+}
+
+fn expect_failure(name: &str, design_json: &str, extra: &[&str], needle: &str) {
+    let out = scratch_dir(name);
+    let file = out.join("design.json");
+    std::fs::write(&file, design_json).unwrap();
+    let res = out.join("result");
+    let mut args = vec![
+        "simulate",
+        "--design",
+        file.to_str().unwrap(),
+        "--out",
+        res.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert!(!o.status.success(), "{name}: should fail");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(needle),
+        "{name}: stderr lacks '{needle}': {err}"
+    );
+    assert!(
+        !err.contains("panicked"),
+        "{name}: panic reached the user: {err}"
+    );
+    assert!(!res.join("shape.obj").exists(), "{name}: left a shape file");
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    expect_failure("malformed", "{ not json", &[], "not a valid design");
+    let base = r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1,"mesh":{"edge_mm":2}"#;
+    expect_failure(
+        "lambda_below_one",
+        &format!("{base}}}"),
+        &["--lambda", "0.9"],
+        "lambda",
+    );
+    expect_failure(
+        "nan_lambda",
+        &format!("{base}}}"),
+        &["--lambda", "NaN"],
+        "lambda",
+    );
+    expect_failure(
+        "inner_ratio",
+        &format!(r#"{base},"pattern":{{"n_c":8,"gap_rad":0.1,"inner_ratio":1.0}}}}"#),
+        &[],
+        "inner_ratio",
+    );
+    expect_failure(
+        "overlap",
+        &format!(r#"{base},"pattern":{{"n_c":10,"gap_rad":0.7,"inner_ratio":0.4}}}}"#),
+        &[],
+        "overlap",
+    );
+    expect_failure(
+        "unknown_field",
+        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1,"lamda":2}"#,
+        &[],
+        "unknown field",
+    );
+}
+
+#[test]
+fn missing_design_file_is_reported() {
+    let out = scratch_dir("missing_file");
+    let o = run(&[
+        "simulate",
+        "--design",
+        "/nonexistent/x.json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read design file"));
+}
