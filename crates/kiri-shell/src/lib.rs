@@ -3,6 +3,11 @@
 //! Pipeline: design (data) → mesh + per-face layer fields → energy (geometry · layer law)
 //! → equilibrium (Newton with continuation) → analysis (height, rim Fourier modes).
 
+// Index loops mirror the formulas (stencil slots, tensor components) in the kernels.
+#![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` deliberately rejects NaN as well as non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod analysis;
 pub mod design;
 pub mod energy;

@@ -11,6 +11,9 @@ use rayon::prelude::*;
 use super::face_quadratic::FaceQuadratic;
 use super::midedge_face::{DegenerateFace, FaceState, LocalGrad, LocalHess};
 
+/// Receives every face's local Hessian, in face order: `(face, local)`.
+pub type HessSink<'a> = &'a mut dyn FnMut(usize, &LocalHess);
+
 /// Marker for a stencil slot with no DOF (boundary: no vertex across the edge).
 pub const NO_DOF: usize = usize::MAX;
 
@@ -143,7 +146,7 @@ impl Shell {
         &self,
         x: &[f64],
         grad: &mut [f64],
-        hess_sink: Option<&mut dyn FnMut(usize, &LocalHess)>,
+        hess_sink: Option<HessSink<'_>>,
     ) -> Result<f64, ShellError> {
         self.evaluate_with_magnitude(x, grad, None, hess_sink)
     }
@@ -155,7 +158,7 @@ impl Shell {
         x: &[f64],
         grad: &mut [f64],
         mut grad_abs: Option<&mut [f64]>,
-        mut hess_sink: Option<&mut dyn FnMut(usize, &LocalHess)>,
+        mut hess_sink: Option<HessSink<'_>>,
     ) -> Result<f64, ShellError> {
         grad.iter_mut().for_each(|g| *g = 0.0);
         if let Some(ga) = grad_abs.as_mut() {

@@ -82,6 +82,7 @@ pub struct ContinuationError {
 /// Follows the equilibrium from `(t0, x)` (an equilibrium at `t0`) to `t1`, updating `x`.
 /// `shell_at(t)` builds the shell's rest state at parameter `t`; `g_ref(shell)` gives the
 /// residual scale the Newton tolerance is relative to; `progress` is called per accepted step.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn continue_to(
     newton: &mut NewtonSolver,
     settings: &ContinuationSettings,

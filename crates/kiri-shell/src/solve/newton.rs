@@ -346,21 +346,6 @@ impl NewtonSolver {
                     alpha *= 0.5;
                 }
                 timings.line_search_s += t3.elapsed().as_secs_f64();
-                if std::env::var_os("KIRI_DEBUG").is_some() {
-                    let e_full = {
-                        trial.copy_from_slice(x);
-                        for (k, &g) in self.free_dofs.iter().enumerate() {
-                            trial[g] += step[k];
-                        }
-                        shell.energy(&trial).unwrap_or(f64::NAN)
-                    };
-                    eprintln!("  slope {slope:.3e}, alpha {alpha:.3e}, E(full) - E = {:.3e}, |p|max = {:.3e}", e_full - energy,
-                        step.iter().fold(0.0f64, |m, v| m.max(v.abs())));
-                    trial.copy_from_slice(x);
-                    for (k, &g) in self.free_dofs.iter().enumerate() {
-                        trial[g] += alpha * step[k];
-                    }
-                }
                 if accepted {
                     break;
                 }
