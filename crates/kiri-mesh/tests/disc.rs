@@ -4,7 +4,7 @@ mod common;
 
 use std::f64::consts::{PI, TAU};
 
-use common::check_topology;
+use common::{check_topology, MIN_ANGLE_AFTER_EAR_SPLIT_DEG};
 use kiri_mesh::{disc_mesh, MeshError, WedgeCuts};
 
 const R: f64 = 20.0;
@@ -32,7 +32,7 @@ fn mean_edge_length_matches_request() {
             );
             // Quality: Delaunay refinement with a 28° limit.
             assert!(
-                d.mesh.min_angle_deg() > 25.0,
+                d.mesh.min_angle_deg() > MIN_ANGLE_AFTER_EAR_SPLIT_DEG,
                 "min angle {}",
                 d.mesh.min_angle_deg()
             );
@@ -170,7 +170,7 @@ fn gaps_across_the_angle_wrap_and_single_gap() {
         let exact = PI * R * R * (1.0 - c.cut_fraction());
         let rel = (d.top_area() - exact).abs() / exact;
         assert!(rel < 1e-2, "covered area error {rel}");
-        assert!(d.mesh.min_angle_deg() > 25.0);
+        assert!(d.mesh.min_angle_deg() > MIN_ANGLE_AFTER_EAR_SPLIT_DEG);
     }
 }
 
@@ -213,7 +213,7 @@ fn narrow_features_stay_well_shaped() {
         let d = disc_mesh(R, 1.0, Some(&c)).unwrap();
         check_topology(&d.mesh);
         assert!(
-            d.mesh.min_angle_deg() > 25.0,
+            d.mesh.min_angle_deg() > MIN_ANGLE_AFTER_EAR_SPLIT_DEG,
             "min angle {}",
             d.mesh.min_angle_deg()
         );

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::check_topology;
+use common::{check_topology, MIN_ANGLE_AFTER_EAR_SPLIT_DEG};
 use kiri_mesh::{strip_mesh, MeshError};
 
 #[test]
@@ -13,7 +13,7 @@ fn strip_geometry_and_size() {
         assert!((m.area() - l * w).abs() < 1e-9 * l * w);
         let mean = t.mean_edge_length(&m);
         assert!((mean / h - 1.0).abs() < 0.25, "mean edge {mean} for {h}");
-        assert!(m.min_angle_deg() > 25.0);
+        assert!(m.min_angle_deg() > MIN_ANGLE_AFTER_EAR_SPLIT_DEG);
         for &v in &t.boundary_loop {
             let p = m.vertices[v];
             let on = p[0] == 0.0 || p[0] == l || p[1] == 0.5 * w || p[1] == -0.5 * w;

@@ -90,3 +90,9 @@ pub fn check_topology(mesh: &TriMesh) -> Topology {
     assert_eq!(loop_set, edge_set);
     t
 }
+
+/// Refinement guarantees 28° minimum angles, but splitting a boundary ear (a face with two
+/// boundary edges) at its centroid makes three thinner faces: for the right-angled corner
+/// ears of a strip the smallest resulting angle is ≈ 18°. Bound asserted on whole meshes.
+#[allow(dead_code)]
+pub const MIN_ANGLE_AFTER_EAR_SPLIT_DEG: f64 = 15.0;
