@@ -17,7 +17,7 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::face_quadratic::FaceQuadratic;
-use crate::geometry::{altitude, dihedral};
+use crate::geometry::{altitude, dihedral, dihedral_angle};
 
 /// Local gradient (21) of a face energy.
 pub type LocalGrad = SVector<f64, 21>;
@@ -41,20 +41,6 @@ pub struct FaceState {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DegenerateFace;
 
-#[inline]
-fn signed_bending_angle(
-    a: &Vector3<f64>,
-    b: &Vector3<f64>,
-    c: &Vector3<f64>,
-    d: &Vector3<f64>,
-) -> f64 {
-    let nf = (a - c).cross(&(b - c));
-    let ng = (b - d).cross(&(a - d));
-    let e = b - a;
-    let y = ng.cross(&nf).dot(&e) / e.norm();
-    y.atan2(nf.dot(&ng))
-}
-
 impl FaceState {
     /// The six strain measures `s = (|E₀|², |E₁|², |E₂|², B₀, B₁, B₂)` (mm², mm).
     pub fn strains(&self) -> Result<[f64; 6], DegenerateFace> {
@@ -71,7 +57,7 @@ impl FaceState {
             s[j] = l * l;
             let h = twice_area / l;
             let delta = match &self.d[j] {
-                Some(d) => signed_bending_angle(a, b, c, d),
+                Some(d) => dihedral_angle(a, b, c, d).ok_or(DegenerateFace)?,
                 None => 0.0,
             };
             tau[j] = h * (0.5 * delta + self.sign[j] * self.theta[j]).sin();
