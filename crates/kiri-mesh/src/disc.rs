@@ -6,7 +6,7 @@ use crate::coverage::top_coverage;
 use crate::cuts::WedgeCuts;
 use crate::disc_layout::disc_layout;
 use crate::error::MeshError;
-use crate::refine::{estimate_faces, triangulate, MAX_FACES};
+use crate::refine::{check_face_budget, triangulate};
 use crate::topology::Topology;
 use crate::trimesh::TriMesh;
 use crate::validate::{check_edge, check_positive};
@@ -54,14 +54,7 @@ pub fn disc_mesh(
         c.validate(radius_mm, edge_mm)?;
     }
     let area = PI * radius_mm * radius_mm;
-    let estimated = estimate_faces(area, edge_mm);
-    if estimated > MAX_FACES as f64 {
-        return Err(MeshError::TooManyFaces {
-            edge_mm,
-            estimated_faces: estimated.min(usize::MAX as f64) as usize,
-            limit: MAX_FACES,
-        });
-    }
+    check_face_budget(area, edge_mm)?;
 
     let layout = disc_layout(radius_mm, edge_mm, cuts);
     let mesh = triangulate(&layout.pslg, edge_mm, area)?;

@@ -35,6 +35,20 @@ pub fn estimate_faces(area_mm2: f64, edge_mm: f64) -> f64 {
     FACES_PER_AREA_H2 * area_mm2 / (edge_mm * edge_mm)
 }
 
+/// Rejects, before any meshing, a domain of `area_mm2` whose estimated face count at
+/// `edge_mm` exceeds [`MAX_FACES`].
+pub fn check_face_budget(area_mm2: f64, edge_mm: f64) -> Result<(), MeshError> {
+    let estimated = estimate_faces(area_mm2, edge_mm);
+    if estimated > MAX_FACES as f64 {
+        return Err(MeshError::TooManyFaces {
+            edge_mm,
+            estimated_faces: estimated.min(usize::MAX as f64) as usize,
+            limit: MAX_FACES,
+        });
+    }
+    Ok(())
+}
+
 /// Number of segments to split a curve of length `len_mm` into for target edge `edge_mm` (≥ 1).
 pub fn num_segments(len_mm: f64, edge_mm: f64) -> usize {
     ((len_mm / edge_mm).round() as usize).max(1)

@@ -1,7 +1,7 @@
 //! Unstructured meshes of a rectangular strip.
 
 use crate::error::MeshError;
-use crate::refine::{estimate_faces, num_segments, triangulate, Pslg, MAX_FACES};
+use crate::refine::{check_face_budget, num_segments, triangulate, Pslg};
 use crate::trimesh::TriMesh;
 use crate::validate::{check_edge, check_positive};
 
@@ -20,14 +20,7 @@ pub fn strip_mesh(length_mm: f64, width_mm: f64, edge_mm: f64) -> Result<TriMesh
         "the smaller side of the strip",
     )?;
     let area = length_mm * width_mm;
-    let estimated = estimate_faces(area, edge_mm);
-    if estimated > MAX_FACES as f64 {
-        return Err(MeshError::TooManyFaces {
-            edge_mm,
-            estimated_faces: estimated.min(usize::MAX as f64) as usize,
-            limit: MAX_FACES,
-        });
-    }
+    check_face_budget(area, edge_mm)?;
 
     let (l, hw) = (length_mm, 0.5 * width_mm);
     let corners = [[0.0, -hw], [l, -hw], [l, hw], [0.0, hw]];
