@@ -92,14 +92,7 @@ pub fn simulate(
     let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
         .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
         .collect();
-    let is_disc = !matches!(
-        design,
-        Design::Uniform(crate::design::UniformDesign {
-            domain: crate::design::Domain::Strip { .. },
-            ..
-        })
-    );
-    let metrics = if is_disc {
+    let metrics = if scene.is_disc {
         Some(shape_metrics(
             &deformed,
             &scene.mesh.vertices,

@@ -35,6 +35,8 @@ pub struct Scene {
     pub pins: [usize; 6],
     /// Characteristic size: disc radius or strip length (mm).
     pub size_mm: f64,
+    /// The domain is a disc (centre and rim metrics apply), not a strip.
+    pub is_disc: bool,
 }
 
 /// Why a scene could not be built.
@@ -58,6 +60,13 @@ impl Scene {
             .validate()
             .map_err(|e| SceneError::Design(e.to_string()))?;
         let edge = design.mesh().edge_mm;
+        let is_disc = !matches!(
+            design,
+            Design::Uniform(crate::design::UniformDesign {
+                domain: Domain::Strip { .. },
+                ..
+            })
+        );
         let (mesh, coverage, center_vertex, rim, size) = match design {
             Design::Bilayer(b) => {
                 let cuts = b
@@ -108,6 +117,7 @@ impl Scene {
             rim,
             pins,
             size_mm: size,
+            is_disc,
         })
     }
 
