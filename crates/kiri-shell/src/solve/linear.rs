@@ -4,8 +4,9 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
@@ -52,7 +53,14 @@ pub struct LdltSolver {
     l_values: Vec<f64>,
     mem: MemBuffer,
     par: Par,
-    factorized: bool,
+    factorized: Option<FactorKind>,
+}
+
+/// Which factorization the value buffer currently holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FactorKind {
+    Ldlt,
+    Llt,
 }
 
 impl LdltSolver {
@@ -76,6 +84,7 @@ impl LdltSolver {
         };
         let req = symbolic
             .factorize_numeric_ldlt_scratch::<f64>(par, Default::default())
+            .or(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
             .or(symbolic.solve_in_place_scratch::<f64>(1, par));
         let mem =
             MemBuffer::try_new(req).map_err(|_| LinearError::Symbolic("out of memory".into()))?;
@@ -89,7 +98,7 @@ impl LdltSolver {
             l_values,
             mem,
             par,
-            factorized: false,
+            factorized: None,
         })
     }
 
@@ -127,8 +136,47 @@ impl LdltSolver {
         self.factorize_shifted()
     }
 
+    /// Cholesky `LLᵀ` of `A + rel·diag(|A|)` (cheaper than LDLᵀ). `Ok(true)` proves the
+    /// shifted matrix positive definite (inertia: all positive); `Ok(false)`: it is not,
+    /// and no factorization is held.
+    pub fn try_llt_relative(
+        &mut self,
+        values: &[f64],
+        rel: f64,
+        floor: f64,
+    ) -> Result<bool, LinearError> {
+        self.factorized = None;
+        self.shifted.copy_from_slice(values);
+        if rel != 0.0 {
+            for &p in &self.diag_pos {
+                self.shifted[p] += rel * values[p].abs().max(floor);
+            }
+        }
+        let n = self.n();
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+        let a = SparseColMatRef::new(sym, &self.shifted);
+        let stack = MemStack::new(&mut self.mem);
+        let res = self.symbolic.factorize_numeric_llt(
+            &mut self.l_values,
+            a,
+            Side::Lower,
+            LltRegularization::default(),
+            self.par,
+            stack,
+            Default::default(),
+        );
+        match res {
+            Ok(_) => {
+                self.factorized = Some(FactorKind::Llt);
+                Ok(true)
+            }
+            // The only failure of the numeric factorization is a non-positive pivot.
+            Err(_) => Ok(false),
+        }
+    }
+
     fn factorize_shifted(&mut self) -> Result<Inertia, LinearError> {
-        self.factorized = false;
+        self.factorized = None;
         let n = self.n();
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
         let a = SparseColMatRef::new(sym, &self.shifted);
@@ -151,7 +199,7 @@ impl LdltSolver {
                 return Err(LinearError::ZeroPivot { index });
             }
         }
-        self.factorized = true;
+        self.factorized = Some(FactorKind::Ldlt);
         Ok(self.inertia())
     }
 
@@ -183,14 +231,16 @@ impl LdltSolver {
 
     /// Solves `(A + shift·I) x = rhs` in place with the last factorization.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
-        if !self.factorized {
-            return Err(LinearError::NotFactorized);
-        }
         let n = rhs.len();
-        let ldlt = LdltRef::new(&self.symbolic, &self.l_values);
         let stack = MemStack::new(&mut self.mem);
         let mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
-        ldlt.solve_in_place_with_conj(Conj::No, mat, self.par, stack);
+        match self.factorized {
+            None => return Err(LinearError::NotFactorized),
+            Some(FactorKind::Ldlt) => LdltRef::new(&self.symbolic, &self.l_values)
+                .solve_in_place_with_conj(Conj::No, mat, self.par, stack),
+            Some(FactorKind::Llt) => LltRef::new(&self.symbolic, &self.l_values)
+                .solve_in_place_with_conj(Conj::No, mat, self.par, stack),
+        }
         Ok(())
     }
 }
@@ -244,7 +294,26 @@ mod tests {
                 b[c + 1] += 0.1;
             }
         }
+        let mut b2 = b.clone();
         solver.solve_in_place(&mut b).unwrap();
         assert!(b.iter().all(|v| (v - 1.0).abs() < 1e-12));
+        // Cholesky refuses the indefinite matrix and accepts it shifted past its negative
+        // eigenvalues; its solve agrees with LDLᵀ.
+        assert!(!solver.try_llt_relative(&vals, 0.0, 1e-12).unwrap());
+        let shifted: Vec<f64> = (0..vals.len())
+            .map(|k| {
+                if pattern.diag_pos.contains(&k) {
+                    vals[k].abs()
+                } else {
+                    vals[k]
+                }
+            })
+            .collect();
+        assert!(solver.try_llt_relative(&shifted, 0.0, 1e-12).unwrap());
+        let mut r = b2.clone();
+        solver.solve_in_place(&mut r).unwrap();
+        solver.factorize(&shifted, 0.0).unwrap();
+        solver.solve_in_place(&mut b2).unwrap();
+        assert!(r.iter().zip(&b2).all(|(x, y)| (x - y).abs() < 1e-12));
     }
 }

@@ -215,15 +215,33 @@ impl NewtonSolver {
                 .sqrt()
     }
 
-    /// Factorizes the current Hessian at shift 0 and returns its inertia.
-    pub fn factorize_current(&mut self) -> Result<Inertia, LinearError> {
-        self.ldlt.factorize(&self.values, 0.0)
+    /// Inertia of the assembled Hessian: a successful Cholesky proves it positive definite;
+    /// otherwise the LDLᵀ pivots are counted (an exact zero pivot counts as one zero
+    /// eigenvalue).
+    fn inertia_of_current(&mut self) -> Result<Inertia, LinearError> {
+        let n = self.n_free();
+        if self.ldlt.try_llt_relative(&self.values, 0.0, 0.0)? {
+            return Ok(Inertia {
+                negative: 0,
+                zero: 0,
+                positive: n,
+            });
+        }
+        match self.ldlt.factorize(&self.values, 0.0) {
+            Ok(i) => Ok(i),
+            Err(LinearError::ZeroPivot { .. }) => Ok(Inertia {
+                negative: 0,
+                zero: 1,
+                positive: n - 1,
+            }),
+            Err(e) => Err(e),
+        }
     }
 
     /// Assembles and factorizes the free-DOF Hessian at `x` (no shift) and returns its inertia.
     pub fn inertia_at(&mut self, shell: &Shell, x: &[f64]) -> Result<Inertia, NewtonError> {
         self.assemble(shell, x)?;
-        Ok(self.factorize_current()?)
+        Ok(self.inertia_of_current()?)
     }
 
     /// Minimizes the energy from `x` (updated in place) to `|g| ≤ rel_tol·g_ref`
@@ -253,18 +271,10 @@ impl NewtonSolver {
             let target = (s.rel_tol * g_ref).max(self.residual_floor());
             if residual <= target {
                 let t1 = Instant::now();
-                let inertia = self.ldlt.factorize(&self.values, 0.0);
+                let inertia = self.inertia_of_current();
                 timings.factorization_s += t1.elapsed().as_secs_f64();
                 factorizations += 1;
-                let inertia = match inertia {
-                    Ok(i) => i,
-                    Err(LinearError::ZeroPivot { .. }) => Inertia {
-                        negative: 0,
-                        zero: 1,
-                        positive: self.n_free() - 1,
-                    },
-                    Err(e) => return Err(e.into()),
-                };
+                let inertia = inertia?;
                 return Ok(NewtonReport {
                     iterations: iteration,
                     factorizations,
@@ -290,24 +300,22 @@ impl NewtonSolver {
             for _attempt in 0..8 {
                 let t1 = Instant::now();
                 let mut shift = min_shift;
+                // Cholesky succeeds exactly when the shifted Hessian is positive definite.
                 loop {
                     factorizations += 1;
-                    match self.ldlt.factorize_relative(&self.values, shift, floor) {
-                        Ok(inertia) if inertia.negative == 0 && inertia.zero == 0 => break,
-                        Ok(_) | Err(LinearError::ZeroPivot { .. }) => {
-                            shift = if shift == 0.0 {
-                                (self.last_shift * 0.25).max(1e-6)
-                            } else {
-                                shift * 4.0
-                            };
-                            if shift > 1e8 {
-                                return Err(NewtonError::LineSearch {
-                                    iteration,
-                                    residual,
-                                });
-                            }
-                        }
-                        Err(e) => return Err(e.into()),
+                    if self.ldlt.try_llt_relative(&self.values, shift, floor)? {
+                        break;
+                    }
+                    shift = if shift == 0.0 {
+                        (self.last_shift * 0.25).max(1e-6)
+                    } else {
+                        shift * 4.0
+                    };
+                    if shift > 1e8 {
+                        return Err(NewtonError::LineSearch {
+                            iteration,
+                            residual,
+                        });
                     }
                 }
                 self.last_shift = shift;
