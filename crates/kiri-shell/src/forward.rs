@@ -35,6 +35,35 @@ pub struct Simulation {
     pub wall_s: f64,
     /// Number of free DOFs.
     pub free_dofs: usize,
+    /// Coarse levels that supplied the initial guess (`None`: solved from flat on this mesh).
+    pub sequencing: Option<SequencingReport>,
+}
+
+/// How mesh sequencing went.
+#[derive(Clone, Debug, Serialize)]
+pub struct SequencingReport {
+    /// Number of coarser meshes solved first.
+    pub levels: usize,
+    /// Newton iterations spent on them.
+    pub coarse_newton_iterations: usize,
+    /// Faces of the next-coarser mesh.
+    pub coarse_faces: usize,
+}
+
+/// Solves the design on a mesh `ratio` times coarser when sequencing is on and this mesh
+/// is big enough for it to pay; `None` otherwise or if the coarse solve fails.
+fn coarse_level(
+    design: &Design,
+    scene: &Scene,
+    progress: &mut dyn FnMut(&ContinuationStep),
+) -> Option<Simulation> {
+    let seq = &design.solver().sequencing;
+    if !seq.enabled || scene.mesh.faces.len() < seq.min_faces || !(seq.ratio > 1.0) {
+        return None;
+    }
+    let mut coarse = design.clone();
+    coarse.mesh_mut().edge_mm *= seq.ratio;
+    simulate(&coarse, progress).ok()
 }
 
 /// Errors of a forward run.
@@ -77,17 +106,60 @@ pub fn simulate(
     let g_ref = move |shell: &crate::energy::shell::Shell, nw: &mut NewtonSolver| {
         nw.residual(shell, &flat_ref).ok().filter(|g| *g > 0.0)
     };
-    let continuation = continue_to(
-        &mut newton,
-        &solver.continuation,
-        design.param_name(),
-        rest,
-        target,
-        &mut x,
-        &shell_at,
-        &g_ref,
-        progress,
-    )?;
+    // Mesh sequencing: start the fine solve from the coarse equilibrium when that converges.
+    let mut sequencing = None;
+    let mut continuation = None;
+    if let Some(coarse) = coarse_level(design, &scene, progress) {
+        let shell = shell_at(target);
+        let mut trial = crate::sequencing::prolong(
+            &coarse.scene.mesh.vertices,
+            &coarse.scene.mesh.faces,
+            &coarse.x,
+            &scene.mesh.vertices,
+            scene.topology.edges.len(),
+        );
+        let reference = g_ref(&shell, &mut newton);
+        if let Ok(report) = newton.solve(&shell, &mut trial, reference) {
+            let step = ContinuationStep {
+                param: target,
+                iterations: report.iterations,
+                energy: report.energy,
+                negative_eigenvalues: report.inertia.negative,
+            };
+            progress(&step);
+            x = trial;
+            sequencing = Some(SequencingReport {
+                levels: coarse.sequencing.as_ref().map_or(1, |s| s.levels + 1),
+                coarse_newton_iterations: coarse.continuation.total_iterations
+                    + coarse
+                        .sequencing
+                        .as_ref()
+                        .map_or(0, |s| s.coarse_newton_iterations),
+                coarse_faces: coarse.scene.mesh.faces.len(),
+            });
+            continuation = Some(ContinuationReport {
+                steps: vec![step],
+                rejected_steps: 0,
+                total_iterations: report.iterations,
+                timings: report.timings,
+                last: report,
+            });
+        }
+    }
+    let continuation = match continuation {
+        Some(c) => c,
+        None => continue_to(
+            &mut newton,
+            &solver.continuation,
+            design.param_name(),
+            rest,
+            target,
+            &mut x,
+            &shell_at,
+            &g_ref,
+            progress,
+        )?,
+    };
     let inertia = continuation.last.inertia;
     let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
         .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
@@ -104,6 +176,7 @@ pub fn simulate(
         None
     };
     Ok(Simulation {
+        sequencing,
         free_dofs: newton.n_free(),
         scene,
         x,
@@ -167,6 +240,7 @@ impl Simulation {
                 .as_ref()
                 .map(|m| m.height_mm / self.scene.size_mm),
             newton_iterations: self.continuation.total_iterations,
+            sequencing: self.sequencing.clone(),
             continuation_steps: self.continuation.steps.len(),
             rejected_steps: self.continuation.rejected_steps,
             residual: last.residual,
@@ -229,8 +303,10 @@ pub struct Summary {
     pub height_mm: Option<f64>,
     /// height_mm / R.
     pub height_over_size: Option<f64>,
-    /// Newton iterations over the whole continuation.
+    /// Newton iterations on this mesh (continuation steps included).
     pub newton_iterations: usize,
+    /// Coarse-mesh levels solved first for the initial guess (`null`: none).
+    pub sequencing: Option<SequencingReport>,
     /// Accepted continuation steps.
     pub continuation_steps: usize,
     /// Rejected (halved) continuation steps.

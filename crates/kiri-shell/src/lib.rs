@@ -14,4 +14,5 @@ pub mod energy;
 pub mod forward;
 pub mod geometry;
 pub mod scene;
+pub mod sequencing;
 pub mod solve;

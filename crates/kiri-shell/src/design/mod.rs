@@ -118,6 +118,32 @@ pub struct SolverSpec {
     pub newton: NewtonSettings,
     /// Continuation settings.
     pub continuation: ContinuationSettings,
+    /// Mesh sequencing (coarse-mesh initial guess).
+    pub sequencing: SequencingSettings,
+}
+
+/// Mesh sequencing: solve on a mesh `ratio` times coarser first (recursively) and start the
+/// fine Newton solve from its interpolated equilibrium; falls back to continuation from the
+/// flat state if that solve fails.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SequencingSettings {
+    /// On or off [true].
+    pub enabled: bool,
+    /// Only meshes with at least this many faces are sequenced [3000].
+    pub min_faces: usize,
+    /// Edge-length ratio between levels [2].
+    pub ratio: f64,
+}
+
+impl Default for SequencingSettings {
+    fn default() -> Self {
+        SequencingSettings {
+            enabled: true,
+            min_faces: 3000,
+            ratio: 2.0,
+        }
+    }
 }
 
 /// A prestretched bilayer disc.

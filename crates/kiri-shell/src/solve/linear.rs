@@ -89,6 +89,13 @@ impl LdltSolver {
         let mem =
             MemBuffer::try_new(req).map_err(|_| LinearError::Symbolic("out of memory".into()))?;
         let l_values = vec![0.0; symbolic.len_val()];
+        if std::env::var_os("KIRI_DEBUG").is_some() {
+            eprintln!(
+                "LDLT: n = {n}, nnz(A) = {}, factor values = {}",
+                pattern.nnz(),
+                symbolic.len_val()
+            );
+        }
         Ok(LdltSolver {
             symbolic,
             col_ptr: pattern.col_ptr.clone(),

@@ -16,6 +16,11 @@ use crate::energy::shell::{Shell, ShellError, NO_DOF};
 /// magnitude of the per-face gradient contributions (the round-off level of the gradient).
 pub const ROUNDOFF_FACTOR: f64 = 1000.0;
 
+/// A full Newton step that reduced the residual by at least this factor starts chord steps.
+pub const CHORD_ENTRY: f64 = 0.1;
+/// A chord step must reduce the residual by at least this factor to be kept up.
+pub const CHORD_CONTRACTION: f64 = 0.25;
+
 /// Settings of the Newton solver (defaults in brackets).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
@@ -246,6 +251,12 @@ impl NewtonSolver {
 
     /// Minimizes the energy from `x` (updated in place) to `|g| ≤ rel_tol·g_ref`
     /// (`g_ref = None`: the initial residual).
+    ///
+    /// Once a full, unshifted Newton step has contracted the residual by `CHORD_ENTRY`, the
+    /// following iterations reuse that factorization (chord steps: gradient only, one
+    /// triangular solve) as long as each contracts the residual by `CHORD_CONTRACTION`; a
+    /// chord step that does not is replaced by a full Newton step from the same point. The
+    /// inertia reported is always that of the Hessian assembled at the solution.
     pub fn solve(
         &mut self,
         shell: &Shell,
@@ -259,9 +270,16 @@ impl NewtonSolver {
         let mut step = vec![0.0; self.n_free()];
         let mut reference = g_ref;
         let mut iteration = 0;
+        let mut chord = false;
+        let mut previous = f64::INFINITY;
         loop {
             let t0 = Instant::now();
-            let energy = self.assemble(shell, x)?;
+            let mut have_hessian = !chord;
+            let mut energy = if chord {
+                shell.evaluate_with_magnitude(x, &mut self.grad, Some(&mut self.grad_abs), None)?
+            } else {
+                self.assemble(shell, x)?
+            };
             timings.assembly_s += t0.elapsed().as_secs_f64();
             let residual = self.free_norm();
             if !residual.is_finite() {
@@ -269,19 +287,24 @@ impl NewtonSolver {
             }
             let g_ref = *reference.get_or_insert(residual);
             let target = (s.rel_tol * g_ref).max(self.residual_floor());
+            if chord && residual > CHORD_CONTRACTION * previous && residual > target {
+                chord = false;
+            }
             if residual <= target {
                 let t1 = Instant::now();
+                if !have_hessian {
+                    energy = self.assemble(shell, x)?;
+                }
                 let inertia = self.inertia_of_current();
                 timings.factorization_s += t1.elapsed().as_secs_f64();
                 factorizations += 1;
-                let inertia = inertia?;
                 return Ok(NewtonReport {
                     iterations: iteration,
                     factorizations,
                     residual,
                     residual_reference: g_ref,
                     energy,
-                    inertia,
+                    inertia: inertia?,
                     timings,
                 });
             }
@@ -292,87 +315,161 @@ impl NewtonSolver {
                     target,
                 });
             }
-            // Factorize (shifting until positive definite), solve, line search. If the
-            // line search fails, retry with a larger shift (a shorter, more gradient-like step).
-            let floor = 1e-8 * self.diag_scale();
-            let mut min_shift = 0.0;
-            let mut accepted = false;
-            for _attempt in 0..8 {
-                let t1 = Instant::now();
-                let mut shift = min_shift;
-                // Cholesky succeeds exactly when the shifted Hessian is positive definite.
-                loop {
-                    factorizations += 1;
-                    if self.ldlt.try_llt_relative(&self.values, shift, floor)? {
-                        break;
-                    }
-                    shift = if shift == 0.0 {
-                        (self.last_shift * 0.25).max(1e-6)
-                    } else {
-                        shift * 4.0
-                    };
-                    if shift > 1e8 {
-                        return Err(NewtonError::LineSearch {
-                            iteration,
-                            residual,
-                        });
-                    }
+            let mut accepted = None;
+            if chord {
+                accepted = self.direction_and_search(
+                    shell,
+                    x,
+                    energy,
+                    &mut step,
+                    &mut trial,
+                    &mut timings,
+                    1,
+                )?;
+            }
+            let mut full_step = false;
+            if accepted.is_none() {
+                if !have_hessian {
+                    let t = Instant::now();
+                    self.assemble(shell, x)?;
+                    have_hessian = true;
+                    timings.assembly_s += t.elapsed().as_secs_f64();
                 }
-                self.last_shift = shift;
-                timings.factorization_s += t1.elapsed().as_secs_f64();
-                let t2 = Instant::now();
-                for (k, &g) in self.free_dofs.iter().enumerate() {
-                    step[k] = -self.grad[g];
-                }
-                self.ldlt.solve_in_place(&mut step)?;
-                timings.solve_s += t2.elapsed().as_secs_f64();
-                let slope: f64 = self
-                    .free_dofs
-                    .iter()
-                    .zip(&step)
-                    .map(|(&g, p)| self.grad[g] * p)
-                    .sum();
-                min_shift = (shift * 16.0).max(1e-3);
-                if !(slope < 0.0) {
-                    continue;
-                }
-                // Backtracking line search.
-                let t3 = Instant::now();
-                let mut alpha = 1.0;
-                let tol_e = 1e-12 * energy.abs().max(1e-300);
-                for _ in 0..=s.max_backtracks {
-                    trial.copy_from_slice(x);
-                    for (k, &g) in self.free_dofs.iter().enumerate() {
-                        trial[g] += alpha * step[k];
-                    }
-                    if let Ok(e_new) = shell.energy(&trial) {
-                        if e_new.is_finite() && e_new <= energy + s.armijo * alpha * slope + tol_e {
-                            accepted = true;
-                            break;
-                        }
-                    }
-                    alpha *= 0.5;
-                }
-                timings.line_search_s += t3.elapsed().as_secs_f64();
-                if accepted {
-                    break;
+                debug_assert!(have_hessian);
+                accepted = self.full_newton_step(
+                    shell,
+                    x,
+                    energy,
+                    &mut step,
+                    &mut trial,
+                    &mut timings,
+                    &mut factorizations,
+                    &s,
+                )?;
+                full_step = true;
+                if accepted.is_none() {
+                    return Err(NewtonError::LineSearch {
+                        iteration,
+                        residual,
+                    });
                 }
             }
-            if !accepted {
-                return Err(NewtonError::LineSearch {
-                    iteration,
-                    residual,
-                });
-            }
+            let alpha = accepted.unwrap_or(0.0);
             if std::env::var_os("KIRI_DEBUG").is_some() {
                 eprintln!(
-                    "newton {iteration}: E = {energy:.12e}, |g| = {residual:.3e}, shift = {:.2e}",
+                    "newton {iteration}: E = {energy:.12e}, |g| = {residual:.3e}, {} step, α = {alpha}, shift = {:.2e}",
+                    if full_step { "full" } else { "chord" },
                     self.last_shift
                 );
             }
+            if full_step {
+                // Enter the chord phase after an unshifted unit step in the quadratic regime.
+                chord =
+                    alpha == 1.0 && self.last_shift == 0.0 && residual <= CHORD_ENTRY * previous;
+            }
+            previous = residual;
             x.copy_from_slice(&trial);
             iteration += 1;
         }
+    }
+
+    /// Factorizes the assembled Hessian (shifted until positive definite), then
+    /// [`Self::direction_and_search`]; on a failed line search retries with a larger shift
+    /// (a shorter, more gradient-like step). Returns the accepted step length.
+    #[allow(clippy::too_many_arguments)]
+    fn full_newton_step(
+        &mut self,
+        shell: &Shell,
+        x: &[f64],
+        energy: f64,
+        step: &mut [f64],
+        trial: &mut [f64],
+        timings: &mut NewtonTimings,
+        factorizations: &mut usize,
+        s: &NewtonSettings,
+    ) -> Result<Option<f64>, NewtonError> {
+        let floor = 1e-8 * self.diag_scale();
+        let mut min_shift = 0.0;
+        for _attempt in 0..8 {
+            let t1 = Instant::now();
+            let mut shift = min_shift;
+            // Cholesky succeeds exactly when the shifted Hessian is positive definite.
+            loop {
+                *factorizations += 1;
+                if self.ldlt.try_llt_relative(&self.values, shift, floor)? {
+                    break;
+                }
+                shift = if shift == 0.0 {
+                    (self.last_shift * 0.25).max(1e-6)
+                } else {
+                    shift * 4.0
+                };
+                if shift > 1e8 {
+                    return Ok(None);
+                }
+            }
+            self.last_shift = shift;
+            timings.factorization_s += t1.elapsed().as_secs_f64();
+            min_shift = (shift * 16.0).max(1e-3);
+            if let Some(alpha) =
+                self.direction_and_search(shell, x, energy, step, trial, timings, s.max_backtracks)?
+            {
+                return Ok(Some(alpha));
+            }
+        }
+        Ok(None)
+    }
+
+    /// Solves for the step `−H⁻¹g` with the held factorization and backtracks (at most
+    /// `max_backtracks` halvings) until the Armijo condition holds; `trial` receives the
+    /// accepted point. `None` if the step is not a descent direction or no length is accepted.
+    #[allow(clippy::too_many_arguments)]
+    fn direction_and_search(
+        &mut self,
+        shell: &Shell,
+        x: &[f64],
+        energy: f64,
+        step: &mut [f64],
+        trial: &mut [f64],
+        timings: &mut NewtonTimings,
+        max_backtracks: usize,
+    ) -> Result<Option<f64>, NewtonError> {
+        let t2 = Instant::now();
+        for (k, &g) in self.free_dofs.iter().enumerate() {
+            step[k] = -self.grad[g];
+        }
+        self.ldlt.solve_in_place(step)?;
+        timings.solve_s += t2.elapsed().as_secs_f64();
+        let slope: f64 = self
+            .free_dofs
+            .iter()
+            .zip(step.iter())
+            .map(|(&g, p)| self.grad[g] * p)
+            .sum();
+        if !(slope < 0.0) {
+            return Ok(None);
+        }
+        let t3 = Instant::now();
+        let mut alpha = 1.0;
+        let tol_e = 1e-12 * energy.abs().max(1e-300);
+        let mut accepted = None;
+        for _ in 0..max_backtracks.max(1) {
+            trial.copy_from_slice(x);
+            for (k, &g) in self.free_dofs.iter().enumerate() {
+                trial[g] += alpha * step[k];
+            }
+            if let Ok(e_new) = shell.energy(trial) {
+                if e_new.is_finite()
+                    && e_new <= energy + self.settings.armijo * alpha * slope + tol_e
+                {
+                    accepted = Some(alpha);
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        timings.line_search_s += t3.elapsed().as_secs_f64();
+        Ok(accepted)
     }
 
     fn diag_scale(&self) -> f64 {
