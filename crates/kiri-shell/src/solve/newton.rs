@@ -243,6 +243,29 @@ impl NewtonSolver {
         }
     }
 
+    /// The lowest eigenpairs of the free-DOF Hessian at `x` (shift-invert subspace
+    /// iteration on this solver's factorization; see [`super::eigen`]).
+    pub fn lowest_eigenpairs(
+        &mut self,
+        shell: &Shell,
+        x: &[f64],
+        settings: &super::eigen::EigenSettings,
+    ) -> Result<super::eigen::EigenPairs, NewtonError> {
+        self.assemble(shell, x)?;
+        Ok(super::eigen::lowest_eigenpairs(
+            &self.pattern,
+            &self.values,
+            &mut self.ldlt,
+            settings,
+        )?)
+    }
+
+    /// The assembled free-DOF Hessian values (lower triangle, `self.pattern` order) at `x`.
+    pub fn hessian_values(&mut self, shell: &Shell, x: &[f64]) -> Result<&[f64], NewtonError> {
+        self.assemble(shell, x)?;
+        Ok(&self.values)
+    }
+
     /// Assembles and factorizes the free-DOF Hessian at `x` (no shift) and returns its inertia.
     pub fn inertia_at(&mut self, shell: &Shell, x: &[f64]) -> Result<Inertia, NewtonError> {
         self.assemble(shell, x)?;
