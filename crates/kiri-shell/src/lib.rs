@@ -16,3 +16,4 @@ pub mod geometry;
 pub mod scene;
 pub mod sequencing;
 pub mod solve;
+pub mod stability;

@@ -10,7 +10,7 @@ pub struct LayerSpec {
     pub thickness_mm: f64,
     /// Young's modulus (kPa).
     pub youngs_kpa: f64,
-    /// Poisson ratio (−1 < ν < 0.5).
+    /// Poisson ratio (−1 < ν ≤ 0.5; plane stress).
     pub poisson: f64,
 }
 
@@ -29,9 +29,10 @@ impl LayerSpec {
                 self.youngs_kpa
             ));
         }
-        if !(self.poisson.is_finite() && self.poisson > -1.0 && self.poisson < 0.5) {
+        // Plane stress: ν = 0.5 (incompressible) is admissible; the moduli stay finite.
+        if !(self.poisson.is_finite() && self.poisson > -1.0 && self.poisson <= 0.5) {
             return Err(format!(
-                "{what}: poisson must lie in (-1, 0.5) (got {})",
+                "{what}: poisson must lie in (-1, 0.5] (got {})",
                 self.poisson
             ));
         }

@@ -1,0 +1,3 @@
+//! Stability of equilibria: where a branch loses stability.
+
+pub mod critical;
