@@ -18,6 +18,8 @@ struct Cli {
 enum Command {
     /// Solve for the equilibrium shape a design takes with no external load.
     Simulate(commands::simulate::SimulateArgs),
+    /// Where the symmetric branch first loses stability (JSON on stdout).
+    Critical(commands::critical::CriticalArgs),
     /// Forward-solver benchmark; writes a Markdown report.
     Bench(commands::bench::BenchArgs),
 }
@@ -26,6 +28,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(a) => commands::simulate::run(a),
+        Command::Critical(a) => commands::critical::run(a),
         Command::Bench(a) => commands::bench::run(a),
     };
     if let Err(e) = result {

@@ -131,6 +131,5 @@ pub fn run(a: BenchArgs) -> Result<()> {
         std::fs::create_dir_all(dir).ok();
     }
     write_atomic(&a.out, md.as_bytes()).with_context(|| format!("writing {}", a.out.display()))?;
-    print!("{md}");
-    Ok(())
+    super::output::print_stdout(&md)
 }

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod critical;
 pub mod output;
 pub mod simulate;

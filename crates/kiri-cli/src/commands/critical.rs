@@ -1,0 +1,70 @@
+//! `kiri-design critical`: where the design's symmetric branch first loses stability.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::{Args, ValueEnum};
+use kiri_shell::design::Design;
+use kiri_shell::stability::critical::{find_critical, CriticalSettings};
+
+/// The load parameter to search in.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Param {
+    /// Prestretch λ (bilayer designs).
+    Lambda,
+    /// Natural curvature κ0, 1/mm (uniform designs).
+    Kappa0,
+}
+
+/// Locate where the symmetric branch (k = 0 uncut, n_c-fold with cuts) first loses
+/// stability, following the stable branch from the stress-free state and extrapolating the
+/// lowest eigenvalue of the rigid-mode-free Hessian to zero from the stable side.
+///
+/// Prints JSON: { "param", "critical", "critical_dimensionless" (κ0R²/h, uniform only),
+/// "mode_k" (dominant rim wavenumber of the critical eigenvector), "last_change" (precision
+/// of the extrapolation), "samples": [{param, lowest_eigenvalue, energy}], "wall_s", "faces" }.
+#[derive(Args)]
+#[command(verbatim_doc_comment)]
+pub struct CriticalArgs {
+    /// Design file (JSON).
+    #[arg(long, value_name = "FILE.json")]
+    pub design: PathBuf,
+    /// Parameter to search in (must match the design kind).
+    #[arg(long, value_enum)]
+    pub param: Param,
+    /// Override the mesh's target edge length (mm).
+    #[arg(long, value_name = "H")]
+    pub edge_mm: Option<f64>,
+    /// First march step in the parameter (default 0.02 in λ, 0.4·h/R² in κ0).
+    #[arg(long)]
+    pub step: Option<f64>,
+    /// Search no further than this parameter value.
+    #[arg(long)]
+    pub max: Option<f64>,
+}
+
+/// Runs the command.
+pub fn run(a: CriticalArgs) -> Result<()> {
+    let mut design = Design::load(&a.design)?;
+    match (a.param, &design) {
+        (Param::Lambda, Design::Bilayer(_)) | (Param::Kappa0, Design::Uniform(_)) => {}
+        (Param::Lambda, _) => bail!("--param lambda needs a bilayer design"),
+        (Param::Kappa0, _) => bail!("--param kappa0 needs a uniform design"),
+    }
+    if let Some(h) = a.edge_mm {
+        design.mesh_mut().edge_mm = h;
+    }
+    design.validate()?;
+    if let Some(s) = a.step {
+        if !(s.is_finite() && s > 0.0) {
+            bail!("--step must be > 0 (got {s})");
+        }
+    }
+    let settings = CriticalSettings {
+        step: a.step,
+        max_param: a.max.unwrap_or(f64::INFINITY),
+        ..Default::default()
+    };
+    let c = find_critical(&design, &settings)?;
+    super::output::print_stdout(&(serde_json::to_string_pretty(&c)? + "\n"))
+}
