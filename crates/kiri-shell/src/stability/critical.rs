@@ -192,6 +192,7 @@ pub fn find_critical(
         tol: 1e-9,
         max_iterations: 400,
     };
+    let mut step = step0;
     let mut x = flat.clone();
     let mut samples: Vec<BranchSample> = Vec::new();
     let mut pts: Vec<(f64, f64)> = Vec::new();
@@ -203,8 +204,8 @@ pub fn find_critical(
     for _ in 0..settings.max_samples {
         // Next sample: march, or approach the predicted root (never past it).
         let next = match prediction {
-            None => t + step0,
-            Some(p) => t + 0.7 * (p - t).max(0.0),
+            None => t + step,
+            Some(p) => t + (0.7 * (p - t).max(0.0)).min(step),
         };
         if next > settings.max_param {
             return Err(CriticalError::NotFound(settings.max_param));
@@ -217,7 +218,18 @@ pub fn find_critical(
             param: next,
             cause,
         };
-        let report = newton.solve(&shell, &mut trial, g_ref).map_err(fail)?;
+        let report = match newton.solve(&shell, &mut trial, g_ref) {
+            Ok(r) => r,
+            Err(cause) => {
+                // Too far for Newton from the last sample: halve the step and retry.
+                step *= 0.5;
+                if step < tol {
+                    return Err(fail(cause));
+                }
+                prediction = prediction.map(|p| p.min(next));
+                continue;
+            }
+        };
         let pairs = newton
             .lowest_eigenpairs(&shell, &trial, &eig)
             .map_err(fail)?;
