@@ -140,6 +140,7 @@ pub fn simulate(
             continuation = Some(ContinuationReport {
                 steps: vec![step],
                 rejected_steps: 0,
+                jumps: 0,
                 total_iterations: report.iterations,
                 timings: report.timings,
                 last: report,
@@ -243,6 +244,7 @@ impl Simulation {
             sequencing: self.sequencing.clone(),
             continuation_steps: self.continuation.steps.len(),
             rejected_steps: self.continuation.rejected_steps,
+            snap_throughs: self.continuation.jumps,
             residual: last.residual,
             residual_reference: last.residual_reference,
             dofs: self.scene.mesh.vertices.len() * 3 + self.scene.topology.edges.len(),
@@ -311,6 +313,8 @@ pub struct Summary {
     pub continuation_steps: usize,
     /// Rejected (halved) continuation steps.
     pub rejected_steps: usize,
+    /// Continuation steps that crossed a fold by a long minimization (snap-through).
+    pub snap_throughs: usize,
     /// Final free-DOF gradient norm.
     pub residual: f64,
     /// Reference gradient norm (flat state at the target load).

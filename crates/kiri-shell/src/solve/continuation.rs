@@ -21,6 +21,10 @@ pub struct ContinuationSettings {
     pub growth: f64,
     /// Newton iteration cap per continuation step [40].
     pub step_iterations: usize,
+    /// Consecutive failed steps after which a snap-through is attempted [4].
+    pub jump_after_failures: usize,
+    /// Newton iteration cap of a snap-through minimization [400].
+    pub jump_iterations: usize,
 }
 
 impl Default for ContinuationSettings {
@@ -31,6 +35,8 @@ impl Default for ContinuationSettings {
             fast_iterations: 6,
             growth: 1.6,
             step_iterations: 40,
+            jump_after_failures: 4,
+            jump_iterations: 400,
         }
     }
 }
@@ -55,6 +61,8 @@ pub struct ContinuationReport {
     pub steps: Vec<ContinuationStep>,
     /// Steps that failed and were retried smaller.
     pub rejected_steps: usize,
+    /// Snap-throughs: steps solved by a long minimization past a fold.
+    pub jumps: usize,
     /// Newton iterations over all steps (accepted and rejected).
     pub total_iterations: usize,
     /// Report of the final Newton solve.
@@ -105,6 +113,8 @@ pub fn continue_to(
     let mut prev: Option<(f64, Vec<f64>)> = None;
     let mut steps = Vec::new();
     let mut rejected = 0;
+    let mut jumps = 0;
+    let mut consecutive_failures = 0;
     let mut total_iterations = 0;
     let mut timings = NewtonTimings::default();
     let saved_cap = newton.settings.max_iterations;
@@ -140,6 +150,7 @@ pub fn continue_to(
         });
         match outcome {
             Ok(report) => {
+                consecutive_failures = 0;
                 total_iterations += report.iterations;
                 timings.add(&report.timings);
                 let s = ContinuationStep {
@@ -157,6 +168,7 @@ pub fn continue_to(
                     break Ok(ContinuationReport {
                         steps,
                         rejected_steps: rejected,
+                        jumps,
                         total_iterations,
                         last: report,
                         timings,
@@ -171,8 +183,50 @@ pub fn continue_to(
             }
             Err(cause) => {
                 rejected += 1;
+                consecutive_failures += 1;
                 if let NewtonError::NotConverged { iterations, .. } = &cause {
                     total_iterations += iterations;
+                }
+                if consecutive_failures >= settings.jump_after_failures {
+                    // Past a fold (snap-through): minimize from the last equilibrium at the
+                    // next parameter with a long iteration budget, letting the shell travel
+                    // to the nearest stable state there.
+                    consecutive_failures = 0;
+                    let mut jumped = x.clone();
+                    newton.settings.max_iterations = settings.jump_iterations;
+                    let reference = g_ref(&shell, newton);
+                    if let Ok(report) = newton.solve(&shell, &mut jumped, reference) {
+                        total_iterations += report.iterations;
+                        timings.add(&report.timings);
+                        jumps += 1;
+                        let s = ContinuationStep {
+                            param: t_next,
+                            iterations: report.iterations,
+                            energy: report.energy,
+                            negative_eigenvalues: report.inertia.negative,
+                        };
+                        progress(&s);
+                        steps.push(s);
+                        prev = None;
+                        *x = jumped;
+                        t = t_next;
+                        if t == t1 {
+                            break Ok(ContinuationReport {
+                                steps,
+                                rejected_steps: rejected,
+                                jumps,
+                                total_iterations,
+                                last: report,
+                                timings,
+                            });
+                        }
+                        step = settings
+                            .max_step
+                            .unwrap_or(f64::INFINITY)
+                            .min(0.25 * (t1 - t).abs())
+                            * span.signum();
+                        continue;
+                    }
                 }
                 let next = 0.5 * (t_next - t);
                 if next.abs() < min_step {
