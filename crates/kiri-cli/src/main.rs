@@ -18,6 +18,8 @@ struct Cli {
 enum Command {
     /// Solve for the equilibrium shape a design takes with no external load.
     Simulate(commands::simulate::SimulateArgs),
+    /// Equilibrium branches in a parameter range: CSV, SVG diagram, critical points.
+    Branches(commands::branches::BranchesArgs),
     /// Where the symmetric branch first loses stability (JSON on stdout).
     Critical(commands::critical::CriticalArgs),
     /// Forward-solver benchmark; writes a Markdown report.
@@ -28,6 +30,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(a) => commands::simulate::run(a),
+        Command::Branches(a) => commands::branches::run(a),
         Command::Critical(a) => commands::critical::run(a),
         Command::Bench(a) => commands::bench::run(a),
     };

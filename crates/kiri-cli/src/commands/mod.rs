@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod branches;
 pub mod critical;
 pub mod output;
+pub mod plot;
 pub mod simulate;

@@ -80,6 +80,15 @@ pub struct CriticalPoint {
     pub wall_s: f64,
     /// Faces of the mesh.
     pub faces: usize,
+    /// The last stable symmetric equilibrium sampled (full DOF vector) and its parameter.
+    #[serde(skip)]
+    pub last_state: (f64, Vec<f64>),
+    /// The lowest eigenvector there (free DOFs, unit norm): the critical mode.
+    #[serde(skip)]
+    pub critical_mode: Vec<f64>,
+    /// Free DOF → global DOF map of `critical_mode`.
+    #[serde(skip)]
+    pub free_dofs: Vec<usize>,
 }
 
 /// Why the search failed.
@@ -295,5 +304,8 @@ pub fn find_critical(
         samples,
         wall_s: start.elapsed().as_secs_f64(),
         faces: scene.mesh.faces.len(),
+        last_state: (t, x),
+        critical_mode: lowest_vec,
+        free_dofs: newton.free_dofs.clone(),
     })
 }

@@ -1,3 +1,4 @@
 //! Stability of equilibria: where a branch loses stability.
 
+pub mod branches;
 pub mod critical;

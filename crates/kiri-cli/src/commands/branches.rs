@@ -1,0 +1,111 @@
+//! `kiri-design branches`: every equilibrium branch in a parameter range.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use kiri_shell::design::Design;
+use kiri_shell::stability::branches::{trace_branches, BranchSettings};
+
+use super::output::write_json;
+use super::plot::branch_diagram;
+
+/// Find the equilibrium branches of a design between two load values, follow them, and
+/// classify them.
+///
+/// Method: the primary branch is what a minimizer follows from the flat state; the
+/// symmetric branch is followed past its bifurcation by unshifted Newton; other branches
+/// come from multi-start (k-fold rim-wave perturbations of the primary state, minimized) at
+/// the --at values and are followed up and down the grid while their mode persists.
+///
+/// Writes into DIR:
+///   branches.csv   branch, lambda (or kappa0), energy (kPa·mm³), height_mm, mode_k, stable,
+///                  min_eigenvalue (lowest eigenvalue of the rigid-mode-free Hessian)
+///   branches.svg   energy and H vs the parameter per branch; stable solid, unstable dashed
+///   critical.json  bifurcations (parameter, mode k, precision), energy crossings (parameter
+///                  where two branches of different modes have equal energy), branch origins
+#[derive(Args)]
+#[command(verbatim_doc_comment)]
+pub struct BranchesArgs {
+    /// Design file (JSON).
+    #[arg(long, value_name = "FILE.json")]
+    pub design: PathBuf,
+    /// First parameter value (λ or κ0).
+    #[arg(long)]
+    pub from: f64,
+    /// Last parameter value.
+    #[arg(long)]
+    pub to: f64,
+    /// Grid intervals between --from and --to.
+    #[arg(long, default_value_t = 12)]
+    pub intervals: usize,
+    /// Parameter values (grid points) at which to multi-start; default: --to.
+    #[arg(long, value_delimiter = ',')]
+    pub at: Vec<f64>,
+    /// Rim wavenumbers of the multi-start perturbations.
+    #[arg(long, value_delimiter = ',', default_value = "2,3,4,5")]
+    pub modes: Vec<usize>,
+    /// Override the mesh's target edge length (mm).
+    #[arg(long, value_name = "H")]
+    pub edge_mm: Option<f64>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(a: BranchesArgs) -> Result<()> {
+    let mut design = Design::load(&a.design)?;
+    if let Some(h) = a.edge_mm {
+        design.mesh_mut().edge_mm = h;
+    }
+    design.validate()?;
+    for v in [a.from, a.to].iter().chain(&a.at) {
+        anyhow::ensure!(v.is_finite(), "parameter values must be finite");
+    }
+    let settings = BranchSettings {
+        from: a.from,
+        to: a.to,
+        intervals: a.intervals,
+        starts_at: a.at.clone(),
+        modes: a.modes.clone(),
+        ..Default::default()
+    };
+    let report = trace_branches(&design, &settings)?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let mut csv = format!(
+        "branch,{},energy_kpa_mm3,height_mm,mode_k,stable,min_eigenvalue\n",
+        report.param
+    );
+    for p in &report.points {
+        writeln!(
+            csv,
+            "{},{:.6},{:.9e},{:.6},{},{},{:.6e}",
+            p.branch, p.param, p.energy, p.height_mm, p.mode_k, p.stable, p.min_eigenvalue
+        )?;
+    }
+    kiri_mesh::write_atomic(&a.out.join("branches.csv"), csv.as_bytes())?;
+    branch_diagram(&report, &a.out.join("branches.svg"))?;
+    write_json(
+        &a.out.join("critical.json"),
+        &serde_json::json!({
+            "param": report.param,
+            "bifurcations": report.bifurcations,
+            "energy_crossings": report.crossings,
+            "branches": report.origins,
+            "faces": report.faces,
+            "wall_s": report.wall_s,
+        }),
+    )?;
+    eprintln!(
+        "{} branches, {} points, {} bifurcations, {} energy crossings, {:.1} s → {}",
+        report.origins.len(),
+        report.points.len(),
+        report.bifurcations.len(),
+        report.crossings.len(),
+        report.wall_s,
+        a.out.display()
+    );
+    Ok(())
+}

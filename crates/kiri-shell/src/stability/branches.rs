@@ -1,0 +1,543 @@
+//! Several equilibria at one load: find them, follow them in the load parameter, classify
+//! them (rim mode k, stability, lowest eigenvalue) and locate where they change rank.
+//!
+//! Method (choices and reasons):
+//! - the **primary branch** is the stable path a minimizer follows from the flat state
+//!   (continuation with snap-through), sampled on a uniform grid of the parameter;
+//! - the **symmetric branch** is followed past its loss of stability by unshifted Newton
+//!   from a secant predictor (equilibria regardless of stability); its bifurcation is
+//!   located by [`super::critical`]-style extrapolation of the lowest eigenvalue;
+//! - **other branches** at given parameter values come from multi-start: the primary
+//!   state is perturbed along k-fold rim waves `δz = A (r/R)^k cos kθ` (k = 2, 3, 4, …,
+//!   A = 5% of R) and minimized; each distinct result (by rim mode and energy) is followed
+//!   up and down the grid by minimization until it changes mode or fails. Multi-start is
+//!   cheap, needs no deflation operator, and finds exactly the stable states a physical
+//!   composite can rest in, which is what a designer asks for;
+//! - **energy crossings**: where two branches' energies are equal (linear interpolation of
+//!   their difference between common grid points).
+
+use serde::Serialize;
+
+use crate::analysis::shape_metrics;
+use crate::design::Design;
+use crate::energy::shell::Shell;
+use crate::scene::{Scene, SceneError};
+use crate::solve::continuation::continue_to;
+use crate::solve::eigen::EigenSettings;
+use crate::solve::newton::NewtonSolver;
+use crate::stability::critical::{find_critical, CriticalSettings};
+
+/// Settings of a branch study.
+#[derive(Clone, Debug)]
+pub struct BranchSettings {
+    /// First parameter value.
+    pub from: f64,
+    /// Last parameter value.
+    pub to: f64,
+    /// Number of grid intervals.
+    pub intervals: usize,
+    /// Parameter values at which to multi-start (empty: at `to`).
+    pub starts_at: Vec<f64>,
+    /// Rim wavenumbers of the perturbations.
+    pub modes: Vec<usize>,
+    /// Perturbation amplitude as a fraction of R.
+    pub amplitude: f64,
+}
+
+impl Default for BranchSettings {
+    fn default() -> Self {
+        BranchSettings {
+            from: 1.0,
+            to: 1.3,
+            intervals: 12,
+            starts_at: Vec::new(),
+            modes: vec![2, 3, 4, 5],
+            amplitude: 0.05,
+        }
+    }
+}
+
+/// One equilibrium on a branch.
+#[derive(Clone, Debug, Serialize)]
+pub struct BranchPoint {
+    /// Branch index.
+    pub branch: usize,
+    /// Parameter value (λ or κ0).
+    pub param: f64,
+    /// Energy (kPa·mm³).
+    pub energy: f64,
+    /// Height of the centre above the rim plane (mm).
+    pub height_mm: f64,
+    /// Dominant rim mode (0 = symmetric within 1% of R).
+    pub mode_k: usize,
+    /// No negative eigenvalue of the rigid-mode-free Hessian.
+    pub stable: bool,
+    /// Lowest eigenvalue of that Hessian.
+    pub min_eigenvalue: f64,
+}
+
+/// A located bifurcation of the symmetric branch.
+#[derive(Clone, Debug, Serialize)]
+pub struct Bifurcation {
+    /// Parameter value.
+    pub param: f64,
+    /// Rim mode of the critical eigenvector.
+    pub mode_k: usize,
+    /// Precision of the location (parameter units).
+    pub precision: f64,
+}
+
+/// Where two branches have equal energy.
+#[derive(Clone, Debug, Serialize)]
+pub struct Crossing {
+    /// Parameter value.
+    pub param: f64,
+    /// The two branches.
+    pub branches: [usize; 2],
+    /// Their rim modes there.
+    pub modes: [usize; 2],
+    /// Sign of E_a − E_b above the crossing (+1: branch b has lower energy above it).
+    pub sign_above: i32,
+}
+
+/// Result of a branch study.
+#[derive(Clone, Debug, Serialize)]
+pub struct BranchReport {
+    /// Parameter name.
+    pub param: &'static str,
+    /// Every sampled equilibrium.
+    pub points: Vec<BranchPoint>,
+    /// How each branch was found.
+    pub origins: Vec<String>,
+    /// Bifurcations of the symmetric branch.
+    pub bifurcations: Vec<Bifurcation>,
+    /// Energy crossings between branches of different modes.
+    pub crossings: Vec<Crossing>,
+    /// Mesh faces.
+    pub faces: usize,
+    /// Wall time (s).
+    pub wall_s: f64,
+}
+
+/// Errors of a branch study.
+#[derive(Debug, thiserror::Error)]
+pub enum BranchError {
+    /// Scene set-up.
+    #[error("{0}")]
+    Scene(#[from] SceneError),
+    /// The primary branch could not be followed from the flat state.
+    #[error("primary branch: {0}")]
+    Primary(String),
+    /// Linear algebra set-up.
+    #[error("linear solver set-up: {0}")]
+    Linear(#[from] crate::solve::linear::LinearError),
+    /// Bad settings.
+    #[error("{0}")]
+    Settings(String),
+}
+
+struct Study<'a> {
+    scene: &'a Scene,
+    newton: NewtonSolver,
+    flat: Vec<f64>,
+    eig: EigenSettings,
+}
+
+impl Study<'_> {
+    fn g_ref(&mut self, shell: &Shell) -> Option<f64> {
+        self.newton
+            .residual(shell, &self.flat)
+            .ok()
+            .filter(|g| *g > 0.0)
+    }
+
+    /// Classifies the equilibrium `x` at `param`.
+    fn point(
+        &mut self,
+        branch: usize,
+        param: f64,
+        shell: &Shell,
+        x: &[f64],
+        energy: f64,
+        negative: usize,
+    ) -> BranchPoint {
+        let deformed: Vec<[f64; 3]> = (0..self.scene.mesh.vertices.len())
+            .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+            .collect();
+        let m = shape_metrics(
+            &deformed,
+            &self.scene.mesh.vertices,
+            self.scene.center_vertex,
+            &self.scene.rim,
+            self.scene.size_mm,
+        );
+        let mu = self
+            .newton
+            .lowest_eigenpairs(shell, x, &self.eig)
+            .map(|p| p.values[0])
+            .unwrap_or(f64::NAN);
+        BranchPoint {
+            branch,
+            param,
+            energy,
+            height_mm: m.as_ref().map(|m| m.height_mm).unwrap_or(f64::NAN),
+            mode_k: m.map(|m| m.mode_k).unwrap_or(0),
+            stable: negative == 0,
+            min_eigenvalue: mu,
+        }
+    }
+
+    /// Minimizes from `x` at `param`.
+    fn minimize(&mut self, param: f64, x: &mut Vec<f64>) -> Option<(f64, usize)> {
+        let shell = self.scene.shell_at(param).ok()?;
+        let g = self.g_ref(&shell);
+        let r = self.newton.solve(&shell, x, g).ok()?;
+        Some((r.energy, r.inertia.negative))
+    }
+}
+
+fn perturb(scene: &Scene, x: &[f64], k: usize, amplitude: f64) -> Vec<f64> {
+    let mut y = x.to_vec();
+    let c = scene.mesh.vertices[scene.center_vertex];
+    let r_max = scene.size_mm;
+    for (v, p) in scene.mesh.vertices.iter().enumerate() {
+        let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+        let r = (dx * dx + dy * dy).sqrt() / r_max;
+        let th = dy.atan2(dx);
+        y[3 * v + 2] += amplitude * r_max * r.powi(k as i32) * (k as f64 * th).cos();
+    }
+    y
+}
+
+/// Runs a branch study of `design` in its load parameter.
+pub fn trace_branches(
+    design: &Design,
+    settings: &BranchSettings,
+) -> Result<BranchReport, BranchError> {
+    let start = std::time::Instant::now();
+    if !(settings.to > settings.from) || settings.intervals == 0 {
+        return Err(BranchError::Settings(
+            "need from < to and at least one interval".into(),
+        ));
+    }
+    let rest = design.param_rest();
+    if settings.from < rest {
+        return Err(BranchError::Settings(format!(
+            "from must be ≥ the stress-free value {rest}"
+        )));
+    }
+    let scene = Scene::new(design)?;
+    let shell0 = scene.shell_at(rest)?;
+    let flat = shell0.flat_state();
+    let newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
+    let mut st = Study {
+        scene: &scene,
+        newton,
+        flat: flat.clone(),
+        eig: EigenSettings {
+            nev: 1,
+            guard: 5,
+            tol: 1e-8,
+            max_iterations: 300,
+        },
+    };
+    let n = settings.intervals;
+    let grid: Vec<f64> = (0..=n)
+        .map(|i| settings.from + (settings.to - settings.from) * i as f64 / n as f64)
+        .collect();
+    let mut points = Vec::new();
+    let mut origins = Vec::new();
+    // 1. Primary branch: minimizer continuation across the grid.
+    let mut primary_states: Vec<Option<Vec<f64>>> = vec![None; grid.len()];
+    {
+        let mut x = flat.clone();
+        let mut t = rest;
+        for (i, &lam) in grid.iter().enumerate() {
+            if lam > t {
+                let scene_ref = &scene;
+                let shell_at = |p: f64| scene_ref.shell_at(p).expect("checked");
+                let flat_ref = flat.clone();
+                let g_ref = move |s: &Shell, nw: &mut NewtonSolver| {
+                    nw.residual(s, &flat_ref).ok().filter(|g| *g > 0.0)
+                };
+                continue_to(
+                    &mut st.newton,
+                    &design.solver().continuation,
+                    design.param_name(),
+                    t,
+                    lam,
+                    &mut x,
+                    &shell_at,
+                    &g_ref,
+                    &mut |_| {},
+                )
+                .map_err(|e| BranchError::Primary(e.to_string()))?;
+                t = lam;
+            }
+            let shell = scene.shell_at(lam)?;
+            let (energy, negative) = match st.newton.inertia_at(&shell, &x) {
+                Ok(inertia) => (shell.energy(&x).unwrap_or(f64::NAN), inertia.negative),
+                Err(_) => (f64::NAN, 0),
+            };
+            points.push(st.point(0, lam, &shell, &x, energy, negative));
+            primary_states[i] = Some(x.clone());
+        }
+        origins.push("primary: minimizer continuation from the flat state".to_string());
+    }
+    // 2. Symmetric branch past its bifurcation.
+    let mut bifurcations = Vec::new();
+    let crit = find_critical(
+        design,
+        &CriticalSettings {
+            max_param: settings.to,
+            ..Default::default()
+        },
+    );
+    if let Ok(c) = crit {
+        if c.critical > settings.from && c.critical < settings.to {
+            bifurcations.push(Bifurcation {
+                param: c.critical,
+                mode_k: c.mode_k,
+                precision: c.last_change,
+            });
+            // Branch switching: step off the symmetric state along the critical eigenvector
+            // (both signs) just past the bifurcation and minimize.
+            if let Some(i_s) = grid.iter().position(|&g| g > c.critical) {
+                let lam = grid[i_s];
+                let (_, x_c) = &c.last_state;
+                let vmax = c
+                    .free_dofs
+                    .iter()
+                    .zip(&c.critical_mode)
+                    .filter(|(g, _)| *g % 3 == 2 && **g < 3 * scene.mesh.vertices.len())
+                    .map(|(_, v)| v.abs())
+                    .fold(0.0, f64::max)
+                    .max(1e-300);
+                for sign in [1.0, -1.0] {
+                    let mut x = x_c.clone();
+                    let eps = sign * settings.amplitude * scene.size_mm / vmax;
+                    for (&g, v) in c.free_dofs.iter().zip(&c.critical_mode) {
+                        x[g] += eps * v;
+                    }
+                    let Some((energy, negative)) = st.minimize(lam, &mut x) else {
+                        continue;
+                    };
+                    let shell = scene.shell_at(lam)?;
+                    let p0 = st.point(usize::MAX, lam, &shell, &x, energy, negative);
+                    if p0.mode_k == 0 || negative > 0 {
+                        continue;
+                    }
+                    let branch = origins.len();
+                    origins.push(format!(
+                        "branch switching at the bifurcation {:.6} along the critical eigenvector ({}), mode {}",
+                        c.critical,
+                        if sign > 0.0 { "+" } else { "−" },
+                        p0.mode_k
+                    ));
+                    let mode = p0.mode_k;
+                    points.push(BranchPoint { branch, ..p0 });
+                    let mut y = x;
+                    for &lam in &grid[i_s + 1..] {
+                        let Some((e, neg)) = st.minimize(lam, &mut y) else {
+                            break;
+                        };
+                        let shell = scene.shell_at(lam)?;
+                        let p = st.point(branch, lam, &shell, &y, e, neg);
+                        if p.mode_k != mode {
+                            break;
+                        }
+                        points.push(p);
+                    }
+                    break;
+                }
+            }
+            // Follow the symmetric branch beyond it with unshifted Newton, starting from the
+            // primary state at the last grid point before the bifurcation.
+            if let Some(i0) = grid.iter().rposition(|&g| g < c.critical) {
+                if let Some(mut x) = primary_states[i0].clone() {
+                    let branch = origins.len();
+                    let mut prev: Option<(f64, Vec<f64>)> = None;
+                    let mut t_prev = grid[i0];
+                    let mut any = false;
+                    for &lam in &grid[i0 + 1..] {
+                        let shell = scene.shell_at(lam)?;
+                        let mut trial = x.clone();
+                        if let Some((tp, xp)) = &prev {
+                            let r = (lam - t_prev) / (t_prev - tp);
+                            for ((xi, &xc), &xo) in trial.iter_mut().zip(x.iter()).zip(xp.iter()) {
+                                *xi = xc + r * (xc - xo);
+                            }
+                        }
+                        let g = st.g_ref(&shell);
+                        let Ok(rep) = st.newton.solve_equilibrium(&shell, &mut trial, g) else {
+                            break;
+                        };
+                        let p = st.point(
+                            branch,
+                            lam,
+                            &shell,
+                            &trial,
+                            rep.energy,
+                            rep.inertia.negative,
+                        );
+                        if p.mode_k != 0 {
+                            break;
+                        }
+                        points.push(p);
+                        any = true;
+                        prev = Some((t_prev, std::mem::replace(&mut x, trial)));
+                        t_prev = lam;
+                    }
+                    if any {
+                        origins.push(
+                            "symmetric branch past its bifurcation (unshifted Newton)".to_string(),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    // 3. Multi-start at the requested parameter values; follow each new branch.
+    let starts = if settings.starts_at.is_empty() {
+        vec![settings.to]
+    } else {
+        settings.starts_at.clone()
+    };
+    for &lam0 in &starts {
+        let Some(i0) = grid
+            .iter()
+            .position(|&g| (g - lam0).abs() <= 1e-9 * lam0.abs().max(1.0))
+        else {
+            return Err(BranchError::Settings(format!(
+                "start value {lam0} is not a grid point"
+            )));
+        };
+        let Some(base) = primary_states[i0].clone() else {
+            continue;
+        };
+        for &k in &settings.modes {
+            let mut x = perturb(&scene, &base, k, settings.amplitude);
+            let Some((energy, negative)) = st.minimize(lam0, &mut x) else {
+                continue;
+            };
+            let shell = scene.shell_at(lam0)?;
+            let p0 = st.point(usize::MAX, lam0, &shell, &x, energy, negative);
+            // New if no known point at this λ has the same mode and energy.
+            let known = points.iter().any(|q| {
+                (q.param - lam0).abs() < 1e-12
+                    && q.mode_k == p0.mode_k
+                    && (q.energy - energy).abs() <= 1e-6 * energy.abs()
+            });
+            if known || negative > 0 {
+                continue;
+            }
+            let branch = origins.len();
+            origins.push(format!(
+                "multi-start at {lam0}: k = {k} rim wave, minimized (mode {})",
+                p0.mode_k
+            ));
+            let mode = p0.mode_k;
+            points.push(BranchPoint { branch, ..p0 });
+            // Follow down and up the grid while the mode persists.
+            for dir in [-1i64, 1] {
+                let mut y = x.clone();
+                let mut i = i0 as i64 + dir;
+                while i >= 0 && (i as usize) < grid.len() {
+                    let lam = grid[i as usize];
+                    let Some((e, neg)) = st.minimize(lam, &mut y) else {
+                        break;
+                    };
+                    let shell = scene.shell_at(lam)?;
+                    let p = st.point(branch, lam, &shell, &y, e, neg);
+                    if p.mode_k != mode {
+                        break;
+                    }
+                    points.push(p);
+                    i += dir;
+                }
+            }
+        }
+    }
+    points.sort_by(|a, b| a.branch.cmp(&b.branch).then(a.param.total_cmp(&b.param)));
+    let crossings = energy_crossings(&points, origins.len());
+    Ok(BranchReport {
+        param: design.param_name(),
+        points,
+        origins,
+        bifurcations,
+        crossings,
+        faces: scene.mesh.faces.len(),
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Parameter values where two branches of different modes have equal energy.
+pub fn energy_crossings(points: &[BranchPoint], n_branches: usize) -> Vec<Crossing> {
+    let mut out = Vec::new();
+    let of = |b: usize| -> Vec<&BranchPoint> { points.iter().filter(|p| p.branch == b).collect() };
+    for a in 0..n_branches {
+        for b in a + 1..n_branches {
+            let (pa, pb) = (of(a), of(b));
+            // Common parameter values, in order.
+            let common: Vec<(&BranchPoint, &BranchPoint)> = pa
+                .iter()
+                .filter_map(|p| {
+                    pb.iter()
+                        .find(|q| (q.param - p.param).abs() < 1e-12)
+                        .map(|q| (*p, *q))
+                })
+                .filter(|(p, q)| p.mode_k != q.mode_k)
+                .collect();
+            for w in common.windows(2) {
+                let (d0, d1) = (w[0].0.energy - w[0].1.energy, w[1].0.energy - w[1].1.energy);
+                if d0 == 0.0 || d0.signum() != d1.signum() {
+                    let (t0, t1) = (w[0].0.param, w[1].0.param);
+                    let t = if d1 == d0 {
+                        t0
+                    } else {
+                        t0 + (t1 - t0) * d0 / (d0 - d1)
+                    };
+                    out.push(Crossing {
+                        param: t,
+                        branches: [a, b],
+                        modes: [w[1].0.mode_k, w[1].1.mode_k],
+                        sign_above: if d1 > 0.0 { 1 } else { -1 },
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(branch: usize, param: f64, energy: f64, mode_k: usize) -> BranchPoint {
+        BranchPoint {
+            branch,
+            param,
+            energy,
+            height_mm: 0.0,
+            mode_k,
+            stable: true,
+            min_eigenvalue: 1.0,
+        }
+    }
+
+    #[test]
+    fn crossing_is_interpolated_between_grid_points() {
+        // E0 = t, E1 = 2 − t: equal at t = 1.
+        let pts = vec![
+            pt(0, 0.5, 0.5, 0),
+            pt(0, 1.5, 1.5, 0),
+            pt(1, 0.5, 1.5, 2),
+            pt(1, 1.5, 0.5, 2),
+        ];
+        let c = energy_crossings(&pts, 2);
+        assert_eq!(c.len(), 1);
+        assert!((c[0].param - 1.0).abs() < 1e-12);
+        assert_eq!(c[0].sign_above, 1);
+    }
+}
