@@ -507,7 +507,7 @@ impl NewtonSolver {
     ) -> Result<NewtonReport, NewtonError> {
         let s = self.settings.clone();
         let mut timings = NewtonTimings::default();
-        let mut factorizations = 0;
+        let mut factorizations;
         let mut trial = x.to_vec();
         let mut step = vec![0.0; self.n_free()];
         let mut reference = g_ref;
@@ -523,7 +523,7 @@ impl NewtonSolver {
             let g_ref = *reference.get_or_insert(residual);
             let target = (s.rel_tol * g_ref).max(self.residual_floor());
             let t1 = Instant::now();
-            factorizations += 1;
+            factorizations = iteration + 1;
             let inertia = match self.ldlt.factorize(&self.values, 0.0) {
                 Ok(i) => i,
                 Err(LinearError::ZeroPivot { .. }) => {

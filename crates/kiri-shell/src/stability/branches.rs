@@ -188,7 +188,7 @@ impl Study<'_> {
     }
 
     /// Minimizes from `x` at `param`.
-    fn minimize(&mut self, param: f64, x: &mut Vec<f64>) -> Option<(f64, usize)> {
+    fn minimize(&mut self, param: f64, x: &mut [f64]) -> Option<(f64, usize)> {
         let shell = self.scene.shell_at(param).ok()?;
         let g = self.g_ref(&shell);
         let r = self.newton.solve(&shell, x, g).ok()?;
