@@ -22,6 +22,8 @@ enum Command {
     Branches(commands::branches::BranchesArgs),
     /// Where the symmetric branch first loses stability (JSON on stdout).
     Critical(commands::critical::CriticalArgs),
+    /// Our results next to the paper's observations (Markdown report).
+    PaperComparison(commands::paper::PaperArgs),
     /// Forward-solver benchmark; writes a Markdown report.
     Bench(commands::bench::BenchArgs),
 }
@@ -32,6 +34,7 @@ fn main() {
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Branches(a) => commands::branches::run(a),
         Command::Critical(a) => commands::critical::run(a),
+        Command::PaperComparison(a) => commands::paper::run(a),
         Command::Bench(a) => commands::bench::run(a),
     };
     if let Err(e) = result {

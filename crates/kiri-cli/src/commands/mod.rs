@@ -4,5 +4,6 @@ pub mod bench;
 pub mod branches;
 pub mod critical;
 pub mod output;
+pub mod paper;
 pub mod plot;
 pub mod simulate;

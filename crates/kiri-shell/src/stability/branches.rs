@@ -541,3 +541,78 @@ mod tests {
         assert_eq!(c[0].sign_above, 1);
     }
 }
+
+/// The distinct stable equilibria found at one parameter value: the state continuation
+/// from the flat disc reaches, and the minima reached from it after k-fold rim-wave
+/// perturbations (k in `modes`, amplitude `amplitude`·R). Sorted by energy; `branch`
+/// numbers them.
+pub fn equilibria_at(
+    design: &Design,
+    param: f64,
+    modes: &[usize],
+    amplitude: f64,
+) -> Result<Vec<BranchPoint>, BranchError> {
+    let rest = design.param_rest();
+    let scene = Scene::new(design)?;
+    let shell0 = scene.shell_at(rest)?;
+    let flat = shell0.flat_state();
+    let newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
+    let mut st = Study {
+        scene: &scene,
+        newton,
+        flat: flat.clone(),
+        eig: EigenSettings {
+            nev: 1,
+            guard: 5,
+            tol: 1e-8,
+            max_iterations: 300,
+        },
+    };
+    let mut x = flat.clone();
+    let shell_at = |p: f64| scene.shell_at(p).expect("checked");
+    let flat_ref = flat.clone();
+    let g_ref =
+        move |s: &Shell, nw: &mut NewtonSolver| nw.residual(s, &flat_ref).ok().filter(|g| *g > 0.0);
+    let rep = continue_to(
+        &mut st.newton,
+        &design.solver().continuation,
+        design.param_name(),
+        rest,
+        param,
+        &mut x,
+        &shell_at,
+        &g_ref,
+        &mut |_| {},
+    )
+    .map_err(|e| BranchError::Primary(e.to_string()))?;
+    let shell = scene.shell_at(param)?;
+    let mut found = vec![st.point(
+        0,
+        param,
+        &shell,
+        &x,
+        rep.last.energy,
+        rep.last.inertia.negative,
+    )];
+    for &k in modes {
+        let mut y = perturb(&scene, &x, k, amplitude);
+        let Some((e, neg)) = st.minimize(param, &mut y) else {
+            continue;
+        };
+        if neg > 0 {
+            continue;
+        }
+        let p = st.point(0, param, &shell, &y, e, neg);
+        if !found
+            .iter()
+            .any(|q| q.mode_k == p.mode_k && (q.energy - e).abs() <= 1e-6 * e.abs())
+        {
+            found.push(p);
+        }
+    }
+    found.sort_by(|a, b| a.energy.total_cmp(&b.energy));
+    for (i, p) in found.iter_mut().enumerate() {
+        p.branch = i;
+    }
+    Ok(found)
+}

@@ -1,0 +1,192 @@
+//! `kiri-design paper-comparison`: our model next to the paper's observations
+//! (Zavodnik et al., DESIGN.md §1), written as Markdown.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use kiri_shell::design::Design;
+use kiri_shell::stability::branches::{equilibria_at, trace_branches, BranchSettings};
+use kiri_shell::stability::critical::{find_critical, CriticalSettings};
+
+/// Compare with the paper: the uncut paper-vhb disc at the paper's four λ (every stable
+/// state multi-start finds, its k, energy), its critical λ; the kirigami disc (n_c = 10,
+/// r̄ = 0.4, dθ = 0.1): branches, H/R and ΔE = E_k0 − E_k2 vs λ.
+#[derive(Args)]
+pub struct PaperArgs {
+    /// Report file.
+    #[arg(long, default_value = "results/paper_comparison.md")]
+    pub out: PathBuf,
+    /// Mesh edge length (mm).
+    #[arg(long, default_value_t = 1.5)]
+    pub edge_mm: f64,
+}
+
+fn design(edge: f64, cut: bool) -> Design {
+    let pattern = if cut {
+        r#","pattern":{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}"#
+    } else {
+        ""
+    };
+    serde_json::from_str(&format!(
+        r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1{pattern},"mesh":{{"edge_mm":{edge}}}}}"#
+    ))
+    .expect("built-in design")
+}
+
+/// Runs the command.
+pub fn run(a: PaperArgs) -> Result<()> {
+    let start = std::time::Instant::now();
+    let mut md = String::new();
+    writeln!(
+        md,
+        "# Comparison with the paper (Zavodnik et al., soft kirigami composites)\n"
+    )?;
+    writeln!(
+        md,
+        "Regenerate: `cargo run --release -p kiri-cli -- paper-comparison --out {} --edge-mm {}`.\n\
+         Model: discrete mid-edge shell, St Venant–Kirchhoff layers, exact prestrain law, \
+         paper-vhb preset, R = 20 mm, mesh edge {} mm. Energies in kPa·mm³.\n",
+        a.out.display(),
+        a.edge_mm,
+        a.edge_mm
+    )?;
+    // Uncut disc.
+    let uncut = design(a.edge_mm, false);
+    writeln!(md, "## Uncut disc\n")?;
+    eprintln!("uncut disc: critical λ ...");
+    match find_critical(&uncut, &CriticalSettings::default()) {
+        Ok(c) => writeln!(
+            md,
+            "The axisymmetric cup loses stability at **λ_c = {:.4}** to a k = {} mode \
+             (lowest eigenvalue extrapolated to zero from the stable side, precision {:.1e}).\n",
+            c.critical, c.mode_k, c.last_change
+        )?,
+        Err(e) => writeln!(md, "Critical λ: not found ({e}).\n")?,
+    }
+    writeln!(
+        md,
+        "Stable states found at the paper's λ (continuation from flat, then k-fold rim-wave \
+         perturbations k = 2…5 of amplitude 5% R, minimized), lowest energy first:\n"
+    )?;
+    writeln!(md, "| λ | paper's observed k | found: k (energy, H/R) |")?;
+    writeln!(md, "|---|---|---|")?;
+    for (lam, k_paper) in [(1.015, 0), (1.064, 2), (1.108, 3), (1.167, 4)] {
+        eprintln!("uncut disc at λ = {lam} ...");
+        let found = match equilibria_at(&uncut, lam, &[2, 3, 4, 5], 0.05) {
+            Ok(f) => f
+                .iter()
+                .map(|p| {
+                    format!(
+                        "k = {} ({:.1}, {:.3})",
+                        p.mode_k,
+                        p.energy,
+                        p.height_mm / 20.0
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+            Err(e) => format!("failed: {e}"),
+        };
+        writeln!(md, "| {lam} | {k_paper} | {found} |")?;
+    }
+    // Kirigami disc.
+    writeln!(
+        md,
+        "\n## Kirigami disc (n_c = 10, r̄ = 0.4, dθ = 0.1, α = 0.134)\n"
+    )?;
+    eprintln!("kirigami disc: branches 1.0 → 1.3 ...");
+    let settings = BranchSettings {
+        from: 1.0,
+        to: 1.3,
+        intervals: 12,
+        starts_at: vec![1.15, 1.25],
+        modes: vec![2, 3],
+        amplitude: 0.05,
+    };
+    match trace_branches(&design(a.edge_mm, true), &settings) {
+        Ok(r) => {
+            writeln!(md, "Branches ({:.0} s, {} faces):\n", r.wall_s, r.faces)?;
+            for (i, o) in r.origins.iter().enumerate() {
+                writeln!(md, "- branch {i}: {o}")?;
+            }
+            writeln!(md, "\n| branch | λ | k | stable | H/R | energy |")?;
+            writeln!(md, "|---|---|---|---|---|---|")?;
+            for p in &r.points {
+                writeln!(
+                    md,
+                    "| {} | {:.3} | {} | {} | {:.4} | {:.2} |",
+                    p.branch,
+                    p.param,
+                    p.mode_k,
+                    p.stable,
+                    p.height_mm / 20.0,
+                    p.energy
+                )?;
+            }
+            // ΔE = E_k0 − E_k2 at common λ.
+            writeln!(md, "\nΔE = E(k = 0) − E(k = 2) where both exist:\n")?;
+            writeln!(md, "| λ | E_k0 | E_k2 | ΔE | favoured |")?;
+            writeln!(md, "|---|---|---|---|---|")?;
+            let mut lams: Vec<f64> = r.points.iter().map(|p| p.param).collect();
+            lams.sort_by(f64::total_cmp);
+            lams.dedup();
+            let mut window: Vec<f64> = Vec::new();
+            for lam in lams {
+                let at = |k: usize| {
+                    r.points
+                        .iter()
+                        .filter(|p| p.param == lam && p.mode_k == k)
+                        .map(|p| p.energy)
+                        .fold(f64::INFINITY, f64::min)
+                };
+                let (e0, e2) = (at(0), at(2));
+                if e0.is_finite() && e2.is_finite() {
+                    let d = e0 - e2;
+                    if d > 0.0 {
+                        window.push(lam);
+                    }
+                    writeln!(
+                        md,
+                        "| {lam:.3} | {e0:.2} | {e2:.2} | {d:.3} | {} |",
+                        if d > 0.0 { "k = 2" } else { "k = 0" }
+                    )?;
+                }
+            }
+            match (window.first(), window.last()) {
+                (Some(a0), Some(a1)) => writeln!(
+                    md,
+                    "\nk = 2 has the lower energy for sampled λ in [{a0:.3}, {a1:.3}] (paper: about 1.15–1.30)."
+                )?,
+                _ => writeln!(md, "\nNo sampled λ where both branches exist with k = 2 lower.")?,
+            }
+            for b in &r.bifurcations {
+                writeln!(
+                    md,
+                    "\nBifurcation of the n_c-fold branch: λ = {:.4} (k = {}).",
+                    b.param, b.mode_k
+                )?;
+            }
+            for c in &r.crossings {
+                writeln!(
+                    md,
+                    "Energy crossing: λ = {:.4} between branches {} (k = {}) and {} (k = {}).",
+                    c.param, c.branches[0], c.modes[0], c.branches[1], c.modes[1]
+                )?;
+            }
+        }
+        Err(e) => writeln!(md, "Branch study failed: {e}")?,
+    }
+    writeln!(
+        md,
+        "\nTotal wall time: {:.0} s.",
+        start.elapsed().as_secs_f64()
+    )?;
+    if let Some(dir) = a.out.parent() {
+        std::fs::create_dir_all(dir).ok();
+    }
+    kiri_mesh::write_atomic(&a.out, md.as_bytes())
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    super::output::print_stdout(&md)
+}
