@@ -510,38 +510,6 @@ pub fn energy_crossings(points: &[BranchPoint], n_branches: usize) -> Vec<Crossi
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn pt(branch: usize, param: f64, energy: f64, mode_k: usize) -> BranchPoint {
-        BranchPoint {
-            branch,
-            param,
-            energy,
-            height_mm: 0.0,
-            mode_k,
-            stable: true,
-            min_eigenvalue: 1.0,
-        }
-    }
-
-    #[test]
-    fn crossing_is_interpolated_between_grid_points() {
-        // E0 = t, E1 = 2 − t: equal at t = 1.
-        let pts = vec![
-            pt(0, 0.5, 0.5, 0),
-            pt(0, 1.5, 1.5, 0),
-            pt(1, 0.5, 1.5, 2),
-            pt(1, 1.5, 0.5, 2),
-        ];
-        let c = energy_crossings(&pts, 2);
-        assert_eq!(c.len(), 1);
-        assert!((c[0].param - 1.0).abs() < 1e-12);
-        assert_eq!(c[0].sign_above, 1);
-    }
-}
-
 /// The distinct stable equilibria found at one parameter value: the state continuation
 /// from the flat disc reaches, and the minima reached from it after k-fold rim-wave
 /// perturbations (k in `modes`, amplitude `amplitude`·R). Sorted by energy; `branch`
@@ -615,4 +583,36 @@ pub fn equilibria_at(
         p.branch = i;
     }
     Ok(found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(branch: usize, param: f64, energy: f64, mode_k: usize) -> BranchPoint {
+        BranchPoint {
+            branch,
+            param,
+            energy,
+            height_mm: 0.0,
+            mode_k,
+            stable: true,
+            min_eigenvalue: 1.0,
+        }
+    }
+
+    #[test]
+    fn crossing_is_interpolated_between_grid_points() {
+        // E0 = t, E1 = 2 − t: equal at t = 1.
+        let pts = vec![
+            pt(0, 0.5, 0.5, 0),
+            pt(0, 1.5, 1.5, 0),
+            pt(1, 0.5, 1.5, 2),
+            pt(1, 1.5, 0.5, 2),
+        ];
+        let c = energy_crossings(&pts, 2);
+        assert_eq!(c.len(), 1);
+        assert!((c[0].param - 1.0).abs() < 1e-12);
+        assert_eq!(c[0].sign_above, 1);
+    }
 }
