@@ -254,6 +254,11 @@ impl Simulation {
             wall_s: self.wall_s,
             timings: self.continuation.timings,
             stable: self.inertia.negative == 0 && self.inertia.zero == 0,
+            max_bending_angle_rad: self
+                .scene
+                .shell_at(self.scene.design.param())
+                .map(|s| s.max_bending_angle(&self.x))
+                .unwrap_or(f64::NAN),
             negative_eigenvalues: self.inertia.negative,
             rim_fourier: self.metrics.as_ref().map(|m| RimFourierSummary {
                 cos: m.rim_fourier.cos.clone(),
@@ -333,6 +338,8 @@ pub struct Summary {
     pub timings: NewtonTimings,
     /// No negative (or zero) eigenvalue of the rigid-mode-free Hessian (LDLᵀ inertia).
     pub stable: bool,
+    /// Largest |bending angle| between adjacent faces (rad): sharp creases show up here.
+    pub max_bending_angle_rad: f64,
     /// Count of negative eigenvalues of the rigid-mode-free Hessian.
     pub negative_eigenvalues: usize,
     /// Rim offsets' Fourier coefficients (mm; discs only).

@@ -126,6 +126,28 @@ impl Shell {
         }
     }
 
+    /// Largest |bending angle| over interior edges (rad): how sharply the shell creases
+    /// (π would be a face folded flat onto its neighbour).
+    pub fn max_bending_angle(&self, x: &[f64]) -> f64 {
+        let mut m: f64 = 0.0;
+        for (f, face) in self.faces.iter().enumerate() {
+            for j in 0..3 {
+                if let Some(d) = self.opposite[f][j] {
+                    let (a, b, c) = (face[(j + 1) % 3], face[(j + 2) % 3], face[j]);
+                    if let Some(delta) = crate::geometry::dihedral_angle(
+                        &self.position(x, a),
+                        &self.position(x, b),
+                        &self.position(x, c),
+                        &self.position(x, d),
+                    ) {
+                        m = m.max(delta.abs());
+                    }
+                }
+            }
+        }
+        m
+    }
+
     /// Total elastic energy (kPa·mm³ = µJ).
     pub fn energy(&self, x: &[f64]) -> Result<f64, ShellError> {
         let per_face: Vec<Result<f64, DegenerateFace>> = (0..self.faces.len())
