@@ -44,6 +44,13 @@ fn kirigami(edge: f64, lambda: f64) -> Design {
     .expect("built-in design")
 }
 
+fn seq(s: &kiri_shell::forward::Summary) -> String {
+    match &s.sequencing {
+        Some(q) => format!("{} ({})", q.levels, q.coarse_newton_iterations),
+        None => "–".into(),
+    }
+}
+
 fn run_one(d: &Design) -> Result<Simulation> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     Ok(pool.install(|| simulate(d, &mut |_| {}))?)
@@ -68,9 +75,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     )?;
     writeln!(
         md,
-        "| edge (mm) | faces | DOFs | Newton it. | factorizations | total (s) | assembly / it. (ms) | factorization / it. (ms) | solve / it. (ms) | line search (s) | H (mm) |"
+        "| edge (mm) | faces | DOFs | Newton it. | factorizations | coarse levels (it.) | total (s) | assembly / it. (ms) | factorization / it. (ms) | solve / it. (ms) | line search (s) | H (mm) |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|")?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     for edge in [1.75, 0.87, 0.62] {
         eprintln!("uniform disc, edge {edge} mm ...");
         let sim = run_one(&uniform(edge))?;
@@ -79,11 +86,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let t = s.timings;
         writeln!(
             md,
-            "| {edge} | {} | {} | {} | {} | {:.3} | {:.1} | {:.1} | {:.1} | {:.3} | {:.4} |",
+            "| {edge} | {} | {} | {} | {} | {} | {:.3} | {:.1} | {:.1} | {:.1} | {:.3} | {:.4} |",
             s.faces,
             s.dofs,
             s.newton_iterations,
             sim.continuation.last.factorizations,
+            seq(&s),
             s.wall_s,
             1e3 * t.assembly_s / it,
             1e3 * t.factorization_s / it,
@@ -100,9 +108,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         )?;
         writeln!(
             md,
-            "| λ | faces | DOFs | continuation steps | rejected | Newton it. | total (s) | H/R | mode k | stable | negative eigenvalues |"
+            "| λ | faces | DOFs | continuation steps | rejected | snap-throughs | Newton it. | coarse levels (it.) | total (s) | H/R | mode k | stable | negative eigenvalues | max bending angle (rad) |"
         )?;
-        writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|")?;
+        writeln!(
+            md,
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        )?;
         for lambda in [1.05, 1.15, 1.25] {
             eprintln!("kirigami disc, λ = {lambda} ...");
             match run_one(&kirigami(a.kirigami_edge_mm, lambda)) {
@@ -110,20 +121,23 @@ pub fn run(a: BenchArgs) -> Result<()> {
                     let s = sim.summary();
                     writeln!(
                         md,
-                        "| {lambda} | {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} |",
+                        "| {lambda} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} | {:.2} |",
                         s.faces,
                         s.dofs,
                         s.continuation_steps,
                         s.rejected_steps,
+                        s.snap_throughs,
                         s.newton_iterations,
+                        seq(&s),
                         s.wall_s,
                         s.height_over_size.unwrap_or(f64::NAN),
                         s.mode_k.unwrap_or(0),
                         s.stable,
-                        s.negative_eigenvalues
+                        s.negative_eigenvalues,
+                        s.max_bending_angle_rad
                     )?;
                 }
-                Err(e) => writeln!(md, "| {lambda} | failed: {e} |||||||||")?,
+                Err(e) => writeln!(md, "| {lambda} | failed: {e} ||||||||||||")?,
             }
         }
     }

@@ -596,6 +596,162 @@ impl NewtonSolver {
         })
     }
 
+    /// Equilibrium with the state's components along the orthonormal free-DOF directions
+    /// `modes` held at those of `x_ref` (bordered Newton: `[H V; Vᵀ 0]`, solved through the
+    /// LDLᵀ factorization of `H` and the small Schur complement). Used to follow a symmetric
+    /// branch past its bifurcation: holding the critical modes keeps Newton from sliding onto
+    /// the buckled branch that the mesh's imperfect symmetry connects it to. Converged when
+    /// the gradient projected off `modes` is below the tolerance; the reported residual is
+    /// that projected norm.
+    pub fn solve_constrained(
+        &mut self,
+        shell: &Shell,
+        x: &mut [f64],
+        x_ref: &[f64],
+        modes: &[Vec<f64>],
+        g_ref: Option<f64>,
+    ) -> Result<NewtonReport, NewtonError> {
+        let s = self.settings.clone();
+        let m = modes.len();
+        let nf = self.n_free();
+        let mut timings = NewtonTimings::default();
+        let mut reference = g_ref;
+        let project = |g: &[f64], out: &mut Vec<f64>| {
+            out.clear();
+            out.extend_from_slice(g);
+            for v in modes {
+                let d: f64 = v.iter().zip(g.iter()).map(|(a, b)| a * b).sum();
+                for (o, vi) in out.iter_mut().zip(v) {
+                    *o -= d * vi;
+                }
+            }
+        };
+        let mut gf = vec![0.0; nf];
+        let mut pg = Vec::with_capacity(nf);
+        let mut trial = x.to_vec();
+        let mut g_trial = vec![0.0; self.grad.len()];
+        for iteration in 0..=s.max_iterations {
+            let t0 = Instant::now();
+            let energy = self.assemble(shell, x)?;
+            timings.assembly_s += t0.elapsed().as_secs_f64();
+            for (k, &g) in self.free_dofs.iter().enumerate() {
+                gf[k] = self.grad[g];
+            }
+            project(&gf, &mut pg);
+            let residual = pg.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !residual.is_finite() {
+                return Err(NewtonError::NonFinite { iteration });
+            }
+            let g_ref = *reference.get_or_insert(residual);
+            let target = (s.rel_tol * g_ref).max(self.residual_floor());
+            let t1 = Instant::now();
+            let inertia = match self.ldlt.factorize(&self.values, 0.0) {
+                Ok(i) => i,
+                Err(LinearError::ZeroPivot { .. }) => {
+                    return Err(NewtonError::LineSearch {
+                        iteration,
+                        residual,
+                    })
+                }
+                Err(e) => return Err(e.into()),
+            };
+            timings.factorization_s += t1.elapsed().as_secs_f64();
+            if residual <= target {
+                return Ok(NewtonReport {
+                    iterations: iteration,
+                    factorizations: iteration + 1,
+                    residual,
+                    residual_reference: g_ref,
+                    energy,
+                    inertia,
+                    timings,
+                });
+            }
+            if iteration == s.max_iterations {
+                return Err(NewtonError::NotConverged {
+                    iterations: iteration,
+                    residual,
+                    target,
+                });
+            }
+            // z = −H⁻¹g, Y = H⁻¹V, S = VᵀY; μ = S⁻¹(Vᵀz − c), c = −Vᵀ(x − x_ref); p = z − Yμ.
+            let t2 = Instant::now();
+            let mut z: Vec<f64> = gf.iter().map(|v| -v).collect();
+            self.ldlt.solve_in_place(&mut z)?;
+            let mut y: Vec<Vec<f64>> = modes.to_vec();
+            for col in y.iter_mut() {
+                self.ldlt.solve_in_place(col)?;
+            }
+            timings.solve_s += t2.elapsed().as_secs_f64();
+            let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
+            let sm = nalgebra::DMatrix::from_fn(m, m, |i, j| dot(&modes[i], &y[j]));
+            let rhs = nalgebra::DVector::from_fn(m, |i, _| {
+                let c: f64 = -self
+                    .free_dofs
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &g)| modes[i][k] * (x[g] - x_ref[g]))
+                    .sum::<f64>();
+                dot(&modes[i], &z) - c
+            });
+            let Some(mu) = sm.lu().solve(&rhs) else {
+                return Err(NewtonError::LineSearch {
+                    iteration,
+                    residual,
+                });
+            };
+            let mut step = z;
+            for (j, col) in y.iter().enumerate() {
+                for (p, yv) in step.iter_mut().zip(col) {
+                    *p -= mu[j] * yv;
+                }
+            }
+            // Backtracking on the projected residual.
+            let t3 = Instant::now();
+            let mut alpha = 1.0;
+            let mut accepted = false;
+            for _ in 0..s.max_backtracks {
+                trial.copy_from_slice(x);
+                for (k, &g) in self.free_dofs.iter().enumerate() {
+                    trial[g] += alpha * step[k];
+                }
+                if shell.evaluate(&trial, &mut g_trial, None).is_ok() {
+                    for (k, &g) in self.free_dofs.iter().enumerate() {
+                        gf[k] = g_trial[g];
+                    }
+                    project(&gf, &mut pg);
+                    let r = pg.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if r.is_finite() && r <= (1.0 - 1e-4 * alpha) * residual {
+                        accepted = true;
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            timings.line_search_s += t3.elapsed().as_secs_f64();
+            if std::env::var_os("KIRI_DEBUG").is_some() {
+                eprintln!(
+                    "constrained {iteration}: |Pg| = {residual:.3e}, target {target:.3e}, μ = {:?}, α = {alpha}, negative = {}, max fold {:.3}",
+                    mu.as_slice(),
+                    inertia.negative,
+                    shell.max_bending_angle(x)
+                );
+            }
+            if !accepted {
+                return Err(NewtonError::LineSearch {
+                    iteration,
+                    residual,
+                });
+            }
+            x.copy_from_slice(&trial);
+        }
+        Err(NewtonError::NotConverged {
+            iterations: s.max_iterations,
+            residual: f64::NAN,
+            target: 0.0,
+        })
+    }
+
     fn diag_scale(&self) -> f64 {
         let d = &self.pattern.diag_pos;
         let sum: f64 = d.iter().map(|&p| self.values[p].abs()).sum();

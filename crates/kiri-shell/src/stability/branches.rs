@@ -136,6 +136,9 @@ pub enum BranchError {
     Settings(String),
 }
 
+/// Sub-steps per grid interval when following the symmetric branch past its bifurcation.
+const SUBSTEPS: usize = 4;
+
 struct Study<'a> {
     scene: &'a Scene,
     newton: NewtonSolver,
@@ -252,6 +255,7 @@ pub fn trace_branches(
     {
         let mut x = flat.clone();
         let mut t = rest;
+        let mut primary_end = None;
         for (i, &lam) in grid.iter().enumerate() {
             if lam > t {
                 let scene_ref = &scene;
@@ -260,7 +264,7 @@ pub fn trace_branches(
                 let g_ref = move |s: &Shell, nw: &mut NewtonSolver| {
                     nw.residual(s, &flat_ref).ok().filter(|g| *g > 0.0)
                 };
-                continue_to(
+                if let Err(e) = continue_to(
                     &mut st.newton,
                     &design.solver().continuation,
                     design.param_name(),
@@ -270,8 +274,13 @@ pub fn trace_branches(
                     &shell_at,
                     &g_ref,
                     &mut |_| {},
-                )
-                .map_err(|e| BranchError::Primary(e.to_string()))?;
+                ) {
+                    if i == 0 {
+                        return Err(BranchError::Primary(e.to_string()));
+                    }
+                    primary_end = Some(e.to_string());
+                    break;
+                }
                 t = lam;
             }
             let shell = scene.shell_at(lam)?;
@@ -282,7 +291,10 @@ pub fn trace_branches(
             points.push(st.point(0, lam, &shell, &x, energy, negative));
             primary_states[i] = Some(x.clone());
         }
-        origins.push("primary: minimizer continuation from the flat state".to_string());
+        origins.push(match primary_end {
+            None => "primary: minimizer continuation from the flat state".to_string(),
+            Some(e) => format!("primary: minimizer continuation from the flat state, ended: {e}"),
+        });
     }
     // 2. Symmetric branch past its bifurcation.
     let mut bifurcations = Vec::new();
@@ -355,42 +367,58 @@ pub fn trace_branches(
             // primary state at the last grid point before the bifurcation.
             if let Some(i0) = grid.iter().rposition(|&g| g < c.critical) {
                 if let Some(mut x) = primary_states[i0].clone() {
+                    let x_ref = x.clone();
+                    let mut modes = vec![c.critical_mode.clone()];
+                    modes.extend(c.critical_partner.clone());
                     let branch = origins.len();
                     let mut prev: Option<(f64, Vec<f64>)> = None;
                     let mut t_prev = grid[i0];
                     let mut any = false;
-                    for &lam in &grid[i0 + 1..] {
-                        let shell = scene.shell_at(lam)?;
-                        let mut trial = x.clone();
-                        if let Some((tp, xp)) = &prev {
-                            let r = (lam - t_prev) / (t_prev - tp);
-                            for ((xi, &xc), &xo) in trial.iter_mut().zip(x.iter()).zip(xp.iter()) {
-                                *xi = xc + r * (xc - xo);
+                    'grid: for &lam in &grid[i0 + 1..] {
+                        // Constrained continuation in SUBSTEPS sub-steps per grid interval.
+                        let mut rep = None;
+                        let t_start = t_prev;
+                        for sub in 1..=SUBSTEPS {
+                            let t_sub = t_start + (lam - t_start) * sub as f64 / SUBSTEPS as f64;
+                            let shell = scene.shell_at(t_sub)?;
+                            let mut trial = x.clone();
+                            if let Some((tp, xp)) = &prev {
+                                let r = (t_sub - t_prev) / (t_prev - tp);
+                                for ((xi, &xc), &xo) in
+                                    trial.iter_mut().zip(x.iter()).zip(xp.iter())
+                                {
+                                    *xi = xc + r * (xc - xo);
+                                }
                             }
+                            let g = st.g_ref(&shell);
+                            let r = match st
+                                .newton
+                                .solve_constrained(&shell, &mut trial, &x_ref, &modes, g)
+                            {
+                                Ok(r) => r,
+                                Err(e) => {
+                                    if std::env::var_os("KIRI_DEBUG").is_some() {
+                                        eprintln!("symmetric branch stops at {t_sub:.5}: {e}");
+                                    }
+                                    break 'grid;
+                                }
+                            };
+                            rep = Some(r);
+                            prev = Some((t_prev, std::mem::replace(&mut x, trial)));
+                            t_prev = t_sub;
                         }
-                        let g = st.g_ref(&shell);
-                        let Ok(rep) = st.newton.solve_equilibrium(&shell, &mut trial, g) else {
-                            break;
-                        };
-                        let p = st.point(
-                            branch,
-                            lam,
-                            &shell,
-                            &trial,
-                            rep.energy,
-                            rep.inertia.negative,
-                        );
+                        let Some(rep) = rep else { break };
+                        let shell = scene.shell_at(lam)?;
+                        let p = st.point(branch, lam, &shell, &x, rep.energy, rep.inertia.negative);
                         if p.mode_k != 0 {
                             break;
                         }
                         points.push(p);
                         any = true;
-                        prev = Some((t_prev, std::mem::replace(&mut x, trial)));
-                        t_prev = lam;
                     }
                     if any {
                         origins.push(
-                            "symmetric branch past its bifurcation (unshifted Newton)".to_string(),
+                            "symmetric branch past its bifurcation (Newton with the critical modes held)".to_string(),
                         );
                     }
                 }

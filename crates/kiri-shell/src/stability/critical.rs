@@ -86,6 +86,9 @@ pub struct CriticalPoint {
     /// The lowest eigenvector there (free DOFs, unit norm): the critical mode.
     #[serde(skip)]
     pub critical_mode: Vec<f64>,
+    /// The second-lowest eigenvector there (free DOFs): the critical mode's twin for a disc.
+    #[serde(skip)]
+    pub critical_partner: Option<Vec<f64>>,
     /// Free DOF → global DOF map of `critical_mode`.
     #[serde(skip)]
     pub free_dofs: Vec<usize>,
@@ -210,6 +213,7 @@ pub fn find_critical(
     let mut prediction: Option<f64> = None;
     let mut last_change = f64::INFINITY;
     let mut lowest_vec = Vec::new();
+    let mut partner: Option<Vec<f64>> = None;
     for _ in 0..settings.max_samples {
         // Next sample: march, or approach the predicted root (never past it).
         let next = match prediction {
@@ -270,6 +274,9 @@ pub fn find_critical(
         x = trial;
         states.push(x.clone());
         lowest_vec = pairs.vectors[0].clone();
+        // The second-lowest mode: for a disc the sin kθ twin of the critical cos kθ mode
+        // (split only by the mesh), which goes unstable with it.
+        partner = pairs.vectors.get(1).cloned();
         samples.push(BranchSample {
             param: t,
             lowest_eigenvalue: mu,
@@ -306,6 +313,7 @@ pub fn find_critical(
         faces: scene.mesh.faces.len(),
         last_state: (t, x),
         critical_mode: lowest_vec,
+        critical_partner: partner,
         free_dofs: newton.free_dofs.clone(),
     })
 }
