@@ -67,7 +67,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
     )?;
     writeln!(
         md,
-        "Convergence: free-DOF gradient norm ≤ 1e-8 × that of the flat state at the target load.\n"
+        "Convergence: free-DOF gradient norm ≤ 1e-8 × that of the flat state at the target load (or the \
+         round-off floor). \"Newton it.\" and the per-iteration times are on the finest mesh; meshes with \
+         ≥ 3000 faces start from a coarser mesh's solution (mesh sequencing), whose levels and iterations \
+         are listed and included in the total time.\n"
     )?;
     writeln!(
         md,
