@@ -24,6 +24,9 @@ pub struct BenchArgs {
     /// Skip the kirigami runs (uniform disc only).
     #[arg(long)]
     pub skip_kirigami: bool,
+    /// Turn mesh sequencing off (every mesh solved from the flat state).
+    #[arg(long)]
+    pub no_sequencing: bool,
 }
 
 fn uniform(edge: f64) -> Design {
@@ -51,7 +54,10 @@ fn seq(s: &kiri_shell::forward::Summary) -> String {
     }
 }
 
-fn run_one(d: &Design) -> Result<Simulation> {
+fn run_one(d: &Design, sequencing: bool) -> Result<Simulation> {
+    let mut d = d.clone();
+    d.solver_mut().sequencing.enabled = sequencing;
+    let d = &d;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     Ok(pool.install(|| simulate(d, &mut |_| {}))?)
 }
@@ -83,7 +89,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     for edge in [1.75, 0.87, 0.62] {
         eprintln!("uniform disc, edge {edge} mm ...");
-        let sim = run_one(&uniform(edge))?;
+        let sim = run_one(&uniform(edge), !a.no_sequencing)?;
         let s = sim.summary();
         let it = s.newton_iterations.max(1) as f64;
         let t = s.timings;
@@ -119,7 +125,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         )?;
         for lambda in [1.05, 1.15, 1.25] {
             eprintln!("kirigami disc, λ = {lambda} ...");
-            match run_one(&kirigami(a.kirigami_edge_mm, lambda)) {
+            match run_one(&kirigami(a.kirigami_edge_mm, lambda), !a.no_sequencing) {
                 Ok(sim) => {
                     let s = sim.summary();
                     writeln!(
