@@ -495,114 +495,15 @@ impl NewtonSolver {
         Ok(accepted)
     }
 
-    /// Finds an equilibrium near `x` whatever its stability: unshifted Newton (LDLᵀ, which
-    /// handles indefinite Hessians) with backtracking on the residual norm. Used to follow
-    /// unstable branches (e.g. the symmetric branch past its bifurcation); `x` must start
-    /// close to the branch (a continuation predictor).
-    pub fn solve_equilibrium(
-        &mut self,
-        shell: &Shell,
-        x: &mut [f64],
-        g_ref: Option<f64>,
-    ) -> Result<NewtonReport, NewtonError> {
-        let s = self.settings.clone();
-        let mut timings = NewtonTimings::default();
-        let mut factorizations;
-        let mut trial = x.to_vec();
-        let mut step = vec![0.0; self.n_free()];
-        let mut reference = g_ref;
-        let mut last_residual = f64::INFINITY;
-        for iteration in 0..=s.max_iterations {
-            let t0 = Instant::now();
-            let energy = self.assemble(shell, x)?;
-            timings.assembly_s += t0.elapsed().as_secs_f64();
-            let residual = self.free_norm();
-            if !residual.is_finite() {
-                return Err(NewtonError::NonFinite { iteration });
-            }
-            let g_ref = *reference.get_or_insert(residual);
-            let target = (s.rel_tol * g_ref).max(self.residual_floor());
-            let t1 = Instant::now();
-            factorizations = iteration + 1;
-            let inertia = match self.ldlt.factorize(&self.values, 0.0) {
-                Ok(i) => i,
-                Err(LinearError::ZeroPivot { .. }) => {
-                    return Err(NewtonError::LineSearch {
-                        iteration,
-                        residual,
-                    })
-                }
-                Err(e) => return Err(e.into()),
-            };
-            timings.factorization_s += t1.elapsed().as_secs_f64();
-            if residual <= target {
-                return Ok(NewtonReport {
-                    iterations: iteration,
-                    factorizations,
-                    residual,
-                    residual_reference: g_ref,
-                    energy,
-                    inertia,
-                    timings,
-                });
-            }
-            last_residual = residual;
-            if iteration == s.max_iterations {
-                break;
-            }
-            let t2 = Instant::now();
-            for (k, &g) in self.free_dofs.iter().enumerate() {
-                step[k] = -self.grad[g];
-            }
-            self.ldlt.solve_in_place(&mut step)?;
-            timings.solve_s += t2.elapsed().as_secs_f64();
-            // Backtracking on |g|: the Newton step is a descent direction of ½|g|².
-            let t3 = Instant::now();
-            let mut alpha = 1.0;
-            let mut accepted = false;
-            let mut g_trial = vec![0.0; self.grad.len()];
-            for _ in 0..s.max_backtracks {
-                trial.copy_from_slice(x);
-                for (k, &g) in self.free_dofs.iter().enumerate() {
-                    trial[g] += alpha * step[k];
-                }
-                if shell.evaluate(&trial, &mut g_trial, None).is_ok() {
-                    let r: f64 = self
-                        .free_dofs
-                        .iter()
-                        .map(|&g| g_trial[g] * g_trial[g])
-                        .sum::<f64>()
-                        .sqrt();
-                    if r.is_finite() && r <= (1.0 - 1e-4 * alpha) * residual {
-                        accepted = true;
-                        break;
-                    }
-                }
-                alpha *= 0.5;
-            }
-            timings.line_search_s += t3.elapsed().as_secs_f64();
-            if !accepted {
-                return Err(NewtonError::LineSearch {
-                    iteration,
-                    residual,
-                });
-            }
-            x.copy_from_slice(&trial);
-        }
-        Err(NewtonError::NotConverged {
-            iterations: s.max_iterations,
-            residual: last_residual,
-            target: s.rel_tol * reference.unwrap_or(0.0),
-        })
-    }
-
     /// Equilibrium with the state's components along the orthonormal free-DOF directions
     /// `modes` held at those of `x_ref` (bordered Newton: `[H V; Vᵀ 0]`, solved through the
     /// LDLᵀ factorization of `H` and the small Schur complement). Used to follow a symmetric
     /// branch past its bifurcation: holding the critical modes keeps Newton from sliding onto
     /// the buckled branch that the mesh's imperfect symmetry connects it to. Converged when
     /// the gradient projected off `modes` is below the tolerance; the reported residual is
-    /// that projected norm.
+    /// that projected norm. With no `modes` this is plain unshifted Newton (LDLᵀ handles
+    /// indefinite Hessians) with backtracking on the residual norm: an equilibrium near `x`
+    /// whatever its stability.
     pub fn solve_constrained(
         &mut self,
         shell: &Shell,

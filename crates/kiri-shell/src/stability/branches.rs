@@ -146,7 +146,57 @@ struct Study<'a> {
     eig: EigenSettings,
 }
 
-impl Study<'_> {
+impl<'a> Study<'a> {
+    fn new(design: &Design, scene: &'a Scene) -> Result<Study<'a>, BranchError> {
+        let shell0 = scene.shell_at(design.param_rest())?;
+        let newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
+        Ok(Study {
+            scene,
+            newton,
+            flat: shell0.flat_state(),
+            eig: EigenSettings {
+                nev: 1,
+                guard: 5,
+                tol: 1e-8,
+                max_iterations: 300,
+            },
+        })
+    }
+
+    /// Minimizer continuation of `x` (an equilibrium at `t0`) to `t1`.
+    fn continue_primary(
+        &mut self,
+        design: &Design,
+        t0: f64,
+        t1: f64,
+        x: &mut Vec<f64>,
+    ) -> Result<
+        crate::solve::continuation::ContinuationReport,
+        crate::solve::continuation::ContinuationError,
+    > {
+        let scene = self.scene;
+        let shell_at = |p: f64| {
+            scene
+                .shell_at(p)
+                .expect("reference faces checked at set-up")
+        };
+        let flat_ref = self.flat.clone();
+        let g_ref = move |s: &Shell, nw: &mut NewtonSolver| {
+            nw.residual(s, &flat_ref).ok().filter(|g| *g > 0.0)
+        };
+        continue_to(
+            &mut self.newton,
+            &design.solver().continuation,
+            design.param_name(),
+            t0,
+            t1,
+            x,
+            &shell_at,
+            &g_ref,
+            &mut |_| {},
+        )
+    }
+
     fn g_ref(&mut self, shell: &Shell) -> Option<f64> {
         self.newton
             .residual(shell, &self.flat)
@@ -230,20 +280,8 @@ pub fn trace_branches(
         )));
     }
     let scene = Scene::new(design)?;
-    let shell0 = scene.shell_at(rest)?;
-    let flat = shell0.flat_state();
-    let newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
-    let mut st = Study {
-        scene: &scene,
-        newton,
-        flat: flat.clone(),
-        eig: EigenSettings {
-            nev: 1,
-            guard: 5,
-            tol: 1e-8,
-            max_iterations: 300,
-        },
-    };
+    let mut st = Study::new(design, &scene)?;
+    let flat = st.flat.clone();
     let n = settings.intervals;
     let grid: Vec<f64> = (0..=n)
         .map(|i| settings.from + (settings.to - settings.from) * i as f64 / n as f64)
@@ -258,23 +296,7 @@ pub fn trace_branches(
         let mut primary_end = None;
         for (i, &lam) in grid.iter().enumerate() {
             if lam > t {
-                let scene_ref = &scene;
-                let shell_at = |p: f64| scene_ref.shell_at(p).expect("checked");
-                let flat_ref = flat.clone();
-                let g_ref = move |s: &Shell, nw: &mut NewtonSolver| {
-                    nw.residual(s, &flat_ref).ok().filter(|g| *g > 0.0)
-                };
-                if let Err(e) = continue_to(
-                    &mut st.newton,
-                    &design.solver().continuation,
-                    design.param_name(),
-                    t,
-                    lam,
-                    &mut x,
-                    &shell_at,
-                    &g_ref,
-                    &mut |_| {},
-                ) {
+                if let Err(e) = st.continue_primary(design, t, lam, &mut x) {
                     if i == 0 {
                         return Err(BranchError::Primary(e.to_string()));
                     }
@@ -550,37 +572,12 @@ pub fn equilibria_at(
 ) -> Result<Vec<BranchPoint>, BranchError> {
     let rest = design.param_rest();
     let scene = Scene::new(design)?;
-    let shell0 = scene.shell_at(rest)?;
-    let flat = shell0.flat_state();
-    let newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
-    let mut st = Study {
-        scene: &scene,
-        newton,
-        flat: flat.clone(),
-        eig: EigenSettings {
-            nev: 1,
-            guard: 5,
-            tol: 1e-8,
-            max_iterations: 300,
-        },
-    };
+    let mut st = Study::new(design, &scene)?;
+    let flat = st.flat.clone();
     let mut x = flat.clone();
-    let shell_at = |p: f64| scene.shell_at(p).expect("checked");
-    let flat_ref = flat.clone();
-    let g_ref =
-        move |s: &Shell, nw: &mut NewtonSolver| nw.residual(s, &flat_ref).ok().filter(|g| *g > 0.0);
-    let rep = continue_to(
-        &mut st.newton,
-        &design.solver().continuation,
-        design.param_name(),
-        rest,
-        param,
-        &mut x,
-        &shell_at,
-        &g_ref,
-        &mut |_| {},
-    )
-    .map_err(|e| BranchError::Primary(e.to_string()))?;
+    let rep = st
+        .continue_primary(design, rest, param, &mut x)
+        .map_err(|e| BranchError::Primary(e.to_string()))?;
     let shell = scene.shell_at(param)?;
     let mut found = vec![st.point(
         0,
