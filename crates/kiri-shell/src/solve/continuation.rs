@@ -148,6 +148,28 @@ pub fn continue_to(
                 Err(e)
             }
         });
+        let mut outcome = outcome;
+        let mut jumped = false;
+        if let Err(cause) = &outcome {
+            rejected += 1;
+            consecutive_failures += 1;
+            if let NewtonError::NotConverged { iterations, .. } = cause {
+                total_iterations += iterations;
+            }
+            if consecutive_failures >= settings.jump_after_failures {
+                // Past a fold (snap-through): minimize from the last equilibrium at the next
+                // parameter with a long iteration budget, letting the shell travel to the
+                // nearest stable state there.
+                consecutive_failures = 0;
+                trial.copy_from_slice(x);
+                newton.settings.max_iterations = settings.jump_iterations;
+                let reference = g_ref(&shell, newton);
+                if let Ok(report) = newton.solve(&shell, &mut trial, reference) {
+                    outcome = Ok(report);
+                    jumped = true;
+                }
+            }
+        }
         match outcome {
             Ok(report) => {
                 consecutive_failures = 0;
@@ -161,9 +183,14 @@ pub fn continue_to(
                 };
                 progress(&s);
                 steps.push(s);
-                prev = Some((t, std::mem::replace(x, trial)));
+                let old = std::mem::replace(x, trial);
+                // A snap-through breaks the branch: no secant across it.
+                prev = if jumped { None } else { Some((t, old)) };
                 let fast = report.iterations <= settings.fast_iterations;
                 t = t_next;
+                if jumped {
+                    jumps += 1;
+                }
                 if t == t1 {
                     break Ok(ContinuationReport {
                         steps,
@@ -174,7 +201,13 @@ pub fn continue_to(
                         timings,
                     });
                 }
-                if fast {
+                if jumped {
+                    step = settings
+                        .max_step
+                        .unwrap_or(f64::INFINITY)
+                        .min(0.25 * (t1 - t).abs())
+                        * span.signum();
+                } else if fast {
                     step *= settings.growth;
                     if let Some(m) = settings.max_step {
                         step = step.signum() * step.abs().min(m);
@@ -182,52 +215,6 @@ pub fn continue_to(
                 }
             }
             Err(cause) => {
-                rejected += 1;
-                consecutive_failures += 1;
-                if let NewtonError::NotConverged { iterations, .. } = &cause {
-                    total_iterations += iterations;
-                }
-                if consecutive_failures >= settings.jump_after_failures {
-                    // Past a fold (snap-through): minimize from the last equilibrium at the
-                    // next parameter with a long iteration budget, letting the shell travel
-                    // to the nearest stable state there.
-                    consecutive_failures = 0;
-                    let mut jumped = x.clone();
-                    newton.settings.max_iterations = settings.jump_iterations;
-                    let reference = g_ref(&shell, newton);
-                    if let Ok(report) = newton.solve(&shell, &mut jumped, reference) {
-                        total_iterations += report.iterations;
-                        timings.add(&report.timings);
-                        jumps += 1;
-                        let s = ContinuationStep {
-                            param: t_next,
-                            iterations: report.iterations,
-                            energy: report.energy,
-                            negative_eigenvalues: report.inertia.negative,
-                        };
-                        progress(&s);
-                        steps.push(s);
-                        prev = None;
-                        *x = jumped;
-                        t = t_next;
-                        if t == t1 {
-                            break Ok(ContinuationReport {
-                                steps,
-                                rejected_steps: rejected,
-                                jumps,
-                                total_iterations,
-                                last: report,
-                                timings,
-                            });
-                        }
-                        step = settings
-                            .max_step
-                            .unwrap_or(f64::INFINITY)
-                            .min(0.25 * (t1 - t).abs())
-                            * span.signum();
-                        continue;
-                    }
-                }
                 let next = 0.5 * (t_next - t);
                 if next.abs() < min_step {
                     break Err(ContinuationError {
