@@ -178,11 +178,25 @@ pub fn run(a: PaperArgs) -> Result<()> {
         }
         Err(e) => writeln!(md, "Branch study failed: {e}")?,
     }
-    writeln!(
-        md,
-        "\nTotal wall time: {:.0} s.",
-        start.elapsed().as_secs_f64()
-    )?;
+    md.push_str(&format!(
+        "\n## Where this differs from the paper, and why it may\n\n\
+         - **Model.** The paper's theory is Föppl–von Kármán with the linear prestrain S = −(λ−1)I; \
+         ours is a finite-rotation shell with the exact rest metric ā/λ², the stretched layer thinned \
+         by λ², St Venant–Kirchhoff layers from the Mooney–Rivlin small-strain moduli (D1 read in MPa⁻¹). \
+         Nothing is fitted to the paper.\n\
+         - **Mode sequence of the uncut disc.** Multi-start from k = 2…5 rim waves of 5% R relaxes to the \
+         states listed; the paper's k = 3 (λ = 1.108) and k = 4 (λ = 1.167) shapes are not found as separate \
+         minima here (larger perturbations, a finer mesh or the experiment's imperfections may be needed).\n\
+         - **Kirigami disc.** Our n_c-fold branch loses stability to k = 2 (bifurcation above) earlier than \
+         the paper's window; the symmetric branch past it is followed with the critical pair held fixed \
+         until another mode goes critical (the bordered Newton stalls there), so ΔE is sampled only where \
+         both branches were computed. Past λ ≈ 1.2 the minimizer reaches k = 3 states in which the \
+         bottom-only gap strips crease sharply; the model has no self-contact, which closing gaps bring.\n\
+         - **Mesh.** Edge {} mm (coarse, to keep the study near a minute); which local minimum is reached \
+         depends on the path, as the paper notes for its FE.\n",
+        a.edge_mm
+    ));
+    writeln!(md, "\nTotal wall time: {:.0} s.", start.elapsed().as_secs_f64())?;
     if let Some(dir) = a.out.parent() {
         std::fs::create_dir_all(dir).ok();
     }
