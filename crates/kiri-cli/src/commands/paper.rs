@@ -196,7 +196,11 @@ pub fn run(a: PaperArgs) -> Result<()> {
          depends on the path, as the paper notes for its FE.\n",
         a.edge_mm
     ));
-    writeln!(md, "\nTotal wall time: {:.0} s.", start.elapsed().as_secs_f64())?;
+    writeln!(
+        md,
+        "\nTotal wall time: {:.0} s.",
+        start.elapsed().as_secs_f64()
+    )?;
     if let Some(dir) = a.out.parent() {
         std::fs::create_dir_all(dir).ok();
     }

@@ -294,3 +294,54 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod cost {
+    use super::*;
+    use crate::design::Design;
+    use crate::scene::Scene;
+    use crate::solve::newton::{NewtonSettings, NewtonSolver};
+
+    /// Cost of the eigen-solve in factorizations (run with --ignored --nocapture, release).
+    #[test]
+    #[ignore]
+    fn eigen_cost_in_factorizations() {
+        let d: Design = serde_json::from_str(
+            r#"{"kind":"uniform","domain":{"disc":{"radius_mm":20}},
+                "layer":{"thickness_mm":0.4,"youngs_kpa":300,"poisson":0.5},"kappa0_per_mm":0.004,
+                "mesh":{"edge_mm":0.62}}"#,
+        )
+        .unwrap();
+        let scene = Scene::new(&d).unwrap();
+        let shell = scene.shell_at(0.004).unwrap();
+        let mut newton = NewtonSolver::new(&shell, &scene.pins, NewtonSettings::default()).unwrap();
+        let mut x = shell.flat_state();
+        newton.solve(&shell, &mut x, None).unwrap();
+        let t = std::time::Instant::now();
+        newton.inertia_at(&shell, &x).unwrap();
+        let fact = t.elapsed().as_secs_f64();
+        for (nev, guard) in [(1, 5), (2, 6), (4, 4)] {
+            let t = std::time::Instant::now();
+            let p = newton
+                .lowest_eigenpairs(
+                    &shell,
+                    &x,
+                    &EigenSettings {
+                        nev,
+                        guard,
+                        tol: 1e-9,
+                        max_iterations: 500,
+                    },
+                )
+                .unwrap();
+            let e = t.elapsed().as_secs_f64();
+            eprintln!(
+                "nev {nev} guard {guard}: {} iterations, {:.3} s = {:.1} factorizations (one: {fact:.3} s), values {:?}",
+                p.iterations,
+                e,
+                e / fact,
+                p.values
+            );
+        }
+    }
+}
