@@ -205,16 +205,21 @@ impl Scene {
         }
     }
 
+    /// Squared reference edge lengths of face `f`, edge `j` opposite local vertex `j` (mm²).
+    pub fn reference_l2(&self, f: usize) -> [f64; 3] {
+        let p = self.mesh.faces[f].map(|v| self.mesh.vertices[v]);
+        [0, 1, 2].map(|j| {
+            let (a, b) = (p[(j + 1) % 3], p[(j + 2) % 3]);
+            (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+        })
+    }
+
     /// The shell with its rest state at load parameter `param` (λ or κ0).
     pub fn shell_at(&self, param: f64) -> Result<Shell, SceneError> {
         let laws = self.layer_laws(param);
         let mut quads = Vec::with_capacity(self.mesh.faces.len());
-        for (f, face) in self.mesh.faces.iter().enumerate() {
-            let p = face.map(|v| self.mesh.vertices[v]);
-            let l2 = [0, 1, 2].map(|j| {
-                let (a, b) = (p[(j + 1) % 3], p[(j + 2) % 3]);
-                (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
-            });
+        for f in 0..self.mesh.faces.len() {
+            let l2 = self.reference_l2(f);
             let layers: Vec<(LayerLaw, f64)> = laws
                 .iter()
                 .map(|(law, cut)| (*law, if *cut { self.coverage[f] } else { 1.0 }))

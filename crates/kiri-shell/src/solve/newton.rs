@@ -266,6 +266,13 @@ impl NewtonSolver {
         Ok(&self.values)
     }
 
+    /// Solves `H v = rhs` (free DOFs) with the factorization currently held: after a
+    /// converged [`Self::solve`] or [`Self::inertia_at`], that of the unshifted Hessian at the
+    /// solution. Used by adjoint sensitivities: no new factorization.
+    pub fn solve_held(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
+        self.ldlt.solve_in_place(rhs)
+    }
+
     /// Assembles and factorizes the free-DOF Hessian at `x` (no shift) and returns its inertia.
     pub fn inertia_at(&mut self, shell: &Shell, x: &[f64]) -> Result<Inertia, NewtonError> {
         self.assemble(shell, x)?;

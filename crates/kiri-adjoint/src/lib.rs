@@ -1,0 +1,29 @@
+//! Adjoint design sensitivities of a shell equilibrium `g(x*, p) = 0`.
+//!
+//! For a scalar objective `J(x, p)`: solve `H a = ∂J/∂x` once with the forward solver's
+//! factorization (no new factorization), then for every parameter
+//! `dJ/dp = ∂J/∂p − aᵀ ∂g/∂p`. The cost is one triangular solve plus one pass over the
+//! faces, whatever the number of parameters.
+//!
+//! Parameters so far:
+//! - the **load** (λ for a bilayer, κ0 for a uniform layer);
+//! - the **per-face coverage field** ρ_f ∈ [0, 1] of the cut layer (thousands of
+//!   parameters): the energy is `Σ_f E_bottom,f(x) + ρ_f E_top,f(x)`, so `∂g/∂ρ_f = ∇E_top,f`
+//!   exactly. This is the fixed-mesh, smooth-coverage route to cut-geometry design (r̄, dθ,
+//!   per-petal widths map to coverage through a smoothed indicator — not built yet); the
+//!   conforming-mesh shape derivative is not implemented.
+//!
+//! `∂g/∂λ` (and `∂J/∂λ` of the energy) at fixed `x` come from 4th-order central
+//! differences of the *closed-form* face energy in λ (the face coefficients are analytic in
+//! λ; step 1e-3·λ, truncation ~1e-12 relative, round-off ~1e-13): exact to well below the
+//! Newton tolerance, and no re-solve is involved. See `tests/` for the checks against finite
+//! differences of the full re-solved equilibrium and the Taylor tests.
+//!
+//! Objectives ([`objective`]): energy, centre height over the rim's best-fit plane (with the
+//! plane's own derivative), and weighted sums.
+
+pub mod objective;
+pub mod sensitivity;
+
+pub use objective::{Energy, Height, Objective, Weighted};
+pub use sensitivity::{sensitivities, AdjointError, Sensitivity};

@@ -1,0 +1,158 @@
+//! Adjoint gradients against central finite differences of the re-solved equilibrium, and
+//! Taylor tests (remainder slope 2), for every objective and parameter family.
+
+use kiri_adjoint::{sensitivities, Energy, Height, Objective, Weighted};
+use kiri_shell::design::Design;
+use kiri_shell::scene::Scene;
+use kiri_shell::solve::newton::{NewtonSettings, NewtonSolver};
+
+const LAMBDA: f64 = 1.06;
+
+fn scene() -> Scene {
+    let d: Design = serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":8,"layers":"paper-vhb","lambda":1.06,
+            "pattern":{"n_c":4,"gap_rad":0.35,"inner_ratio":0.4},"mesh":{"edge_mm":1.3}}"#,
+    )
+    .unwrap();
+    Scene::new(&d).unwrap()
+}
+
+fn settings() -> NewtonSettings {
+    NewtonSettings {
+        rel_tol: 1e-13,
+        max_iterations: 100,
+        ..Default::default()
+    }
+}
+
+/// Equilibrium at `param` from `x0` (tight tolerance: the round-off floor).
+fn solve(scene: &Scene, newton: &mut NewtonSolver, param: f64, x0: &[f64]) -> Vec<f64> {
+    let shell = scene.shell_at(param).unwrap();
+    let mut x = x0.to_vec();
+    newton.solve(&shell, &mut x, None).unwrap();
+    x
+}
+
+fn value(scene: &Scene, param: f64, x: &[f64], j: &dyn Objective) -> f64 {
+    let shell = scene.shell_at(param).unwrap();
+    let ctx = kiri_adjoint::objective::Context {
+        scene,
+        shell: &shell,
+        param,
+    };
+    let mut g = vec![0.0; shell.n_dofs()];
+    j.evaluate(&ctx, x, &mut g)
+}
+
+fn objectives() -> Vec<(&'static str, Box<dyn Objective>)> {
+    vec![
+        ("height", Box::new(Height)),
+        ("energy", Box::new(Energy)),
+        (
+            "weighted",
+            Box::new(Weighted(vec![
+                (0.7, Box::new(Height)),
+                (0.002, Box::new(Energy)),
+            ])),
+        ),
+    ]
+}
+
+#[test]
+fn load_and_coverage_gradients_match_finite_differences() {
+    let mut scene = scene();
+    let shell0 = scene.shell_at(1.0).unwrap();
+    let mut newton = NewtonSolver::new(&shell0, &scene.pins, settings()).unwrap();
+    let x_star = solve(&scene, &mut newton, LAMBDA, &shell0.flat_state());
+    for (name, j) in objectives() {
+        // Adjoint (re-solve first so the factorization held is at x*).
+        let x = solve(&scene, &mut newton, LAMBDA, &x_star);
+        let s = sensitivities(&scene, &mut newton, &x, LAMBDA, j.as_ref()).unwrap();
+        // Load: central FD of the re-solved objective.
+        let dl = 1e-4;
+        let jp = value(
+            &scene,
+            LAMBDA + dl,
+            &solve(&scene, &mut newton, LAMBDA + dl, &x),
+            j.as_ref(),
+        );
+        let jm = value(
+            &scene,
+            LAMBDA - dl,
+            &solve(&scene, &mut newton, LAMBDA - dl, &x),
+            j.as_ref(),
+        );
+        let fd = (jp - jm) / (2.0 * dl);
+        let rel = (s.d_load - fd).abs() / fd.abs();
+        eprintln!(
+            "{name}: dJ/dλ adjoint {:.10e}, FD {fd:.10e}, rel {rel:.2e}",
+            s.d_load
+        );
+        assert!(rel <= 1e-5, "{name}: dJ/dλ relative error {rel:.2e}");
+        // Taylor: remainder J(λ+t) − J(λ) − t·dJ/dλ is O(t²).
+        let mut rem = |t: f64| {
+            let jt = value(
+                &scene,
+                LAMBDA + t,
+                &solve(&scene, &mut newton, LAMBDA + t, &x),
+                j.as_ref(),
+            );
+            (jt - s.value - t * s.d_load).abs()
+        };
+        let (r1, r2) = (rem(4e-3), rem(2e-3));
+        let slope = (r1 / r2).log2();
+        eprintln!("{name}: Taylor remainders {r1:.3e}, {r2:.3e}, slope {slope:.2}");
+        assert!((slope - 2.0).abs() < 0.3, "{name}: Taylor slope {slope}");
+        // Coverage field: FD on the faces with the largest sensitivities and a few others.
+        let nf = s.d_coverage.len();
+        let norm = s.d_coverage.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut order: Vec<usize> = (0..nf).collect();
+        order.sort_by(|&a, &b| s.d_coverage[b].abs().total_cmp(&s.d_coverage[a].abs()));
+        let faces: Vec<usize> = order
+            .iter()
+            .take(3)
+            .cloned()
+            .chain([0, nf / 2, nf - 1])
+            .collect();
+        let mut dir = vec![0.0; nf];
+        for &f in &faces {
+            let dr = 1e-4;
+            let base = scene.coverage[f];
+            scene.coverage[f] = base + dr;
+            let xp = solve(&scene, &mut newton, LAMBDA, &x);
+            let jp = value(&scene, LAMBDA, &xp, j.as_ref());
+            scene.coverage[f] = base - dr;
+            let xm = solve(&scene, &mut newton, LAMBDA, &x);
+            let jm = value(&scene, LAMBDA, &xm, j.as_ref());
+            scene.coverage[f] = base;
+            let fd = (jp - jm) / (2.0 * dr);
+            let err = (s.d_coverage[f] - fd).abs();
+            assert!(
+                err <= 1e-5 * s.d_coverage[f].abs().max(1e-3 * norm),
+                "{name}: face {f}: adjoint {:.6e}, FD {fd:.6e}",
+                s.d_coverage[f]
+            );
+            dir[f] = 1.0;
+        }
+        // Taylor along a coverage direction (the checked faces together).
+        let dj: f64 = dir.iter().zip(&s.d_coverage).map(|(d, g)| d * g).sum();
+        let mut rem_c = |t: f64| {
+            for (f, d) in dir.iter().enumerate() {
+                scene.coverage[f] += t * d;
+            }
+            let xt = solve(&scene, &mut newton, LAMBDA, &x);
+            let jt = value(&scene, LAMBDA, &xt, j.as_ref());
+            for (f, d) in dir.iter().enumerate() {
+                scene.coverage[f] -= t * d;
+            }
+            (jt - s.value - t * dj).abs()
+        };
+        let (c1, c2) = (rem_c(0.01), rem_c(0.005));
+        let slope = (c1 / c2).log2();
+        eprintln!("{name}: coverage Taylor remainders {c1:.3e}, {c2:.3e}, slope {slope:.2}");
+        assert!(
+            (slope - 2.0).abs() < 0.3,
+            "{name}: coverage Taylor slope {slope}"
+        );
+    }
+}
