@@ -27,6 +27,9 @@ pub struct BenchArgs {
     /// Turn mesh sequencing off (every mesh solved from the flat state).
     #[arg(long)]
     pub no_sequencing: bool,
+    /// Only the adjoint-gradient cost (e.g. `--out results/adjoint_benchmark.md`).
+    #[arg(long)]
+    pub adjoint_only: bool,
 }
 
 fn uniform(edge: f64) -> Design {
@@ -65,6 +68,22 @@ fn run_one(d: &Design, sequencing: bool) -> Result<Simulation> {
 /// Runs the benchmark.
 pub fn run(a: BenchArgs) -> Result<()> {
     let mut md = String::new();
+    if a.adjoint_only {
+        writeln!(md, "# Adjoint-gradient benchmark\n")?;
+        writeln!(
+            md,
+            "Regenerate: `cargo run --release -p kiri-cli -- bench --adjoint-only --kirigami-edge-mm {} --out {}` (one thread).",
+            a.kirigami_edge_mm,
+            a.out.display()
+        )?;
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+        pool.install(|| adjoint_section(&mut md, a.kirigami_edge_mm))?;
+        if let Some(dir) = a.out.parent() {
+            std::fs::create_dir_all(dir).ok();
+        }
+        write_atomic(&a.out, md.as_bytes()).with_context(|| format!("writing {}", a.out.display()))?;
+        return super::output::print_stdout(&md);
+    }
     writeln!(md, "# Forward-solver benchmark\n")?;
     writeln!(
         md,
@@ -150,9 +169,53 @@ pub fn run(a: BenchArgs) -> Result<()> {
             }
         }
     }
+    if !a.skip_kirigami {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+        pool.install(|| adjoint_section(&mut md, a.kirigami_edge_mm))?;
+    }
     if let Some(dir) = a.out.parent() {
         std::fs::create_dir_all(dir).ok();
     }
     write_atomic(&a.out, md.as_bytes()).with_context(|| format!("writing {}", a.out.display()))?;
     super::output::print_stdout(&md)
+}
+
+/// Adjoint gradient cost on the kirigami disc at λ = 1.05: one objective (centre height),
+/// the load plus one coverage value per face as parameters, in units of one Newton iteration
+/// of the same run.
+fn adjoint_section(md: &mut String, edge: f64) -> Result<()> {
+    use kiri_adjoint::{sensitivities, Height};
+    use kiri_shell::scene::Scene;
+    use kiri_shell::solve::newton::NewtonSolver;
+    eprintln!("adjoint gradient cost ...");
+    let design = kirigami(edge, 1.05);
+    let scene = Scene::new(&design)?;
+    let shell0 = scene.shell_at(1.0)?;
+    let mut newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
+    let shell = scene.shell_at(1.05)?;
+    let mut x = shell0.flat_state();
+    let report = newton.solve(&shell, &mut x, None)?;
+    let t = report.timings;
+    let per_iteration = (t.assembly_s + t.factorization_s + t.solve_s + t.line_search_s) / report.iterations.max(1) as f64;
+    let s = sensitivities(&scene, &mut newton, &x, 1.05, &Height)?;
+    writeln!(
+        md,
+        "\n## Adjoint gradient cost (kirigami disc, λ = 1.05, edge {edge} mm)\n\n\
+         Objective: centre height. Parameters: λ and the top-layer coverage of each of the {} faces \
+         ({} parameters). One triangular solve with the forward factorization, four gradient \
+         evaluations for ∂g/∂λ, one pass over the faces for the coverage field.\n",
+        scene.mesh.faces.len(),
+        scene.mesh.faces.len() + 1
+    )?;
+    writeln!(md, "| Newton iterations | time per Newton iteration (s) | gradient time (s) | gradient / iteration |")?;
+    writeln!(md, "|---|---|---|---|")?;
+    writeln!(
+        md,
+        "| {} | {:.4} | {:.4} | {:.2} |",
+        report.iterations,
+        per_iteration,
+        s.wall_s,
+        s.wall_s / per_iteration
+    )?;
+    Ok(())
 }
