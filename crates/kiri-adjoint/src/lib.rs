@@ -20,10 +20,10 @@
 //! differences of the full re-solved equilibrium and the Taylor tests.
 //!
 //! Objectives ([`objective`]): energy, centre height over the rim's best-fit plane (with the
-//! plane's own derivative), and weighted sums.
+//! plane's own derivative), the amplitude of a rim Fourier mode k, and weighted sums.
 
 pub mod objective;
 pub mod sensitivity;
 
-pub use objective::{Energy, Height, Objective, Weighted};
+pub use objective::{Energy, Height, Objective, RimMode, Weighted};
 pub use sensitivity::{sensitivities, AdjointError, Sensitivity};

@@ -98,6 +98,128 @@ impl Objective for Height {
     }
 }
 
+/// Amplitude (mm) of the rim's k-th Fourier mode of its offsets from the best-fit plane,
+/// as `rim_fourier.amplitude[k]` in the summary (trapezoid weights over the reference
+/// angle). Derivative: each Fourier coefficient is a linear functional `Σ αᵢ dᵢ` of the
+/// offsets `dᵢ = n·(pᵢ − p̄)`, differentiated with the plane's motion as in [`Height`].
+pub struct RimMode(pub usize);
+
+/// The best-fit plane of the rim: centroid, normal, and the pseudo-inverse pieces.
+struct RimPlane {
+    mean: Vector3<f64>,
+    n: Vector3<f64>,
+    others: [(Vector3<f64>, f64); 2],
+}
+
+impl RimPlane {
+    fn new(x: &[f64], rim: &[usize]) -> RimPlane {
+        let pos = |v: usize| Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+        let mean = rim.iter().map(|&v| pos(v)).sum::<Vector3<f64>>() / rim.len() as f64;
+        let mut cov = Matrix3::zeros();
+        for &v in rim {
+            let d = pos(v) - mean;
+            cov += d * d.transpose();
+        }
+        let eig = SymmetricEigen::new(cov);
+        let mut idx = [0usize, 1, 2];
+        idx.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        let mu0 = eig.eigenvalues[idx[0]];
+        let col = |j: usize| -> Vector3<f64> { eig.eigenvectors.column(j).into() };
+        RimPlane {
+            mean,
+            n: col(idx[0]),
+            others: [
+                (col(idx[1]), eig.eigenvalues[idx[1]] - mu0),
+                (col(idx[2]), eig.eigenvalues[idx[2]] - mu0),
+            ],
+        }
+    }
+
+    /// `u = −(C − μ₀I)⁺ v`.
+    fn pinv(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        self.others
+            .iter()
+            .fold(Vector3::zeros(), |u, (e, gap)| u - e * (e.dot(v) / gap))
+    }
+
+    /// Gradient of `F = Σ αᵢ n·(pᵢ − p̄)` over the rim positions, added into `grad` scaled by `scale`.
+    fn functional_grad(
+        &self,
+        x: &[f64],
+        rim: &[usize],
+        alpha: &[f64],
+        scale: f64,
+        grad: &mut [f64],
+    ) {
+        let pos = |v: usize| Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+        let sum_alpha: f64 = alpha.iter().sum();
+        let w: Vector3<f64> = rim
+            .iter()
+            .zip(alpha)
+            .map(|(&v, a)| (pos(v) - self.mean) * *a)
+            .sum();
+        let u = self.pinv(&w);
+        let nr = rim.len() as f64;
+        for (&v, a) in rim.iter().zip(alpha) {
+            let d = pos(v) - self.mean;
+            let gi = self.n * (a - sum_alpha / nr) + u * d.dot(&self.n) + self.n * d.dot(&u);
+            for k in 0..3 {
+                grad[3 * v + k] += scale * gi[k];
+            }
+        }
+    }
+}
+
+impl Objective for RimMode {
+    fn evaluate(&self, ctx: &Context, x: &[f64], grad: &mut [f64]) -> f64 {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let rim = &ctx.scene.rim;
+        let plane = RimPlane::new(x, rim);
+        let c0 = ctx.scene.mesh.vertices[ctx.scene.center_vertex];
+        let theta: Vec<f64> = rim
+            .iter()
+            .map(|&v| {
+                let p = ctx.scene.mesh.vertices[v];
+                (p[1] - c0[1]).atan2(p[0] - c0[0])
+            })
+            .collect();
+        let m = rim.len();
+        let tau = std::f64::consts::TAU;
+        let wrap = |d: f64| d.rem_euclid(tau);
+        let weights: Vec<f64> = (0..m)
+            .map(|i| {
+                0.5 * (wrap(theta[(i + 1) % m] - theta[i])
+                    + wrap(theta[i] - theta[(i + m - 1) % m]))
+            })
+            .collect();
+        let k = self.0 as f64;
+        let scale = if self.0 == 0 {
+            1.0 / tau
+        } else {
+            1.0 / std::f64::consts::PI
+        };
+        let ac: Vec<f64> = (0..m)
+            .map(|i| scale * weights[i] * (k * theta[i]).cos())
+            .collect();
+        let as_: Vec<f64> = (0..m)
+            .map(|i| scale * weights[i] * (k * theta[i]).sin())
+            .collect();
+        let pos = |v: usize| Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+        let d: Vec<f64> = rim
+            .iter()
+            .map(|&v| plane.n.dot(&(pos(v) - plane.mean)))
+            .collect();
+        let c: f64 = ac.iter().zip(&d).map(|(a, b)| a * b).sum();
+        let s: f64 = as_.iter().zip(&d).map(|(a, b)| a * b).sum();
+        let amp = c.hypot(s);
+        if amp > 0.0 {
+            plane.functional_grad(x, rim, &ac, c / amp, grad);
+            plane.functional_grad(x, rim, &as_, s / amp, grad);
+        }
+        amp
+    }
+}
+
 /// `Σ wᵢ Jᵢ`.
 pub struct Weighted(pub Vec<(f64, Box<dyn Objective>)>);
 

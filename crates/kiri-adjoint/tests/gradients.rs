@@ -1,7 +1,7 @@
 //! Adjoint gradients against central finite differences of the re-solved equilibrium, and
 //! Taylor tests (remainder slope 2), for every objective and parameter family.
 
-use kiri_adjoint::{sensitivities, Energy, Height, Objective, Weighted};
+use kiri_adjoint::{sensitivities, Energy, Height, Objective, RimMode, Weighted};
 use kiri_shell::design::Design;
 use kiri_shell::scene::Scene;
 use kiri_shell::solve::newton::{NewtonSettings, NewtonSolver};
@@ -48,6 +48,7 @@ fn objectives() -> Vec<(&'static str, Box<dyn Objective>)> {
     vec![
         ("height", Box::new(Height)),
         ("energy", Box::new(Energy)),
+        ("rim mode 4", Box::new(RimMode(4))),
         (
             "weighted",
             Box::new(Weighted(vec![
@@ -154,5 +155,37 @@ fn load_and_coverage_gradients_match_finite_differences() {
             (slope - 2.0).abs() < 0.3,
             "{name}: coverage Taylor slope {slope}"
         );
+    }
+}
+
+/// The objectives measure what the summary reports: height and rim amplitude agree with the
+/// analysis module's `height_mm` and `rim_fourier.amplitude[k]`.
+#[test]
+fn objectives_match_reported_metrics() {
+    let scene = scene();
+    let shell0 = scene.shell_at(1.0).unwrap();
+    let mut newton = NewtonSolver::new(&shell0, &scene.pins, settings()).unwrap();
+    let x = solve(&scene, &mut newton, LAMBDA, &shell0.flat_state());
+    let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
+        .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+        .collect();
+    let m = kiri_shell::analysis::shape_metrics(
+        &deformed,
+        &scene.mesh.vertices,
+        scene.center_vertex,
+        &scene.rim,
+        8.0,
+    )
+    .unwrap();
+    let h = value(&scene, LAMBDA, &x, &Height);
+    assert!(
+        (h - m.height_mm).abs() <= 1e-12 * m.height_mm,
+        "{h} vs {}",
+        m.height_mm
+    );
+    for k in [2, 4] {
+        let a = value(&scene, LAMBDA, &x, &RimMode(k));
+        let b = m.rim_fourier.amplitude[k];
+        assert!((a - b).abs() <= 1e-9 * b.max(1e-12), "k = {k}: {a} vs {b}");
     }
 }

@@ -81,7 +81,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
         if let Some(dir) = a.out.parent() {
             std::fs::create_dir_all(dir).ok();
         }
-        write_atomic(&a.out, md.as_bytes()).with_context(|| format!("writing {}", a.out.display()))?;
+        write_atomic(&a.out, md.as_bytes())
+            .with_context(|| format!("writing {}", a.out.display()))?;
         return super::output::print_stdout(&md);
     }
     writeln!(md, "# Forward-solver benchmark\n")?;
@@ -196,7 +197,8 @@ fn adjoint_section(md: &mut String, edge: f64) -> Result<()> {
     let mut x = shell0.flat_state();
     let report = newton.solve(&shell, &mut x, None)?;
     let t = report.timings;
-    let per_iteration = (t.assembly_s + t.factorization_s + t.solve_s + t.line_search_s) / report.iterations.max(1) as f64;
+    let per_iteration = (t.assembly_s + t.factorization_s + t.solve_s + t.line_search_s)
+        / report.iterations.max(1) as f64;
     let s = sensitivities(&scene, &mut newton, &x, 1.05, &Height)?;
     writeln!(
         md,
