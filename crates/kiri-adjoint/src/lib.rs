@@ -22,8 +22,10 @@
 //! Objectives ([`objective`]): energy, centre height over the rim's best-fit plane (with the
 //! plane's own derivative), the amplitude of a rim Fourier mode k, and weighted sums.
 
+pub mod margin;
 pub mod objective;
 pub mod sensitivity;
 
+pub use margin::{margin_sensitivity, MarginSensitivity};
 pub use objective::{Energy, Height, Objective, RimMode, Weighted};
 pub use sensitivity::{sensitivities, AdjointError, Sensitivity};

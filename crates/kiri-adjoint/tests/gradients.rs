@@ -189,3 +189,41 @@ fn objectives_match_reported_metrics() {
         assert!((a - b).abs() <= 1e-9 * b.max(1e-12), "k = {k}: {a} vs {b}");
     }
 }
+
+/// dμ/dλ of the lowest eigenvalue against central differences of μ at re-solved equilibria.
+#[test]
+fn stability_margin_derivative_matches_finite_differences() {
+    let scene = scene();
+    let shell0 = scene.shell_at(1.0).unwrap();
+    let mut newton = NewtonSolver::new(&shell0, &scene.pins, settings()).unwrap();
+    let x = solve(&scene, &mut newton, LAMBDA, &shell0.flat_state());
+    let m = kiri_adjoint::margin_sensitivity(&scene, &mut newton, &x, LAMBDA).unwrap();
+    assert!(
+        m.next > 1.5 * m.mu,
+        "lowest eigenvalue is simple here ({} vs {})",
+        m.mu,
+        m.next
+    );
+    let mu_at = |newton: &mut NewtonSolver, lam: f64| {
+        let xs = solve(&scene, newton, lam, &x);
+        let shell = scene.shell_at(lam).unwrap();
+        let settings = kiri_shell::solve::eigen::EigenSettings {
+            nev: 2,
+            guard: 6,
+            tol: 1e-12,
+            max_iterations: 800,
+        };
+        newton
+            .lowest_eigenpairs(&shell, &xs, &settings)
+            .unwrap()
+            .values[0]
+    };
+    let d = 1e-4;
+    let fd = (mu_at(&mut newton, LAMBDA + d) - mu_at(&mut newton, LAMBDA - d)) / (2.0 * d);
+    let rel = (m.d_load - fd).abs() / fd.abs();
+    eprintln!(
+        "dμ/dλ: {:.8e} vs FD {fd:.8e} (rel {rel:.2e}); μ = {:.4e}, next {:.4e}",
+        m.d_load, m.mu, m.next
+    );
+    assert!(rel <= 1e-5, "dμ/dλ relative error {rel:.2e}");
+}
