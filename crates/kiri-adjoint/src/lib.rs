@@ -9,9 +9,10 @@
 //! - the **load** (λ for a bilayer, κ0 for a uniform layer);
 //! - the **per-face coverage field** ρ_f ∈ [0, 1] of the cut layer (thousands of
 //!   parameters): the energy is `Σ_f E_bottom,f(x) + ρ_f E_top,f(x)`, so `∂g/∂ρ_f = ∇E_top,f`
-//!   exactly. This is the fixed-mesh, smooth-coverage route to cut-geometry design (r̄, dθ,
-//!   per-petal widths map to coverage through a smoothed indicator — not built yet); the
-//!   conforming-mesh shape derivative is not implemented.
+//!   exactly;
+//! - the **cut geometry** (r̄ and every gap's width dθᵢ) through a smooth coverage field on a
+//!   fixed mesh ([`smooth_pattern`], where the choice is justified), by the chain rule from the
+//!   coverage gradient. The disc radius R is not a parameter yet.
 //!
 //! `∂g/∂λ` (and `∂J/∂λ` of the energy) at fixed `x` come from 4th-order central
 //! differences of the *closed-form* face energy in λ (the face coefficients are analytic in
@@ -25,7 +26,9 @@
 pub mod margin;
 pub mod objective;
 pub mod sensitivity;
+pub mod smooth_pattern;
 
 pub use margin::{margin_sensitivity, MarginSensitivity};
 pub use objective::{Energy, Height, Objective, RimMode, Weighted};
 pub use sensitivity::{sensitivities, AdjointError, Sensitivity};
+pub use smooth_pattern::{FaceCoverage, SmoothPattern};
