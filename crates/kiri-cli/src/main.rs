@@ -22,6 +22,8 @@ enum Command {
     Branches(commands::branches::BranchesArgs),
     /// Where the symmetric branch first loses stability (JSON on stdout).
     Critical(commands::critical::CriticalArgs),
+    /// Smooth-coverage design gradient vs finite differences of the conforming model.
+    GradientStudy(commands::gradient_study::GradientStudyArgs),
     /// Our results next to the paper's observations (Markdown report).
     PaperComparison(commands::paper::PaperArgs),
     /// Forward-solver benchmark; writes a Markdown report.
@@ -35,6 +37,7 @@ fn main() {
         Command::Branches(a) => commands::branches::run(a),
         Command::Critical(a) => commands::critical::run(a),
         Command::PaperComparison(a) => commands::paper::run(a),
+        Command::GradientStudy(a) => commands::gradient_study::run(a),
         Command::Bench(a) => commands::bench::run(a),
     };
     if let Err(e) = result {

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod branches;
 pub mod critical;
+pub mod gradient_study;
 pub mod output;
 pub mod paper;
 pub mod plot;
