@@ -21,7 +21,7 @@ pub struct GradientStudyArgs {
     #[arg(long, default_value = "results/pattern_gradient.md")]
     pub out: PathBuf,
     /// Mesh edge lengths (mm).
-    #[arg(long, value_delimiter = ',', default_value = "2.0,1.4,1.0,0.7")]
+    #[arg(long, value_delimiter = ',', default_value = "1.0,0.7,0.5,0.35,0.25")]
     pub edges: Vec<f64>,
 }
 
