@@ -1,0 +1,359 @@
+//! Target surfaces (triangle meshes in 3D, mm) for inverse design: loading from OBJ,
+//! generating the shipped hemisphere, and closest-point queries.
+
+use std::path::Path;
+
+use crate::error::MeshError;
+
+/// A triangulated target surface (mm).
+#[derive(Clone, Debug)]
+pub struct TargetSurface {
+    /// Vertex positions (mm).
+    pub vertices: Vec<[f64; 3]>,
+    /// Triangles (vertex indices).
+    pub faces: Vec<[usize; 3]>,
+}
+
+/// Closest point of triangle `(a, b, c)` to `p`, with its barycentric coordinates
+/// (Ericson, Real-Time Collision Detection §5.1.5).
+pub fn closest_point_on_triangle(
+    p: [f64; 3],
+    a: [f64; 3],
+    b: [f64; 3],
+    c: [f64; 3],
+) -> ([f64; 3], [f64; 3]) {
+    let sub = |u: [f64; 3], v: [f64; 3]| [u[0] - v[0], u[1] - v[1], u[2] - v[2]];
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let at = |w: [f64; 3]| {
+        (
+            [
+                w[0] * a[0] + w[1] * b[0] + w[2] * c[0],
+                w[0] * a[1] + w[1] * b[1] + w[2] * c[1],
+                w[0] * a[2] + w[1] * b[2] + w[2] * c[2],
+            ],
+            w,
+        )
+    };
+    let (ab, ac, ap) = (sub(b, a), sub(c, a), sub(p, a));
+    let (d1, d2) = (dot(ab, ap), dot(ac, ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return at([1.0, 0.0, 0.0]);
+    }
+    let bp = sub(p, b);
+    let (d3, d4) = (dot(ab, bp), dot(ac, bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return at([0.0, 1.0, 0.0]);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return at([1.0 - v, v, 0.0]);
+    }
+    let cp = sub(p, c);
+    let (d5, d6) = (dot(ab, cp), dot(ac, cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return at([0.0, 0.0, 1.0]);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return at([1.0 - w, 0.0, w]);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return at([0.0, 1.0 - w, w]);
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    at([1.0 - v - w, v, w])
+}
+
+/// Closest point on a triangle soup to `p`: (face, point, barycentrics). Brute force.
+pub fn closest_point(
+    vertices: &[[f64; 3]],
+    faces: &[[usize; 3]],
+    p: [f64; 3],
+) -> (usize, [f64; 3], [f64; 3]) {
+    let mut best = (0, [0.0; 3], [1.0, 0.0, 0.0], f64::INFINITY);
+    for (f, t) in faces.iter().enumerate() {
+        let (q, w) = closest_point_on_triangle(p, vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+        let d = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+        if d < best.3 {
+            best = (f, q, w, d);
+        }
+    }
+    (best.0, best.1, best.2)
+}
+
+impl TargetSurface {
+    /// Loads a triangulated OBJ (polygons are fan-triangulated by tobj). Errors on unreadable
+    /// files, no faces, or non-finite coordinates.
+    pub fn load_obj(path: &Path) -> Result<TargetSurface, MeshError> {
+        let opts = tobj::LoadOptions {
+            triangulate: true,
+            single_index: true,
+            ..Default::default()
+        };
+        let (models, _) = tobj::load_obj(path, &opts).map_err(|e| {
+            MeshError::InvalidMesh(format!("cannot read OBJ {}: {e}", path.display()))
+        })?;
+        let mut vertices = Vec::new();
+        let mut faces = Vec::new();
+        for m in models {
+            let base = vertices.len();
+            for p in m.mesh.positions.chunks_exact(3) {
+                let v = [p[0] as f64, p[1] as f64, p[2] as f64];
+                if !v.iter().all(|c| c.is_finite()) {
+                    return Err(MeshError::InvalidMesh(format!(
+                        "{}: non-finite vertex",
+                        path.display()
+                    )));
+                }
+                vertices.push(v);
+            }
+            for t in m.mesh.indices.chunks_exact(3) {
+                faces.push([
+                    base + t[0] as usize,
+                    base + t[1] as usize,
+                    base + t[2] as usize,
+                ]);
+            }
+        }
+        if faces.is_empty() {
+            return Err(MeshError::InvalidMesh(format!(
+                "{}: no faces",
+                path.display()
+            )));
+        }
+        Ok(TargetSurface { vertices, faces })
+    }
+
+    /// A hemisphere of radius `radius_mm` (pole at +z, rim in z = 0), `rings` latitude rings.
+    pub fn hemisphere(radius_mm: f64, rings: usize) -> TargetSurface {
+        let rings = rings.max(2);
+        let mut vertices = vec![[0.0, 0.0, radius_mm]];
+        let mut faces = Vec::new();
+        let mut ring_start = vec![0usize];
+        let mut ring_len = vec![1usize];
+        for i in 1..=rings {
+            let phi = std::f64::consts::FRAC_PI_2 * i as f64 / rings as f64;
+            let n = 6 * i;
+            ring_start.push(vertices.len());
+            ring_len.push(n);
+            for j in 0..n {
+                let th = std::f64::consts::TAU * j as f64 / n as f64;
+                vertices.push([
+                    radius_mm * phi.sin() * th.cos(),
+                    radius_mm * phi.sin() * th.sin(),
+                    radius_mm * phi.cos(),
+                ]);
+            }
+        }
+        for i in 1..=rings {
+            let (s_in, n_in) = (ring_start[i - 1], ring_len[i - 1]);
+            let (s_out, n_out) = (ring_start[i], ring_len[i]);
+            // Walk both rings by angle, emitting triangles (counter-clockwise seen from outside).
+            let (mut a, mut b) = (0usize, 0usize);
+            while a < n_out || b < n_in {
+                let ta = (a as f64 + 0.5) / n_out as f64;
+                let tb = (b as f64 + 0.5) / n_in as f64;
+                if b >= n_in || (a < n_out && ta <= tb) {
+                    faces.push([s_out + a % n_out, s_out + (a + 1) % n_out, s_in + b % n_in]);
+                    a += 1;
+                } else {
+                    faces.push([s_in + b % n_in, s_out + a % n_out, s_in + (b + 1) % n_in]);
+                    b += 1;
+                }
+            }
+        }
+        TargetSurface { vertices, faces }
+    }
+
+    /// Surface area (mm²).
+    pub fn area(&self) -> f64 {
+        self.faces
+            .iter()
+            .map(|f| {
+                let [a, b, c] = f.map(|i| self.vertices[i]);
+                let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+                let w = [
+                    u[1] * v[2] - u[2] * v[1],
+                    u[2] * v[0] - u[0] * v[2],
+                    u[0] * v[1] - u[1] * v[0],
+                ];
+                0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
+            })
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hemisphere_area_and_closest_points() {
+        let h = TargetSurface::hemisphere(20.0, 24);
+        let exact = 2.0 * std::f64::consts::PI * 400.0;
+        assert!(
+            (h.area() - exact).abs() < 0.01 * exact,
+            "{} vs {exact}",
+            h.area()
+        );
+        // A point outside on the axis projects to the pole.
+        let (_, q, _) = closest_point(&h.vertices, &h.faces, [0.0, 0.0, 30.0]);
+        assert!((q[2] - 20.0).abs() < 1e-9);
+        // Distance of an outside point at radius 25 is ≈ 5 (faceting error O(h²)).
+        let (_, q, _) = closest_point(&h.vertices, &h.faces, [15.0, 0.0, 20.0]);
+        let d = ((q[0] - 15.0f64).powi(2) + q[1].powi(2) + (q[2] - 20.0).powi(2)).sqrt();
+        assert!((d - 5.0).abs() < 0.05, "{d}");
+    }
+
+    #[test]
+    fn grid_agrees_with_brute_force() {
+        let h = TargetSurface::hemisphere(20.0, 16);
+        let g = ClosestPointGrid::new(&h.vertices, &h.faces);
+        let mut s = 1u64;
+        for _ in 0..300 {
+            let mut r = || {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                (s >> 11) as f64 / (1u64 << 53) as f64 * 60.0 - 30.0
+            };
+            let p = [r(), r(), r()];
+            let (_, q1, _) = closest_point(&h.vertices, &h.faces, p);
+            let (_, q2, _, _) = g.closest(p);
+            let d = |q: [f64; 3]| {
+                ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt()
+            };
+            assert!((d(q1) - d(q2)).abs() < 1e-12, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn triangle_projection_regions() {
+        let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        let q = closest_point_on_triangle([0.2, 0.2, 1.0], a, b, c).0;
+        assert!((q[0] - 0.2).abs() < 1e-15 && (q[1] - 0.2).abs() < 1e-15 && q[2] == 0.0);
+        assert_eq!(closest_point_on_triangle([-1.0, -1.0, 0.0], a, b, c).0, a);
+        let (q, w) = closest_point_on_triangle([0.5, -1.0, 0.0], a, b, c);
+        assert_eq!(q, [0.5, 0.0, 0.0]);
+        assert!((w[0] - 0.5).abs() < 1e-15 && (w[1] - 0.5).abs() < 1e-15);
+    }
+}
+
+/// Closest-point queries on a fixed triangle soup through a uniform grid of the triangles'
+/// bounding boxes: cells are searched in growing cubes until no unsearched cell can be nearer.
+pub struct ClosestPointGrid<'a> {
+    vertices: &'a [[f64; 3]],
+    faces: &'a [[usize; 3]],
+    origin: [f64; 3],
+    cell: f64,
+    dims: [usize; 3],
+    cells: Vec<Vec<u32>>,
+}
+
+impl<'a> ClosestPointGrid<'a> {
+    /// Builds the grid (cell ≈ 2 × mean triangle size).
+    pub fn new(vertices: &'a [[f64; 3]], faces: &'a [[usize; 3]]) -> ClosestPointGrid<'a> {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in vertices {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let mut size = 0.0;
+        for f in faces {
+            let (a, b) = (vertices[f[0]], vertices[f[1]]);
+            size += ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        }
+        let cell = (2.0 * size / faces.len().max(1) as f64).max(1e-9);
+        let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(512));
+        let mut grid = ClosestPointGrid {
+            vertices,
+            faces,
+            origin: lo,
+            cell,
+            dims,
+            cells: vec![Vec::new(); dims[0] * dims[1] * dims[2]],
+        };
+        for (fi, f) in faces.iter().enumerate() {
+            let (mut a, mut b) = ([usize::MAX; 3], [0usize; 3]);
+            for &v in f {
+                let c = grid.cell_of(vertices[v]);
+                for k in 0..3 {
+                    a[k] = a[k].min(c[k]);
+                    b[k] = b[k].max(c[k]);
+                }
+            }
+            for i in a[0]..=b[0] {
+                for j in a[1]..=b[1] {
+                    for l in a[2]..=b[2] {
+                        let idx = grid.index([i, j, l]);
+                        grid.cells[idx].push(fi as u32);
+                    }
+                }
+            }
+        }
+        grid
+    }
+
+    fn cell_of(&self, p: [f64; 3]) -> [usize; 3] {
+        [0, 1, 2].map(|k| {
+            (((p[k] - self.origin[k]) / self.cell).floor().max(0.0) as usize).min(self.dims[k] - 1)
+        })
+    }
+
+    fn index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// Closest point to `p`: (face, point, barycentrics, squared distance).
+    pub fn closest(&self, p: [f64; 3]) -> (usize, [f64; 3], [f64; 3], f64) {
+        // Distance from p to the grid's box, so queries far outside still terminate.
+        let c = self.cell_of(p);
+        let mut best = (0usize, [0.0; 3], [1.0, 0.0, 0.0], f64::INFINITY);
+        let max_ring = self.dims.iter().copied().max().unwrap_or(1);
+        for ring in 0..=max_ring {
+            for i in c[0].saturating_sub(ring)..=(c[0] + ring).min(self.dims[0] - 1) {
+                for j in c[1].saturating_sub(ring)..=(c[1] + ring).min(self.dims[1] - 1) {
+                    for l in c[2].saturating_sub(ring)..=(c[2] + ring).min(self.dims[2] - 1) {
+                        let on_shell = [i, j, l]
+                            .iter()
+                            .zip(c.iter())
+                            .any(|(a, b)| a.abs_diff(*b) == ring);
+                        if !on_shell {
+                            continue;
+                        }
+                        for &f in &self.cells[self.index([i, j, l])] {
+                            let t = self.faces[f as usize];
+                            let (q, w) = closest_point_on_triangle(
+                                p,
+                                self.vertices[t[0]],
+                                self.vertices[t[1]],
+                                self.vertices[t[2]],
+                            );
+                            let d = (q[0] - p[0]).powi(2)
+                                + (q[1] - p[1]).powi(2)
+                                + (q[2] - p[2]).powi(2);
+                            if d < best.3 {
+                                best = (f as usize, q, w, d);
+                            }
+                        }
+                    }
+                }
+            }
+            // Every unsearched cell is at least `ring · cell` away from p's cell (p may sit
+            // anywhere in its cell, and outside the grid the clamped cell is nearer).
+            let reach = ring as f64 * self.cell;
+            if best.3.is_finite() && best.3 <= reach * reach {
+                break;
+            }
+        }
+        best
+    }
+}
