@@ -21,14 +21,17 @@
 //! differences of the full re-solved equilibrium and the Taylor tests.
 //!
 //! Objectives ([`objective`]): energy, centre height over the rim's best-fit plane (with the
-//! plane's own derivative), the amplitude of a rim Fourier mode k, and weighted sums.
+//! plane's own derivative), the amplitude of a rim Fourier mode k, the two-way distance to
+//! a target surface after optimal rigid alignment ([`target_distance`]), and weighted sums.
 
 pub mod margin;
 pub mod objective;
 pub mod sensitivity;
 pub mod smooth_pattern;
+pub mod target_distance;
 
 pub use margin::{margin_sensitivity, MarginSensitivity};
 pub use objective::{Energy, Height, Objective, RimMode, Weighted};
 pub use sensitivity::{sensitivities, AdjointError, Sensitivity};
 pub use smooth_pattern::{FaceCoverage, SmoothPattern};
+pub use target_distance::{Alignment, TargetDistance};

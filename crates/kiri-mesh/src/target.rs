@@ -189,62 +189,6 @@ impl TargetSurface {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hemisphere_area_and_closest_points() {
-        let h = TargetSurface::hemisphere(20.0, 24);
-        let exact = 2.0 * std::f64::consts::PI * 400.0;
-        assert!(
-            (h.area() - exact).abs() < 0.01 * exact,
-            "{} vs {exact}",
-            h.area()
-        );
-        // A point outside on the axis projects to the pole.
-        let (_, q, _) = closest_point(&h.vertices, &h.faces, [0.0, 0.0, 30.0]);
-        assert!((q[2] - 20.0).abs() < 1e-9);
-        // Distance of an outside point at radius 25 is ≈ 5 (faceting error O(h²)).
-        let (_, q, _) = closest_point(&h.vertices, &h.faces, [15.0, 0.0, 20.0]);
-        let d = ((q[0] - 15.0f64).powi(2) + q[1].powi(2) + (q[2] - 20.0).powi(2)).sqrt();
-        assert!((d - 5.0).abs() < 0.05, "{d}");
-    }
-
-    #[test]
-    fn grid_agrees_with_brute_force() {
-        let h = TargetSurface::hemisphere(20.0, 16);
-        let g = ClosestPointGrid::new(&h.vertices, &h.faces);
-        let mut s = 1u64;
-        for _ in 0..300 {
-            let mut r = || {
-                s ^= s << 13;
-                s ^= s >> 7;
-                s ^= s << 17;
-                (s >> 11) as f64 / (1u64 << 53) as f64 * 60.0 - 30.0
-            };
-            let p = [r(), r(), r()];
-            let (_, q1, _) = closest_point(&h.vertices, &h.faces, p);
-            let (_, q2, _, _) = g.closest(p);
-            let d = |q: [f64; 3]| {
-                ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt()
-            };
-            assert!((d(q1) - d(q2)).abs() < 1e-12, "{p:?}");
-        }
-    }
-
-    #[test]
-    fn triangle_projection_regions() {
-        let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
-        let q = closest_point_on_triangle([0.2, 0.2, 1.0], a, b, c).0;
-        assert!((q[0] - 0.2).abs() < 1e-15 && (q[1] - 0.2).abs() < 1e-15 && q[2] == 0.0);
-        assert_eq!(closest_point_on_triangle([-1.0, -1.0, 0.0], a, b, c).0, a);
-        let (q, w) = closest_point_on_triangle([0.5, -1.0, 0.0], a, b, c);
-        assert_eq!(q, [0.5, 0.0, 0.0]);
-        assert!((w[0] - 0.5).abs() < 1e-15 && (w[1] - 0.5).abs() < 1e-15);
-    }
-}
-
 /// Closest-point queries on a fixed triangle soup through a uniform grid of the triangles'
 /// bounding boxes: cells are searched in growing cubes until no unsearched cell can be nearer.
 pub struct ClosestPointGrid<'a> {
@@ -355,5 +299,61 @@ impl<'a> ClosestPointGrid<'a> {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hemisphere_area_and_closest_points() {
+        let h = TargetSurface::hemisphere(20.0, 24);
+        let exact = 2.0 * std::f64::consts::PI * 400.0;
+        assert!(
+            (h.area() - exact).abs() < 0.01 * exact,
+            "{} vs {exact}",
+            h.area()
+        );
+        // A point outside on the axis projects to the pole.
+        let (_, q, _) = closest_point(&h.vertices, &h.faces, [0.0, 0.0, 30.0]);
+        assert!((q[2] - 20.0).abs() < 1e-9);
+        // Distance of an outside point at radius 25 is ≈ 5 (faceting error O(h²)).
+        let (_, q, _) = closest_point(&h.vertices, &h.faces, [15.0, 0.0, 20.0]);
+        let d = ((q[0] - 15.0f64).powi(2) + q[1].powi(2) + (q[2] - 20.0).powi(2)).sqrt();
+        assert!((d - 5.0).abs() < 0.05, "{d}");
+    }
+
+    #[test]
+    fn grid_agrees_with_brute_force() {
+        let h = TargetSurface::hemisphere(20.0, 16);
+        let g = ClosestPointGrid::new(&h.vertices, &h.faces);
+        let mut s = 1u64;
+        for _ in 0..300 {
+            let mut r = || {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                (s >> 11) as f64 / (1u64 << 53) as f64 * 60.0 - 30.0
+            };
+            let p = [r(), r(), r()];
+            let (_, q1, _) = closest_point(&h.vertices, &h.faces, p);
+            let (_, q2, _, _) = g.closest(p);
+            let d = |q: [f64; 3]| {
+                ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt()
+            };
+            assert!((d(q1) - d(q2)).abs() < 1e-12, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn triangle_projection_regions() {
+        let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        let q = closest_point_on_triangle([0.2, 0.2, 1.0], a, b, c).0;
+        assert!((q[0] - 0.2).abs() < 1e-15 && (q[1] - 0.2).abs() < 1e-15 && q[2] == 0.0);
+        assert_eq!(closest_point_on_triangle([-1.0, -1.0, 0.0], a, b, c).0, a);
+        let (q, w) = closest_point_on_triangle([0.5, -1.0, 0.0], a, b, c);
+        assert_eq!(q, [0.5, 0.0, 0.0]);
+        assert!((w[0] - 0.5).abs() < 1e-15 && (w[1] - 0.5).abs() < 1e-15);
     }
 }

@@ -1,0 +1,113 @@
+//! Two-way target distance after rigid alignment: recovers a rigidly moved copy of the
+//! shell (D ≈ 0), its x-gradient matches directional differences, and its adjoint λ-derivative
+//! matches differences of the re-solved equilibrium.
+
+use kiri_adjoint::objective::Context;
+use kiri_adjoint::{sensitivities, Objective, TargetDistance};
+use kiri_mesh::TargetSurface;
+use kiri_shell::design::Design;
+use kiri_shell::scene::Scene;
+use kiri_shell::solve::newton::{NewtonSettings, NewtonSolver};
+
+const LAMBDA: f64 = 1.06;
+
+fn setup() -> (Scene, NewtonSolver, Vec<f64>) {
+    let d: Design = serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":8,"layers":"paper-vhb","lambda":1.06,
+            "pattern":{"n_c":4,"gap_rad":0.35,"inner_ratio":0.4},"mesh":{"edge_mm":1.3}}"#,
+    )
+    .unwrap();
+    let scene = Scene::new(&d).unwrap();
+    let shell0 = scene.shell_at(1.0).unwrap();
+    let settings = NewtonSettings {
+        rel_tol: 1e-13,
+        max_iterations: 100,
+        ..Default::default()
+    };
+    let mut newton = NewtonSolver::new(&shell0, &scene.pins, settings).unwrap();
+    let shell = scene.shell_at(LAMBDA).unwrap();
+    let mut x = shell0.flat_state();
+    newton.solve(&shell, &mut x, None).unwrap();
+    (scene, newton, x)
+}
+
+fn value(scene: &Scene, param: f64, x: &[f64], j: &dyn Objective) -> (f64, Vec<f64>) {
+    let shell = scene.shell_at(param).unwrap();
+    let ctx = Context {
+        scene,
+        shell: &shell,
+        param,
+    };
+    let mut g = vec![0.0; shell.n_dofs()];
+    let v = j.evaluate(&ctx, x, &mut g);
+    (v, g)
+}
+
+#[test]
+fn rigidly_moved_copy_aligns_to_zero_distance() {
+    let (scene, _, x) = setup();
+    let rot = nalgebra::Rotation3::from_euler_angles(0.7, -0.4, 2.1);
+    let shift = nalgebra::Vector3::new(3.0, -1.0, 5.0);
+    let vertices: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
+        .map(|v| {
+            let p = rot * nalgebra::Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]) + shift;
+            [p[0], p[1], p[2]]
+        })
+        .collect();
+    let j = TargetDistance {
+        target: TargetSurface {
+            vertices,
+            faces: scene.mesh.faces.clone(),
+        },
+    };
+    let al = j.align(&x, &scene.mesh.faces, scene.mesh.vertices.len());
+    assert!(
+        al.max_mm < 1e-6,
+        "Hausdorff {} mm after alignment",
+        al.max_mm
+    );
+}
+
+#[test]
+fn gradient_and_adjoint_match_finite_differences() {
+    let (scene, mut newton, x) = setup();
+    let j = TargetDistance {
+        target: TargetSurface::hemisphere(7.0, 12),
+    };
+    let (v0, g) = value(&scene, LAMBDA, &x, &j);
+    assert!(v0 > 0.0);
+    // Directional derivative along a smooth direction (a tilt-and-bend field).
+    let nv = scene.mesh.vertices.len();
+    let mut dir = vec![0.0; x.len()];
+    for v in 0..nv {
+        let p = scene.mesh.vertices[v];
+        dir[3 * v + 2] = 0.01 * (p[0] * p[0] - 0.5 * p[1] * p[1]) / 64.0;
+        dir[3 * v] = 0.003 * p[1] / 8.0;
+    }
+    let eps = 1e-5;
+    let xp: Vec<f64> = x.iter().zip(&dir).map(|(a, b)| a + eps * b).collect();
+    let xm: Vec<f64> = x.iter().zip(&dir).map(|(a, b)| a - eps * b).collect();
+    let fd = (value(&scene, LAMBDA, &xp, &j).0 - value(&scene, LAMBDA, &xm, &j).0) / (2.0 * eps);
+    let an: f64 = g.iter().zip(&dir).map(|(a, b)| a * b).sum();
+    eprintln!("directional: analytic {an:.8e}, FD {fd:.8e}");
+    assert!(
+        (an - fd).abs() <= 1e-5 * fd.abs(),
+        "directional derivative {an} vs {fd}"
+    );
+    // Adjoint dD/dλ against the re-solved equilibrium.
+    let s = sensitivities(&scene, &mut newton, &x, LAMBDA, &j).unwrap();
+    let dl = 1e-4;
+    let resolve = |newton: &mut NewtonSolver, lam: f64| {
+        let shell = scene.shell_at(lam).unwrap();
+        let mut y = x.clone();
+        newton.solve(&shell, &mut y, None).unwrap();
+        value(&scene, lam, &y, &j).0
+    };
+    let fd = (resolve(&mut newton, LAMBDA + dl) - resolve(&mut newton, LAMBDA - dl)) / (2.0 * dl);
+    eprintln!("dD/dλ: adjoint {:.8e}, FD {fd:.8e}", s.d_load);
+    assert!(
+        (s.d_load - fd).abs() <= 1e-5 * fd.abs(),
+        "dD/dλ {} vs {fd}",
+        s.d_load
+    );
+}
