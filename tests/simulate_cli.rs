@@ -144,3 +144,56 @@ fn missing_design_file_is_reported() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read design file"));
 }
+
+#[test]
+fn simulate_reports_target_distance_and_rejects_bad_obj() {
+    let out = scratch_dir("target");
+    let design = root().join("targets/designs/paper-uncut.json");
+    let target = root().join("targets/hemisphere.obj");
+    let o = run(&[
+        "simulate",
+        "--design",
+        design.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--edge-mm",
+        "2.0",
+        "--lambda",
+        "1.02",
+        "--target",
+        target.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let rms = s["target_distance"]["rms_mm"].as_f64().unwrap();
+    let max = s["target_distance"]["max_mm"].as_f64().unwrap();
+    // A shallow cap is far from the hemisphere, but within its size.
+    assert!(
+        rms > 0.5 && rms <= max && max < 20.0,
+        "rms {rms}, max {max}"
+    );
+    // A malformed OBJ is a clear error and nothing is written.
+    let bad = out.join("bad.obj");
+    std::fs::write(&bad, "v 1 2\nf 1 2 3\n").unwrap();
+    let out2 = out.join("second");
+    let o = run(&[
+        "simulate",
+        "--design",
+        design.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+        "--edge-mm",
+        "2.0",
+        "--target",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("OBJ") && !err.contains("panicked"), "{err}");
+    assert!(!out2.join("shape.obj").exists());
+}

@@ -22,6 +22,8 @@ enum Command {
     Branches(commands::branches::BranchesArgs),
     /// Where the symmetric branch first loses stability (JSON on stdout).
     Critical(commands::critical::CriticalArgs),
+    /// Write a target surface (OBJ) such as targets/hemisphere.obj.
+    MakeTarget(commands::make_target::MakeTargetArgs),
     /// Smooth-coverage design gradient vs finite differences of the conforming model.
     GradientStudy(commands::gradient_study::GradientStudyArgs),
     /// Our results next to the paper's observations (Markdown report).
@@ -38,6 +40,7 @@ fn main() {
         Command::Critical(a) => commands::critical::run(a),
         Command::PaperComparison(a) => commands::paper::run(a),
         Command::GradientStudy(a) => commands::gradient_study::run(a),
+        Command::MakeTarget(a) => commands::make_target::run(a),
         Command::Bench(a) => commands::bench::run(a),
     };
     if let Err(e) = result {

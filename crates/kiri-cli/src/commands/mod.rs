@@ -4,6 +4,7 @@ pub mod bench;
 pub mod branches;
 pub mod critical;
 pub mod gradient_study;
+pub mod make_target;
 pub mod output;
 pub mod paper;
 pub mod plot;

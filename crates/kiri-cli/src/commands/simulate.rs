@@ -52,6 +52,10 @@ pub struct SimulateArgs {
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
+    /// Target surface (OBJ, mm): adds `target_distance` (two-way, after optimal rigid
+    /// alignment: RMS and max/Hausdorff in mm, and the normalized objective) to the summary.
+    #[arg(long, value_name = "TARGET.obj")]
+    pub target: Option<PathBuf>,
 }
 
 /// Runs the command.
@@ -79,6 +83,10 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         design.solver_mut().newton.rel_tol = t;
     }
     design.validate()?;
+    let target = match &a.target {
+        Some(p) => Some(kiri_mesh::TargetSurface::load_obj(p)?),
+        None => None,
+    };
     let threads = a.threads.max(1);
     design.solver_mut().newton.threads = threads;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -100,6 +108,25 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     match result {
         Ok(sim) => {
             write_simulation(&a.out, &sim)?;
+            if let Some(t) = target {
+                let j = kiri_adjoint::TargetDistance { target: t };
+                let al = j.align(&sim.x, &sim.scene.mesh.faces, sim.scene.mesh.vertices.len());
+                let mut summary = serde_json::to_value(sim.summary())?;
+                summary["target_distance"] = serde_json::json!({
+                    "target": a.target.as_ref().map(|p| p.display().to_string()),
+                    "rms_mm": al.rms_mm,
+                    "max_mm": al.max_mm,
+                    "objective": al.value,
+                    "icp_iterations": al.iterations,
+                });
+                write_json(&a.out.join("summary.json"), &summary)?;
+                if !quiet {
+                    eprintln!(
+                        "target distance: RMS {:.4} mm, max {:.4} mm",
+                        al.rms_mm, al.max_mm
+                    );
+                }
+            }
             if !quiet {
                 let s = sim.summary();
                 eprintln!(
