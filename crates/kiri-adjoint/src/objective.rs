@@ -22,6 +22,10 @@ pub trait Objective {
     fn partial_load(&self, _ctx: &Context, _x: &[f64]) -> f64 {
         0.0
     }
+    /// Explicit `∂J/∂R` (disc radius, reference scaled) at fixed `x` (default 0).
+    fn partial_radius(&self, _ctx: &Context, _x: &[f64]) -> f64 {
+        0.0
+    }
     /// Explicit `∂J/∂ρ_f` at fixed `x`, added into `out` (default none).
     fn partial_coverage(&self, _ctx: &Context, _x: &[f64], _out: &mut [f64]) {}
 }
@@ -37,6 +41,12 @@ impl Objective for Energy {
 
     fn partial_load(&self, ctx: &Context, x: &[f64]) -> f64 {
         crate::sensitivity::load_derivative(ctx.scene, ctx.param, |s| {
+            s.energy(x).unwrap_or(f64::NAN)
+        })
+    }
+
+    fn partial_radius(&self, ctx: &Context, x: &[f64]) -> f64 {
+        crate::sensitivity::radius_derivative(ctx.scene, ctx.param, |s| {
             s.energy(x).unwrap_or(f64::NAN)
         })
     }
@@ -239,6 +249,13 @@ impl Objective for Weighted {
 
     fn partial_load(&self, ctx: &Context, x: &[f64]) -> f64 {
         self.0.iter().map(|(w, j)| w * j.partial_load(ctx, x)).sum()
+    }
+
+    fn partial_radius(&self, ctx: &Context, x: &[f64]) -> f64 {
+        self.0
+            .iter()
+            .map(|(w, j)| w * j.partial_radius(ctx, x))
+            .sum()
     }
 
     fn partial_coverage(&self, ctx: &Context, x: &[f64], out: &mut [f64]) {

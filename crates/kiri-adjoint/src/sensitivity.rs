@@ -19,6 +19,9 @@ pub struct Sensitivity {
     pub d_load: f64,
     /// `dJ/dρ_f` for every face (empty for a uniform layer, which has no cut layer).
     pub d_coverage: Vec<f64>,
+    /// `dJ/dR` (per mm of disc radius): the reference disc, its cut pattern and the coverage
+    /// field scaled together (objectives with no explicit R dependence).
+    pub d_radius: f64,
     /// Wall time of the whole gradient (s).
     pub wall_s: f64,
 }
@@ -48,6 +51,25 @@ pub fn load_derivative(scene: &Scene, param: f64, f: impl Fn(&Shell) -> f64) -> 
     let at = |t: f64| scene.shell_at(t).map(|s| f(&s)).unwrap_or(f64::NAN);
     (-at(param + 2.0 * h) + 8.0 * at(param + h) - 8.0 * at(param - h) + at(param - 2.0 * h))
         / (12.0 * h)
+}
+
+/// 4th-order central difference in the disc radius R of a function of the shell: the
+/// reference mesh is scaled by `(R + δ)/R` (same topology, coverage and pins), so the state
+/// vector keeps its meaning. Step `1e-3·R`.
+pub fn radius_derivative(scene: &Scene, param: f64, f: impl Fn(&Shell) -> f64) -> f64 {
+    let r = scene.size_mm;
+    let h = 1e-3 * r;
+    let at = |dr: f64| {
+        let mut s = scene.clone();
+        let k = (r + dr) / r;
+        for v in s.mesh.vertices.iter_mut() {
+            v[0] *= k;
+            v[1] *= k;
+        }
+        s.size_mm = r + dr;
+        s.shell_at(param).map(|sh| f(&sh)).unwrap_or(f64::NAN)
+    };
+    (-at(2.0 * h) + 8.0 * at(h) - 8.0 * at(-h) + at(-2.0 * h)) / (12.0 * h)
 }
 
 /// The energy quadratic of the cut layer alone on face `f` at full coverage, if the scene
@@ -94,6 +116,8 @@ pub fn sensitivities(
         g.iter().zip(&a_full).map(|(gi, ai)| gi * ai).sum::<f64>()
     };
     let d_load = objective.partial_load(&ctx, x) - load_derivative(scene, param, a_dot_g);
+    // Radius: the objectives here have no explicit R dependence at fixed x (the energy does).
+    let d_radius = objective.partial_radius(&ctx, x) - radius_derivative(scene, param, a_dot_g);
     // Coverage field: dJ/dρ_f = ∂J/∂ρ_f − a_fᵀ ∇E_top,f.
     let has_cut = scene.layer_laws(param).iter().any(|(_, cut)| *cut);
     let mut d_coverage = Vec::new();
@@ -123,13 +147,18 @@ pub fn sensitivities(
             *dc -= dot;
         }
     }
-    if !(value.is_finite() && d_load.is_finite() && d_coverage.iter().all(|v| v.is_finite())) {
+    if !(value.is_finite()
+        && d_load.is_finite()
+        && d_radius.is_finite()
+        && d_coverage.iter().all(|v| v.is_finite()))
+    {
         return Err(AdjointError::NonFinite);
     }
     Ok(Sensitivity {
         value,
         d_load,
         d_coverage,
+        d_radius,
         wall_s: start.elapsed().as_secs_f64(),
     })
 }

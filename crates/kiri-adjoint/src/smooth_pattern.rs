@@ -11,7 +11,7 @@
 //! (checked in `kiri-design gradient-study`, `results/pattern_gradient.md`).
 //!
 //! Coverage of gap i at a point (r, θ): `χᵢ = S((r − r̄R)/ε) · S(r (dθᵢ/2 − |θ − θᵢ|)/ε)` with
-//! the C¹ ramp `S(t) = ½ + (3t − t³)/4` on [−1, 1]; `ρ = 1 − Σᵢ χᵢ`, averaged over the face's
+//! the C² ramp `S(t) = ½ + (15t − 10t³ + 3t⁵)/16` on [−1, 1]; `ρ = 1 − Σᵢ χᵢ`, averaged over the face's
 //! three edge midpoints. ε (mm) is the smoothing half-width.
 
 /// The wedge pattern as smooth, differentiable coverage.
@@ -35,7 +35,11 @@ fn ramp(t: f64) -> (f64, f64) {
     } else if t >= 1.0 {
         (1.0, 0.0)
     } else {
-        (0.5 + 0.25 * (3.0 * t - t * t * t), 0.75 * (1.0 - t * t))
+        let t2 = t * t;
+        (
+            0.5 + (15.0 * t - 10.0 * t * t2 + 3.0 * t * t2 * t2) / 16.0,
+            15.0 * (1.0 - t2) * (1.0 - t2) / 16.0,
+        )
     }
 }
 

@@ -90,6 +90,48 @@ fn load_and_coverage_gradients_match_finite_differences() {
             s.d_load
         );
         assert!(rel <= 1e-5, "{name}: dJ/dλ relative error {rel:.2e}");
+        // Radius: re-solve on the reference scaled by (R ± δ)/R.
+        let scaled = |scene: &Scene, dr: f64| {
+            let mut sc = scene.clone();
+            let k = (sc.size_mm + dr) / sc.size_mm;
+            for v in sc.mesh.vertices.iter_mut() {
+                v[0] *= k;
+                v[1] *= k;
+            }
+            sc.size_mm += dr;
+            (sc, k)
+        };
+        let j_at_r = |newton: &mut NewtonSolver, dr: f64| {
+            let (sc, k) = scaled(&scene, dr);
+            let x0: Vec<f64> = x
+                .iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    if i < 3 * sc.mesh.vertices.len() {
+                        v * k
+                    } else {
+                        *v
+                    }
+                })
+                .collect();
+            let xs = solve(&sc, newton, LAMBDA, &x0);
+            value(&sc, LAMBDA, &xs, j.as_ref())
+        };
+        let dr = 1e-3;
+        let fd_r = (j_at_r(&mut newton, dr) - j_at_r(&mut newton, -dr)) / (2.0 * dr);
+        let rel_r = (s.d_radius - fd_r).abs() / fd_r.abs();
+        eprintln!(
+            "{name}: dJ/dR adjoint {:.10e}, FD {fd_r:.10e}, rel {rel_r:.2e}",
+            s.d_radius
+        );
+        assert!(rel_r <= 1e-5, "{name}: dJ/dR relative error {rel_r:.2e}");
+        let rem_r = |newton: &mut NewtonSolver, t: f64| {
+            (j_at_r(newton, t) - s.value - t * s.d_radius).abs()
+        };
+        let (q1, q2) = (rem_r(&mut newton, 0.4), rem_r(&mut newton, 0.2));
+        let slope = (q1 / q2).log2();
+        eprintln!("{name}: R Taylor remainders {q1:.3e}, {q2:.3e}, slope {slope:.2}");
+        assert!((slope - 2.0).abs() < 0.3, "{name}: R Taylor slope {slope}");
         // Taylor: remainder J(λ+t) − J(λ) − t·dJ/dλ is O(t²).
         let mut rem = |t: f64| {
             let jt = value(

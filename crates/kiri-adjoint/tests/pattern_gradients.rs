@@ -101,5 +101,22 @@ fn inner_ratio_and_gap_width_gradients_match_finite_differences() {
             (d_g[1] - fd_g1).abs() <= 1e-5 * fd_g1.abs(),
             "{name}: dJ/dθ₁"
         );
+        // Taylor along (r̄, dθ₁) together.
+        let mut rem = |t: f64| {
+            let mut q = p0.clone();
+            q.inner_ratio += t;
+            q.gaps[1] += t;
+            apply(&mut scene, &q);
+            let jt = value(&scene, &solve(&scene, &mut newton, &x), j.as_ref());
+            apply(&mut scene, &p0);
+            (jt - s.value - t * (d_r + d_g[1])).abs()
+        };
+        let (r1, r2) = (rem(0.02), rem(0.01));
+        let slope = (r1 / r2).log2();
+        eprintln!("{name}: pattern Taylor remainders {r1:.3e}, {r2:.3e}, slope {slope:.2}");
+        assert!(
+            (slope - 2.0).abs() < 0.3,
+            "{name}: pattern Taylor slope {slope}"
+        );
     }
 }

@@ -110,4 +110,9 @@ fn gradient_and_adjoint_match_finite_differences() {
         "dD/dλ {} vs {fd}",
         s.d_load
     );
+    let r1 = (resolve(&mut newton, LAMBDA + 8e-3) - s.value - 8e-3 * s.d_load).abs();
+    let r2 = (resolve(&mut newton, LAMBDA + 4e-3) - s.value - 4e-3 * s.d_load).abs();
+    let slope = (r1 / r2).log2();
+    eprintln!("target distance Taylor remainders {r1:.3e}, {r2:.3e}, slope {slope:.2}");
+    assert!((slope - 2.0).abs() < 0.3, "Taylor slope {slope}");
 }
