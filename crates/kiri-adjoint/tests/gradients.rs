@@ -232,10 +232,11 @@ fn objectives_match_reported_metrics() {
     }
 }
 
-/// dμ/dλ of the lowest eigenvalue against central differences of μ at re-solved equilibria.
+/// dμ/dλ, dμ/dR and dμ/dρ_f of the lowest eigenvalue against central differences of μ at
+/// re-solved equilibria.
 #[test]
-fn stability_margin_derivative_matches_finite_differences() {
-    let scene = scene();
+fn stability_margin_derivatives_match_finite_differences() {
+    let mut scene = scene();
     let shell0 = scene.shell_at(1.0).unwrap();
     let mut newton = NewtonSolver::new(&shell0, &scene.pins, settings()).unwrap();
     let x = solve(&scene, &mut newton, LAMBDA, &shell0.flat_state());
@@ -246,26 +247,77 @@ fn stability_margin_derivative_matches_finite_differences() {
         m.mu,
         m.next
     );
-    let mu_at = |newton: &mut NewtonSolver, lam: f64| {
-        let xs = solve(&scene, newton, lam, &x);
+    let eig = kiri_shell::solve::eigen::EigenSettings {
+        nev: 2,
+        guard: 6,
+        tol: 1e-12,
+        max_iterations: 800,
+    };
+    let mu_at = |scene: &Scene, newton: &mut NewtonSolver, lam: f64, x0: &[f64]| {
+        let xs = solve(scene, newton, lam, x0);
         let shell = scene.shell_at(lam).unwrap();
-        let settings = kiri_shell::solve::eigen::EigenSettings {
-            nev: 2,
-            guard: 6,
-            tol: 1e-12,
-            max_iterations: 800,
-        };
-        newton
-            .lowest_eigenpairs(&shell, &xs, &settings)
-            .unwrap()
-            .values[0]
+        newton.lowest_eigenpairs(&shell, &xs, &eig).unwrap().values[0]
     };
     let d = 1e-4;
-    let fd = (mu_at(&mut newton, LAMBDA + d) - mu_at(&mut newton, LAMBDA - d)) / (2.0 * d);
+    let fd = (mu_at(&scene, &mut newton, LAMBDA + d, &x)
+        - mu_at(&scene, &mut newton, LAMBDA - d, &x))
+        / (2.0 * d);
     let rel = (m.d_load - fd).abs() / fd.abs();
     eprintln!(
         "dμ/dλ: {:.8e} vs FD {fd:.8e} (rel {rel:.2e}); μ = {:.4e}, next {:.4e}",
         m.d_load, m.mu, m.next
     );
     assert!(rel <= 1e-5, "dμ/dλ relative error {rel:.2e}");
+    // Radius.
+    let scaled = |dr: f64| {
+        let mut sc = scene.clone();
+        let k = (sc.size_mm + dr) / sc.size_mm;
+        for v in sc.mesh.vertices.iter_mut() {
+            v[0] *= k;
+            v[1] *= k;
+        }
+        sc.size_mm += dr;
+        let x0: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                if i < 3 * sc.mesh.vertices.len() {
+                    v * k
+                } else {
+                    *v
+                }
+            })
+            .collect();
+        (sc, x0)
+    };
+    let dr = 1e-3;
+    let (sp, xp) = scaled(dr);
+    let (sm, xm) = scaled(-dr);
+    let fd_r =
+        (mu_at(&sp, &mut newton, LAMBDA, &xp) - mu_at(&sm, &mut newton, LAMBDA, &xm)) / (2.0 * dr);
+    let rel_r = (m.d_radius - fd_r).abs() / fd_r.abs();
+    eprintln!(
+        "dμ/dR: {:.8e} vs FD {fd_r:.8e} (rel {rel_r:.2e})",
+        m.d_radius
+    );
+    assert!(rel_r <= 1e-5, "dμ/dR relative error {rel_r:.2e}");
+    // Coverage, on the three most sensitive faces.
+    let norm = m.d_coverage.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut order: Vec<usize> = (0..m.d_coverage.len()).collect();
+    order.sort_by(|&a, &b| m.d_coverage[b].abs().total_cmp(&m.d_coverage[a].abs()));
+    for &f in order.iter().take(3) {
+        let base = scene.coverage[f];
+        let dc = 1e-4;
+        scene.coverage[f] = base + dc;
+        let up = mu_at(&scene, &mut newton, LAMBDA, &x);
+        scene.coverage[f] = base - dc;
+        let dn = mu_at(&scene, &mut newton, LAMBDA, &x);
+        scene.coverage[f] = base;
+        let fd_c = (up - dn) / (2.0 * dc);
+        eprintln!("dμ/dρ[{f}]: {:.8e} vs FD {fd_c:.8e}", m.d_coverage[f]);
+        assert!(
+            (m.d_coverage[f] - fd_c).abs() <= 1e-5 * m.d_coverage[f].abs().max(1e-3 * norm),
+            "face {f}"
+        );
+    }
 }
