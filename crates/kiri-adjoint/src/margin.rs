@@ -172,8 +172,7 @@ pub fn margin_sensitivity(
         for f in 0..shell.faces.len() {
             let vl = v_local(f);
             let st = shell.stencils[f];
-            for r in 0..21 {
-                let gdof = st[r];
+            for &gdof in st.iter() {
                 if gdof == NO_DOF {
                     continue;
                 }
