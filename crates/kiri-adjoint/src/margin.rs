@@ -18,7 +18,7 @@ use kiri_shell::scene::Scene;
 use kiri_shell::solve::eigen::{sym_matvec, EigenSettings};
 use kiri_shell::solve::newton::NewtonSolver;
 
-use crate::sensitivity::{cut_layer_quadratic, AdjointError};
+use crate::sensitivity::{cut_layer_quadratic, scaled_scene, AdjointError};
 
 /// The stability margin and its derivatives.
 #[derive(Clone, Debug)]
@@ -36,17 +36,6 @@ pub struct MarginSensitivity {
 }
 
 const STENCIL_4: [(f64, f64); 4] = [(2.0, -1.0), (1.0, 8.0), (-1.0, -8.0), (-2.0, 1.0)];
-
-fn scaled(scene: &Scene, dr: f64) -> Scene {
-    let mut s = scene.clone();
-    let k = (s.size_mm + dr) / s.size_mm;
-    for v in s.mesh.vertices.iter_mut() {
-        v[0] *= k;
-        v[1] *= k;
-    }
-    s.size_mm += dr;
-    s
-}
 
 /// Derivatives of μ at the equilibrium `x` of `scene` at load `param`. `newton` is used for
 /// its pattern and factorizations (refactorized here).
@@ -66,7 +55,7 @@ pub fn margin_sensitivity(
     };
     let h_radius = 1e-3 * scene.size_mm;
     let shell_load = |t: f64| scene.shell_at(param + t);
-    let shell_radius = |t: f64| scaled(scene, t).shell_at(param);
+    let shell_radius = |t: f64| scaled_scene(scene, t).shell_at(param);
     // ∂g/∂p (free DOFs) for p = load, R.
     let dg = |make: &dyn Fn(f64) -> Result<Shell, kiri_shell::scene::SceneError>,
               h: f64|

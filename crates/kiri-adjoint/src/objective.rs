@@ -71,38 +71,24 @@ impl Objective for Height {
     fn evaluate(&self, ctx: &Context, x: &[f64], grad: &mut [f64]) -> f64 {
         grad.iter_mut().for_each(|g| *g = 0.0);
         let rim = &ctx.scene.rim;
-        let n_rim = rim.len() as f64;
-        let pos = |v: usize| Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
-        let mean = rim.iter().map(|&v| pos(v)).sum::<Vector3<f64>>() / n_rim;
-        let mut cov = Matrix3::zeros();
-        for &v in rim {
-            let d = pos(v) - mean;
-            cov += d * d.transpose();
-        }
-        let eig = SymmetricEigen::new(cov);
-        let mut idx = [0usize, 1, 2];
-        idx.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-        let n: Vector3<f64> = eig.eigenvectors.column(idx[0]).into();
-        let mu0 = eig.eigenvalues[idx[0]];
-        let c = pos(ctx.scene.center_vertex);
-        let signed = n.dot(&(c - mean));
+        let plane = RimPlane::new(x, rim);
+        let cv = ctx.scene.center_vertex;
+        let c = Vector3::new(x[3 * cv], x[3 * cv + 1], x[3 * cv + 2]);
+        let signed = plane.n.dot(&(c - plane.mean));
         let s = if signed >= 0.0 { 1.0 } else { -1.0 };
-        // u = −(C − μ₀ I)⁺ (c − p̄)
-        let mut u = Vector3::zeros();
-        for &j in &idx[1..] {
-            let e: Vector3<f64> = eig.eigenvectors.column(j).into();
-            u -= e * (e.dot(&(c - mean)) / (eig.eigenvalues[j] - mu0));
-        }
+        // n·(c − p̄) moves with the plane as a rim functional with weights −1/N (the p̄ term)
+        // and u = −(C − μ₀I)⁺(c − p̄) (the normal's rotation).
+        let u = plane.pinv(&(c - plane.mean));
+        let n_rim = rim.len() as f64;
         for &v in rim {
-            let d = pos(v) - mean;
-            let gi = (u * d.dot(&n) + n * d.dot(&u) - n / n_rim) * s;
+            let d = Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]) - plane.mean;
+            let gi = (u * d.dot(&plane.n) + plane.n * d.dot(&u) - plane.n / n_rim) * s;
             for k in 0..3 {
                 grad[3 * v + k] += gi[k];
             }
         }
-        let cv = ctx.scene.center_vertex;
         for k in 0..3 {
-            grad[3 * cv + k] += s * n[k];
+            grad[3 * cv + k] += s * plane.n[k];
         }
         signed.abs()
     }

@@ -57,19 +57,27 @@ pub fn load_derivative(scene: &Scene, param: f64, f: impl Fn(&Shell) -> f64) -> 
 /// reference mesh is scaled by `(R + δ)/R` (same topology, coverage and pins), so the state
 /// vector keeps its meaning. Step `1e-3·R`.
 pub fn radius_derivative(scene: &Scene, param: f64, f: impl Fn(&Shell) -> f64) -> f64 {
-    let r = scene.size_mm;
-    let h = 1e-3 * r;
+    let h = 1e-3 * scene.size_mm;
     let at = |dr: f64| {
-        let mut s = scene.clone();
-        let k = (r + dr) / r;
-        for v in s.mesh.vertices.iter_mut() {
-            v[0] *= k;
-            v[1] *= k;
-        }
-        s.size_mm = r + dr;
-        s.shell_at(param).map(|sh| f(&sh)).unwrap_or(f64::NAN)
+        scaled_scene(scene, dr)
+            .shell_at(param)
+            .map(|sh| f(&sh))
+            .unwrap_or(f64::NAN)
     };
     (-at(2.0 * h) + 8.0 * at(h) - 8.0 * at(-h) + at(-2.0 * h)) / (12.0 * h)
+}
+
+/// The scene with its disc radius changed by `dr` mm: reference mesh scaled by
+/// `(R + dr)/R` (same topology, coverage and pins, so state vectors keep their meaning).
+pub fn scaled_scene(scene: &Scene, dr: f64) -> Scene {
+    let mut s = scene.clone();
+    let k = (s.size_mm + dr) / s.size_mm;
+    for v in s.mesh.vertices.iter_mut() {
+        v[0] *= k;
+        v[1] *= k;
+    }
+    s.size_mm += dr;
+    s
 }
 
 /// The energy quadratic of the cut layer alone on face `f` at full coverage, if the scene

@@ -33,6 +33,19 @@ fn solve(scene: &Scene, newton: &mut NewtonSolver, param: f64, x0: &[f64]) -> Ve
     x
 }
 
+/// The scene with R changed by `dr` and the state `x` scaled to it (a Newton start).
+fn scaled(scene: &Scene, x: &[f64], dr: f64) -> (Scene, Vec<f64>) {
+    let sc = kiri_adjoint::sensitivity::scaled_scene(scene, dr);
+    let k = sc.size_mm / scene.size_mm;
+    let nv3 = 3 * sc.mesh.vertices.len();
+    let x0 = x
+        .iter()
+        .enumerate()
+        .map(|(i, v)| if i < nv3 { v * k } else { *v })
+        .collect();
+    (sc, x0)
+}
+
 fn value(scene: &Scene, param: f64, x: &[f64], j: &dyn Objective) -> f64 {
     let shell = scene.shell_at(param).unwrap();
     let ctx = kiri_adjoint::objective::Context {
@@ -91,29 +104,8 @@ fn load_and_coverage_gradients_match_finite_differences() {
         );
         assert!(rel <= 1e-5, "{name}: dJ/dλ relative error {rel:.2e}");
         // Radius: re-solve on the reference scaled by (R ± δ)/R.
-        let scaled = |scene: &Scene, dr: f64| {
-            let mut sc = scene.clone();
-            let k = (sc.size_mm + dr) / sc.size_mm;
-            for v in sc.mesh.vertices.iter_mut() {
-                v[0] *= k;
-                v[1] *= k;
-            }
-            sc.size_mm += dr;
-            (sc, k)
-        };
         let j_at_r = |newton: &mut NewtonSolver, dr: f64| {
-            let (sc, k) = scaled(&scene, dr);
-            let x0: Vec<f64> = x
-                .iter()
-                .enumerate()
-                .map(|(i, v)| {
-                    if i < 3 * sc.mesh.vertices.len() {
-                        v * k
-                    } else {
-                        *v
-                    }
-                })
-                .collect();
+            let (sc, x0) = scaled(&scene, &x, dr);
             let xs = solve(&sc, newton, LAMBDA, &x0);
             value(&sc, LAMBDA, &xs, j.as_ref())
         };
@@ -269,30 +261,9 @@ fn stability_margin_derivatives_match_finite_differences() {
     );
     assert!(rel <= 1e-5, "dμ/dλ relative error {rel:.2e}");
     // Radius.
-    let scaled = |dr: f64| {
-        let mut sc = scene.clone();
-        let k = (sc.size_mm + dr) / sc.size_mm;
-        for v in sc.mesh.vertices.iter_mut() {
-            v[0] *= k;
-            v[1] *= k;
-        }
-        sc.size_mm += dr;
-        let x0: Vec<f64> = x
-            .iter()
-            .enumerate()
-            .map(|(i, v)| {
-                if i < 3 * sc.mesh.vertices.len() {
-                    v * k
-                } else {
-                    *v
-                }
-            })
-            .collect();
-        (sc, x0)
-    };
     let dr = 1e-3;
-    let (sp, xp) = scaled(dr);
-    let (sm, xm) = scaled(-dr);
+    let (sp, xp) = scaled(&scene, &x, dr);
+    let (sm, xm) = scaled(&scene, &x, -dr);
     let fd_r =
         (mu_at(&sp, &mut newton, LAMBDA, &xp) - mu_at(&sm, &mut newton, LAMBDA, &xm)) / (2.0 * dr);
     let rel_r = (m.d_radius - fd_r).abs() / fd_r.abs();
