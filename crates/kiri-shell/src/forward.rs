@@ -89,12 +89,20 @@ pub fn simulate(
     progress: &mut dyn FnMut(&ContinuationStep),
 ) -> Result<Simulation, ForwardError> {
     let start = Instant::now();
+    let debug = std::env::var_os("KIRI_DEBUG").is_some();
+    let stamp = |what: &str| {
+        if debug {
+            eprintln!("[{:.3} s] {what}", start.elapsed().as_secs_f64());
+        }
+    };
     let scene = Scene::new(design)?;
+    stamp("scene");
     let solver = design.solver().clone();
     let rest = design.param_rest();
     let target = design.param();
     let shell0 = scene.shell_at(rest)?;
     let mut newton = NewtonSolver::new(&shell0, &scene.pins, solver.newton.clone())?;
+    stamp("Newton set-up");
     let flat = shell0.flat_state();
     let mut x = flat.clone();
     let shell_at = |t: f64| {
@@ -110,6 +118,7 @@ pub fn simulate(
     let mut sequencing = None;
     let mut continuation = None;
     if let Some(coarse) = coarse_level(design, &scene, progress) {
+        stamp("coarse level");
         let shell = shell_at(target);
         let mut trial = crate::sequencing::prolong(
             &coarse.scene.mesh.vertices,
@@ -118,6 +127,11 @@ pub fn simulate(
             &scene.mesh.vertices,
             scene.topology.edges.len(),
         );
+        stamp("prolongation");
+        if solver.sequencing.relax_directors {
+            let relaxed = crate::sequencing::relax_directors(&shell, &mut trial);
+            stamp(&format!("director relaxation: {relaxed:?}"));
+        }
         let reference = g_ref(&shell, &mut newton);
         if let Ok(report) = newton.solve(&shell, &mut trial, reference) {
             let step = ContinuationStep {
@@ -161,6 +175,7 @@ pub fn simulate(
             progress,
         )?,
     };
+    stamp("solved");
     let inertia = continuation.last.inertia;
     let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
         .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])

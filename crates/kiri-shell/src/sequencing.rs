@@ -157,6 +157,27 @@ pub fn prolong(
     x
 }
 
+/// Relaxes the director angles of an interpolated state with every position held: one
+/// Newton step on the angles alone (their Hessian couples only the edges of a face, so the
+/// factorization is cheap). [`prolong`] starts the angles at 0, which leaves most of the
+/// interpolation's excess energy in the directors; this removes it before the first full
+/// (and costly) Newton iteration. Returns the energy before and after (kPa·mm³); `x` is
+/// left unchanged if the step fails.
+pub fn relax_directors(
+    shell: &crate::energy::shell::Shell,
+    x: &mut [f64],
+) -> Result<(f64, f64), crate::solve::newton::NewtonError> {
+    let positions: Vec<usize> = (0..3 * shell.n_vertices()).collect();
+    let mut newton =
+        crate::solve::newton::NewtonSolver::new(shell, &positions, Default::default())?;
+    let mut trial = x.to_vec();
+    let (before, after) = newton.descend_once(shell, &mut trial)?;
+    if after <= before {
+        x.copy_from_slice(&trial);
+    }
+    Ok((before, after.min(before)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

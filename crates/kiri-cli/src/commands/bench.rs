@@ -129,6 +129,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             s.height_mm.unwrap_or(f64::NAN)
         )?;
     }
+    ablation_section(&mut md, !a.no_sequencing)?;
     if !a.skip_kirigami {
         writeln!(
             md,
@@ -179,6 +180,93 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     write_atomic(&a.out, md.as_bytes()).with_context(|| format!("writing {}", a.out.display()))?;
     super::output::print_stdout(&md)
+}
+
+/// The 8k-face uniform disc with parts of the solver path switched off, interleaved
+/// (three rounds, median), and the cost of one assembly + Cholesky factorization at the
+/// solution: the time of a solve in units of that factorization is the machine-independent
+/// figure.
+fn ablation_section(md: &mut String, sequencing: bool) -> Result<()> {
+    let edge = 0.62;
+    let variants: [(&str, bool, bool); 4] = [
+        ("default", true, true),
+        ("no director relaxation", false, true),
+        ("no rigid-free steps", true, false),
+        ("neither", false, false),
+    ];
+    let mut times = vec![Vec::new(); variants.len()];
+    let mut stats = vec![(0, 0); variants.len()];
+    let mut last = None;
+    for round in 0..3 {
+        for (i, (name, relax, rigid_free)) in variants.iter().enumerate() {
+            eprintln!("ablation round {round}: {name} ...");
+            let mut d = uniform(edge);
+            d.solver_mut().sequencing.relax_directors = *relax;
+            d.solver_mut().newton.rigid_free_steps = *rigid_free;
+            let sim = run_one(&d, sequencing)?;
+            times[i].push(sim.wall_s);
+            stats[i] = (
+                sim.continuation.last.iterations,
+                sim.continuation.last.factorizations,
+            );
+            if i == 0 {
+                last = Some(sim);
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let sim = last.expect("three rounds ran");
+    let factor_s = {
+        let d = uniform(edge);
+        let shell = sim.scene.shell_at(d.param())?;
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+        pool.install(|| -> Result<f64> {
+            let mut newton = kiri_shell::solve::newton::NewtonSolver::new(
+                &shell,
+                &sim.scene.pins,
+                d.solver().newton.clone(),
+            )?;
+            let mut best = f64::INFINITY;
+            for _ in 0..3 {
+                let t = std::time::Instant::now();
+                newton.inertia_at(&shell, &sim.x)?;
+                best = best.min(t.elapsed().as_secs_f64());
+            }
+            Ok(best)
+        })?
+    };
+    let base = median(&mut times[0].clone());
+    writeln!(
+        md,
+        "\n### Solver path, uniform disc at edge {edge} mm ({} faces), same run\n",
+        sim.scene.mesh.faces.len()
+    )?;
+    writeln!(
+        md,
+        "One assembly + Cholesky factorization at the solution: {:.3} s (best of 3). Total times: \
+         median of 3 interleaved rounds.\n",
+        factor_s
+    )?;
+    writeln!(
+        md,
+        "| variant | fine Newton it. | fine factorizations | total (s) | total / default | total / one factorization |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|")?;
+    for (i, (name, _, _)) in variants.iter().enumerate() {
+        let t = median(&mut times[i]);
+        writeln!(
+            md,
+            "| {name} | {} | {} | {t:.3} | {:.2} | {:.1} |",
+            stats[i].0,
+            stats[i].1,
+            t / base,
+            t / factor_s
+        )?;
+    }
+    Ok(())
 }
 
 /// Adjoint gradient cost on the kirigami disc at λ = 1.05: one objective (centre height),

@@ -134,6 +134,9 @@ pub struct SequencingSettings {
     pub min_faces: usize,
     /// Edge-length ratio between levels [2].
     pub ratio: f64,
+    /// Relax the fine mesh's director angles (positions held) before its first full Newton
+    /// iteration [true].
+    pub relax_directors: bool,
 }
 
 impl Default for SequencingSettings {
@@ -142,6 +145,7 @@ impl Default for SequencingSettings {
             enabled: true,
             min_faces: 3000,
             ratio: 2.0,
+            relax_directors: true,
         }
     }
 }

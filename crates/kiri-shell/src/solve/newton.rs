@@ -35,6 +35,10 @@ pub struct NewtonSettings {
     pub armijo: f64,
     /// Threads for the factorization; 1 = sequential [1].
     pub threads: usize,
+    /// Remove the rigid-motion part of every step (see
+    /// [`super::rigid::remove_rigid_component`]) [true]. Applies only when the pinned DOFs
+    /// are the six rigid pins.
+    pub rigid_free_steps: bool,
 }
 
 impl Default for NewtonSettings {
@@ -45,6 +49,7 @@ impl Default for NewtonSettings {
             max_backtracks: 40,
             armijo: 1e-4,
             threads: 1,
+            rigid_free_steps: true,
         }
     }
 }
@@ -142,6 +147,11 @@ pub struct NewtonSolver {
     grad: Vec<f64>,
     grad_abs: Vec<f64>,
     last_shift: f64,
+    /// Full-DOF step buffer (pinned DOFs included once the rigid part is removed).
+    full_step: Vec<f64>,
+    /// The rigid pins and their DOFs when steps are made rigid-free (six rigid pins and
+    /// the setting on), else `None`.
+    regauge: Option<(super::rigid::PinSet, [usize; 6])>,
 }
 
 impl NewtonSolver {
@@ -152,10 +162,16 @@ impl NewtonSolver {
         settings: NewtonSettings,
     ) -> Result<Self, LinearError> {
         let n = shell.n_dofs();
+        let mut is_pinned = vec![false; n];
+        for &g in pinned {
+            if g < n {
+                is_pinned[g] = true;
+            }
+        }
         let mut free = vec![0usize; n];
         let mut free_dofs = Vec::with_capacity(n);
         for g in 0..n {
-            if pinned.contains(&g) {
+            if is_pinned[g] {
                 free[g] = NO_DOF;
             } else {
                 free[g] = free_dofs.len();
@@ -164,6 +180,7 @@ impl NewtonSolver {
         }
         let pattern = SparsePattern::new(shell, &free, free_dofs.len());
         let ldlt = LdltSolver::new(&pattern, settings.threads)?;
+        let settings_regauge = settings.rigid_free_steps;
         let values = vec![0.0; pattern.nnz()];
         Ok(NewtonSolver {
             settings,
@@ -175,6 +192,17 @@ impl NewtonSolver {
             grad: vec![0.0; n],
             grad_abs: vec![0.0; n],
             last_shift: 0.0,
+            full_step: vec![0.0; n],
+            regauge: super::rigid::PinSet::from_pins(pinned)
+                .filter(|_| settings_regauge)
+                .map(|p| {
+                    (
+                        p,
+                        [
+                            pinned[0], pinned[1], pinned[2], pinned[3], pinned[4], pinned[5],
+                        ],
+                    )
+                }),
         })
     }
 
@@ -277,6 +305,42 @@ impl NewtonSolver {
     pub fn inertia_at(&mut self, shell: &Shell, x: &[f64]) -> Result<Inertia, NewtonError> {
         self.assemble(shell, x)?;
         Ok(self.inertia_of_current()?)
+    }
+
+    /// One globalized Newton step on the free DOFs from `x` (updated in place): assemble,
+    /// factorize (shifted until positive definite), backtrack. Returns the energy before and
+    /// after (kPa·mm³). Used to relax a subset of DOFs cheaply (e.g. the director angles of
+    /// an interpolated state, with every position pinned).
+    pub fn descend_once(
+        &mut self,
+        shell: &Shell,
+        x: &mut [f64],
+    ) -> Result<(f64, f64), NewtonError> {
+        let s = self.settings.clone();
+        let mut timings = NewtonTimings::default();
+        let mut factorizations = 0;
+        let mut step = vec![0.0; self.n_free()];
+        let mut trial = x.to_vec();
+        let energy = self.assemble(shell, x)?;
+        if !self.free_norm().is_finite() {
+            return Err(NewtonError::NonFinite { iteration: 0 });
+        }
+        match self.full_newton_step(
+            shell,
+            x,
+            energy,
+            &mut step,
+            &mut trial,
+            &mut timings,
+            &mut factorizations,
+            &s,
+        )? {
+            Some(_) => {
+                x.copy_from_slice(&trial);
+                Ok((energy, shell.energy(x)?))
+            }
+            None => Ok((energy, energy)),
+        }
     }
 
     /// Minimizes the energy from `x` (updated in place) to `|g| ≤ rel_tol·g_ref`
@@ -470,33 +534,57 @@ impl NewtonSolver {
         }
         self.ldlt.solve_in_place(step)?;
         timings.solve_s += t2.elapsed().as_secs_f64();
-        let slope: f64 = self
-            .free_dofs
-            .iter()
-            .zip(step.iter())
-            .map(|(&g, p)| self.grad[g] * p)
-            .sum();
-        if !(slope < 0.0) {
-            return Ok(None);
-        }
         let t3 = Instant::now();
-        let mut alpha = 1.0;
-        let tol_e = 1e-12 * energy.abs().max(1e-300);
+        let nv = shell.n_vertices();
         let mut accepted = None;
-        for _ in 0..max_backtracks.max(1) {
-            trial.copy_from_slice(x);
+        // First the rigid-free step re-pinned by an exact rigid motion; the plain step if
+        // the shape cannot be re-pinned.
+        let modes: &[bool] = if self.regauge.is_some() {
+            &[true, false]
+        } else {
+            &[false]
+        };
+        for &rigid_free in modes {
+            let full = &mut self.full_step;
+            full.iter_mut().for_each(|v| *v = 0.0);
             for (k, &g) in self.free_dofs.iter().enumerate() {
-                trial[g] += alpha * step[k];
+                full[g] = step[k];
             }
-            if let Ok(e_new) = shell.energy(trial) {
-                if e_new.is_finite()
-                    && e_new <= energy + self.settings.armijo * alpha * slope + tol_e
-                {
-                    accepted = Some(alpha);
-                    break;
+            if rigid_free {
+                super::rigid::remove_rigid_component(x, nv, full);
+            }
+            let slope: f64 = self.grad.iter().zip(full.iter()).map(|(g, p)| g * p).sum();
+            if !(slope < 0.0) {
+                continue;
+            }
+            let mut alpha = 1.0;
+            let tol_e = 1e-12 * energy.abs().max(1e-300);
+            for _ in 0..max_backtracks.max(1) {
+                for ((t, &xi), &p) in trial.iter_mut().zip(x.iter()).zip(self.full_step.iter()) {
+                    *t = xi + alpha * p;
+                }
+                if let Ok(e_new) = shell.energy(trial) {
+                    if e_new.is_finite()
+                        && e_new <= energy + self.settings.armijo * alpha * slope + tol_e
+                    {
+                        accepted = Some(alpha);
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            if accepted.is_none() {
+                break;
+            }
+            if rigid_free {
+                let (set, dofs) = self.regauge.expect("rigid-free steps need the pins");
+                let values = dofs.map(|d| x[d]);
+                if !set.restore(trial, nv, &values) {
+                    accepted = None;
+                    continue;
                 }
             }
-            alpha *= 0.5;
+            break;
         }
         timings.line_search_s += t3.elapsed().as_secs_f64();
         Ok(accepted)

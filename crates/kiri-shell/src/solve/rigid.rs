@@ -53,3 +53,151 @@ pub fn rigid_pins(reference: &[[f64; 2]], center: usize) -> Option<[usize; 6]> {
         3 * c2 + 2,
     ])
 }
+
+/// Removes from the full-DOF `step` its least-squares infinitesimal rigid motion (a
+/// translation plus a rotation about the centroid of the positions in `x`, fitted over the
+/// first `3·n_vertices` entries; director angles are rigid-invariant and untouched).
+///
+/// With pins, a Newton step carries a linearized rotation of the whole body whenever the
+/// pinned Hessian has soft near-rigid modes (rigid motions plus a dimple at a pin); a
+/// linearized rotation by ω stretches the body by O(ω²), and that spurious strain is what
+/// limits Newton's contraction. The energy is invariant under rigid motions, so removing
+/// the rigid part leaves the first-order energy change `g·step` unchanged (`g ⊥` rigid
+/// modes) and only re-gauges where the body sits: the pinned DOFs then move, which is
+/// harmless (any 6 pin values are met by a rigid placement of the shape). Returns `false`
+/// (step unchanged) if the positions are collinear.
+pub fn remove_rigid_component(x: &[f64], n_vertices: usize, step: &mut [f64]) -> bool {
+    use nalgebra::{Matrix3, Vector3};
+    let nv = n_vertices;
+    if nv == 0 {
+        return false;
+    }
+    let pos = |v: usize| Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+    let vec = |s: &[f64], v: usize| Vector3::new(s[3 * v], s[3 * v + 1], s[3 * v + 2]);
+    let mut centroid = Vector3::zeros();
+    let mut mean_step = Vector3::zeros();
+    for v in 0..nv {
+        centroid += pos(v);
+        mean_step += vec(step, v);
+    }
+    centroid /= nv as f64;
+    mean_step /= nv as f64;
+    // Rotation ω minimizing Σ|sᵢ − t − ω×rᵢ|² with rᵢ = xᵢ − x̄ and t = s̄:
+    // (Σ (|rᵢ|² I − rᵢrᵢᵀ)) ω = Σ rᵢ × sᵢ.
+    let mut inertia = Matrix3::zeros();
+    let mut moment = Vector3::zeros();
+    for v in 0..nv {
+        let r = pos(v) - centroid;
+        inertia += Matrix3::identity() * r.norm_squared() - r * r.transpose();
+        moment += r.cross(&(vec(step, v) - mean_step));
+    }
+    let scale = inertia.trace().max(f64::MIN_POSITIVE);
+    let Some(inv) = inertia.try_inverse().filter(|_| {
+        let e = inertia.symmetric_eigenvalues();
+        e.min() > 1e-10 * scale
+    }) else {
+        return false;
+    };
+    let omega = inv * moment;
+    for v in 0..nv {
+        let r = pos(v) - centroid;
+        let rigid = mean_step + omega.cross(&r);
+        for k in 0..3 {
+            step[3 * v + k] -= rigid[k];
+        }
+    }
+    true
+}
+
+/// The structure of the six rigid pins of [`rigid_pins`]: all of vertex `center`, the
+/// in-plane component `w` (0 = x, 1 = y) and z of vertex `c1`, z of vertex `c2`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PinSet {
+    /// Fully pinned anchor vertex.
+    pub center: usize,
+    /// Vertex pinned in its `w` and z components.
+    pub c1: usize,
+    /// The in-plane axis (0 = x, 1 = y) pinned at `c1`.
+    pub w: usize,
+    /// Vertex pinned in z.
+    pub c2: usize,
+}
+
+impl PinSet {
+    /// Recognizes the pin list of [`rigid_pins`]; `None` for any other list.
+    pub fn from_pins(p: &[usize]) -> Option<PinSet> {
+        let ok = p.len() == 6
+            && p[0].is_multiple_of(3)
+            && p[1] == p[0] + 1
+            && p[2] == p[0] + 2
+            && p[3] / 3 == p[4] / 3
+            && p[3] % 3 < 2
+            && p[4] % 3 == 2
+            && p[5] % 3 == 2;
+        ok.then(|| PinSet {
+            center: p[0] / 3,
+            c1: p[3] / 3,
+            w: p[3] % 3,
+            c2: p[5] / 3,
+        })
+    }
+
+    /// Moves the body in state `x` by the exact rigid motion (rotation and translation of
+    /// all `n_vertices` positions; director angles are invariant) that gives the six pinned
+    /// DOFs the values they have in `pinned`. The shape, hence the energy, is unchanged.
+    /// Of the two placements that meet the pins, the one nearer the current one is taken.
+    /// Returns `false` (x unchanged) if the shape cannot meet them (the pinned in-plane
+    /// offset exceeds the current distance between the anchor and `c1`, or likewise for
+    /// `c2`).
+    pub fn restore(&self, x: &mut [f64], n_vertices: usize, pinned: &[f64]) -> bool {
+        use nalgebra::{Rotation3, Unit, Vector3};
+        let pos = |x: &[f64], v: usize| Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+        let anchor = Vector3::new(pinned[0], pinned[1], pinned[2]);
+        let origin = pos(x, self.center);
+        let a = pos(x, self.c1) - origin;
+        let b = pos(x, self.c2) - origin;
+        let u = 1 - self.w;
+        // Target of a: its w and z components are pinned, its u component keeps its sign.
+        let (tw, tz) = (pinned[3] - anchor[self.w], pinned[4] - anchor[2]);
+        let s2 = a.norm_squared() - tw * tw - tz * tz;
+        if !(s2 >= 0.0) || a.norm() == 0.0 {
+            return false;
+        }
+        let mut target = Vector3::zeros();
+        target[u] = s2.sqrt().copysign(a[u]);
+        target[self.w] = tw;
+        target[2] = tz;
+        let r1 = Rotation3::rotation_between(&a, &target).unwrap_or_else(|| {
+            // Antiparallel: a half turn about any axis perpendicular to a.
+            let perp = a
+                .cross(&Vector3::z())
+                .try_normalize(1e-12)
+                .unwrap_or(Vector3::x());
+            Rotation3::from_axis_angle(&Unit::new_unchecked(perp), std::f64::consts::PI)
+        });
+        // Then about the axis of the target so that b's z component is met:
+        // A cos φ + B sin φ = C.
+        let n = target / target.norm();
+        let v = r1 * b;
+        let tb = pinned[5] - anchor[2];
+        let nv = n.dot(&v);
+        let (ca, cb, cc) = (v.z - n.z * nv, n.cross(&v).z, tb - n.z * nv);
+        let r = ca.hypot(cb);
+        if !(r > 0.0) || (cc / r).abs() > 1.0 {
+            return false;
+        }
+        let phi0 = cb.atan2(ca);
+        let spread = (cc / r).acos();
+        let wrap = |p: f64| {
+            (p + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
+        };
+        let (p1, p2) = (wrap(phi0 + spread), wrap(phi0 - spread));
+        let phi = if p1.abs() <= p2.abs() { p1 } else { p2 };
+        let rot = Rotation3::from_axis_angle(&Unit::new_unchecked(n), phi) * r1;
+        for vtx in 0..n_vertices {
+            let q = anchor + rot * (pos(x, vtx) - origin);
+            x[3 * vtx..3 * vtx + 3].copy_from_slice(q.as_slice());
+        }
+        true
+    }
+}
