@@ -167,14 +167,22 @@ impl PinSet {
         target[u] = s2.sqrt().copysign(a[u]);
         target[self.w] = tw;
         target[2] = tz;
-        let r1 = Rotation3::rotation_between(&a, &target).unwrap_or_else(|| {
+        // The rotation taking a onto target, its angle from atan2 (acos of the cosine would
+        // lose half the digits for the tiny angles of a Newton step).
+        let axis = a.cross(&target);
+        let (sin, cos) = (axis.norm(), a.dot(&target));
+        let r1 = if sin > 1e-300 {
+            Rotation3::from_axis_angle(&Unit::new_unchecked(axis / sin), sin.atan2(cos))
+        } else if cos >= 0.0 {
+            Rotation3::identity()
+        } else {
             // Antiparallel: a half turn about any axis perpendicular to a.
             let perp = a
                 .cross(&Vector3::z())
                 .try_normalize(1e-12)
                 .unwrap_or(Vector3::x());
             Rotation3::from_axis_angle(&Unit::new_unchecked(perp), std::f64::consts::PI)
-        });
+        };
         // Then about the axis of the target so that b's z component is met:
         // A cos φ + B sin φ = C.
         let n = target / target.norm();
@@ -199,5 +207,96 @@ impl PinSet {
             x[3 * vtx..3 * vtx + 3].copy_from_slice(q.as_slice());
         }
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Rotation3, Vector3};
+
+    /// A curved, irregular cloud of vertices in the DOF layout (3 per vertex, then 5
+    /// director angles) and its rigid pins.
+    fn cloud() -> (Vec<[f64; 2]>, Vec<f64>, [usize; 6]) {
+        let mut reference = Vec::new();
+        for i in 0..9 {
+            for j in 0..7 {
+                let (x, y) = (i as f64 - 4.0 + 0.1 * (j as f64).sin(), j as f64 - 3.0);
+                reference.push([x, y]);
+            }
+        }
+        let center = 31;
+        let mut x = Vec::new();
+        for p in &reference {
+            x.extend_from_slice(&[p[0], p[1], 0.05 * (p[0] * p[0] - 0.5 * p[1] * p[1])]);
+        }
+        x.extend_from_slice(&[0.1, -0.2, 0.3, 0.0, 0.05]);
+        let pins = rigid_pins(&reference, center).unwrap();
+        // Put the body where its pins say: pinned values from the flat reference.
+        (reference, x, pins)
+    }
+
+    #[test]
+    fn restore_undoes_a_finite_rigid_motion_exactly() {
+        let (reference, x, pins) = cloud();
+        let nv = reference.len();
+        let set = PinSet::from_pins(&pins).expect("rigid_pins gives a pin set");
+        let values = pins.map(|d| x[d]);
+        // A finite motion, and one as small as a converging Newton step's (where an angle
+        // taken from its cosine would be off by ~1e-8).
+        for (angles, shift) in [
+            ((0.3, -0.2, 0.5), Vector3::new(1.0, -2.0, 0.7)),
+            ((2e-9, -1e-9, 3e-9), Vector3::new(1e-9, 0.0, -2e-9)),
+        ] {
+            let rot = Rotation3::from_euler_angles(angles.0, angles.1, angles.2);
+            let mut moved = x.clone();
+            for v in 0..nv {
+                let p = rot * Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]) + shift;
+                moved[3 * v..3 * v + 3].copy_from_slice(p.as_slice());
+            }
+            assert!(set.restore(&mut moved, nv, &values));
+            // The pinned placement is unique up to the mirror choice, which `restore`
+            // resolves toward the current one: the original state comes back.
+            for (a, b) in moved.iter().zip(&x) {
+                assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn rigid_component_is_removed_and_deformation_kept() {
+        let (reference, x, _) = cloud();
+        let nv = reference.len();
+        let omega = Vector3::new(0.02, -0.01, 0.03);
+        let t = Vector3::new(0.1, 0.2, -0.3);
+        // A pure infinitesimal rigid motion vanishes.
+        let mut step = vec![0.0; x.len()];
+        for v in 0..nv {
+            let p = Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+            let d = t + omega.cross(&p);
+            step[3 * v..3 * v + 3].copy_from_slice(d.as_slice());
+        }
+        step[3 * nv] = 0.4;
+        assert!(remove_rigid_component(&x, nv, &mut step));
+        assert!(step[..3 * nv].iter().all(|s| s.abs() < 1e-12));
+        assert_eq!(step[3 * nv], 0.4, "director angles untouched");
+        // Adding a rigid motion to a deformation and removing it again is idempotent:
+        // the result has no rigid part left.
+        let mut deform: Vec<f64> = (0..x.len())
+            .map(|i| ((i * 7919) % 13) as f64 * 0.01)
+            .collect();
+        assert!(remove_rigid_component(&x, nv, &mut deform));
+        let mut again = deform.clone();
+        for v in 0..nv {
+            let p = Vector3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+            let d = t + omega.cross(&p);
+            for k in 0..3 {
+                again[3 * v + k] += d[k];
+            }
+        }
+        assert!(remove_rigid_component(&x, nv, &mut again));
+        for (a, b) in again.iter().zip(&deform) {
+            assert!((a - b).abs() < 1e-12);
+        }
     }
 }
