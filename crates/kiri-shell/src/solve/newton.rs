@@ -178,8 +178,16 @@ impl NewtonSolver {
                 free_dofs.push(g);
             }
         }
+        let t_pattern = Instant::now();
         let pattern = SparsePattern::new(shell, &free, free_dofs.len());
+        let pattern_s = t_pattern.elapsed().as_secs_f64();
         let ldlt = LdltSolver::new(&pattern, settings.threads)?;
+        if std::env::var_os("KIRI_DEBUG").is_some() {
+            eprintln!(
+                "pattern {pattern_s:.3} s, symbolic analysis {:.3} s",
+                t_pattern.elapsed().as_secs_f64() - pattern_s
+            );
+        }
         let settings_regauge = settings.rigid_free_steps;
         let values = vec![0.0; pattern.nnz()];
         Ok(NewtonSolver {
