@@ -10,9 +10,21 @@
 //! Each edge carries a unit mid-edge normal `nₑ ⊥ edge`, at angle `δ/2 + σθ` from the face
 //! normal toward the face's interior, where `δ` is the signed bending angle of the edge
 //! (0 on the boundary) and `σ = ±1` orients the shared DOF `θ`. With
-//! `τⱼ = nⱼ · (qⱼ − qⱼ₊₁) = hⱼ sin(δⱼ/2 + σⱼθⱼ)` (`hⱼ` the altitude of `qⱼ`), the linear
-//! interpolation of the mid-edge normals gives the second fundamental form
-//! `b(Eᵢ, Eᵢ) = 2(τᵢ₊₁ + τᵢ₊₂)` (Morley-type, converges on unstructured meshes).
+//! `τⱼ = hⱼ φⱼ`, `φⱼ = δⱼ/2 + σⱼθⱼ` (`hⱼ` the altitude of `qⱼ`), the linear interpolation of
+//! the mid-edge normals gives the second fundamental form `b(Eᵢ, Eᵢ) = 2(τᵢ₊₁ + τᵢ₊₂)`
+//! (Morley-type, converges on unstructured meshes).
+//!
+//! The profile `τ = h φ` agrees with the projections `h sin φ` and `h tan φ` (libshell's
+//! `MidedgeAngleSin` / `MidedgeAngleTan`) to O(φ³), so all three have the same continuum
+//! limit; it is chosen because
+//! - the sine gives an edge folded flat (`δ = π`, faces back to back) at `θ = π/2` zero
+//!   bending energy on both sides (`sin π = sin 0 = 0`): compressed bare gap strips of the
+//!   kirigami disc fell into that spurious mode on fine meshes (edges at 3.12 rad,
+//!   λ = 1.21, edge 0.62 mm; 0.80 rad with this profile);
+//! - the tangent removes that mode with a barrier at `|φ| = π/2` that Newton crosses badly
+//!   (the same λ = 1.21 coarse solve took 7.6 s against 1.8 s here);
+//! - `τ` proportional to the turning angle closes a naturally curved strip into a ring
+//!   exactly in the limit (end gap 1e-4 mm against 4e-3 (sine) and 8e-3 (tangent) mm).
 
 use nalgebra::{SMatrix, SVector, Vector3};
 
@@ -60,7 +72,7 @@ impl FaceState {
                 Some(d) => dihedral_angle(a, b, c, d).ok_or(DegenerateFace)?,
                 None => 0.0,
             };
-            tau[j] = h * (0.5 * delta + self.sign[j] * self.theta[j]).sin();
+            tau[j] = h * (0.5 * delta + self.sign[j] * self.theta[j]);
         }
         for i in 0..3 {
             s[3 + i] = 2.0 * (tau[(i + 1) % 3] + tau[(i + 2) % 3]);
@@ -134,19 +146,18 @@ impl FaceState {
             };
             gphi[12] = self.sign[j];
             let phi = 0.5 * delta + self.sign[j] * self.theta[j];
-            let (sp, cp) = phi.sin_cos();
             let h = alt.value;
-            tau[j] = h * sp;
-            tau_grad[j] = gh * sp + gphi * (h * cp);
+            tau[j] = h * phi;
+            tau_grad[j] = gh * phi + gphi * h;
             if want_hess {
                 let th = &mut tau_hess[j];
                 for r in 0..9 {
                     for cidx in 0..9 {
-                        th[(alt_map[r], alt_map[cidx])] += sp * alt.hess[(r, cidx)];
+                        th[(alt_map[r], alt_map[cidx])] += phi * alt.hess[(r, cidx)];
                     }
                 }
                 if let Some(dh) = &dih {
-                    let f = 0.5 * h * cp;
+                    let f = 0.5 * h;
                     for r in 0..12 {
                         for cidx in 0..12 {
                             th[(r, cidx)] += f * dh.hess[(r, cidx)];
@@ -154,7 +165,7 @@ impl FaceState {
                     }
                 }
                 let cross = gh * gphi.transpose();
-                *th += (cross + cross.transpose()) * cp - gphi * gphi.transpose() * (h * sp);
+                *th += cross + cross.transpose();
             }
         }
         for i in 0..3 {
@@ -202,5 +213,57 @@ impl FaceState {
             }
         }
         Ok(energy)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// τ of the shared edge seen from each face of a hinge folded by `fold` (rad), with
+    /// director angle `theta`; the hinge's other edges are free boundary edges.
+    fn hinge_taus(fold: f64, theta: f64) -> (f64, f64) {
+        let s = 0.75f64.sqrt();
+        let (a, b) = (Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0));
+        let c = Vector3::new(0.5, -s, 0.0);
+        // The second face turned about the shared edge: flat at 0, back to back at π.
+        let d = Vector3::new(0.5, s * fold.cos(), s * fold.sin());
+        let face = |q: [Vector3<f64>; 3], other: Vector3<f64>, sign: f64| FaceState {
+            q,
+            d: [Some(other), None, None],
+            theta: [theta, 0.0, 0.0],
+            sign: [sign, 1.0, 1.0],
+        };
+        // Only edge 0 bends, so B₁ = B₂ = 2τ₀.
+        let ta = face([c, a, b], d, 1.0).strains().unwrap()[4] / 2.0;
+        let tb = face([d, b, a], c, -1.0).strains().unwrap()[4] / 2.0;
+        (ta, tb)
+    }
+
+    /// Folding a hinge toward flat (faces back to back) must cost bending whatever the
+    /// director does: the least `τ_A² + τ_B²` over θ grows with δ and stays near δ²/2 (h² δ²/2
+    /// exactly for the linear profile; asserted to within a factor 2 so that the test is about
+    /// the fold, not the profile's O(δ³) terms). The sine profile fails it: at δ = π,
+    /// θ = π/2 gives τ = 0 on both faces.
+    #[test]
+    fn a_flat_fold_is_not_free() {
+        let h2 = 0.75;
+        let mut last = 0.0;
+        for i in 1..=31 {
+            let fold = 0.1 * i as f64;
+            let least = (0..=2000)
+                .map(|k| {
+                    let (ta, tb) = hinge_taus(fold, -3.2 + 6.4 * k as f64 / 2000.0);
+                    (ta * ta + tb * tb) / h2
+                })
+                .fold(f64::INFINITY, f64::min);
+            let bound = 0.5 * fold * fold;
+            assert!(
+                least >= 0.5 * bound,
+                "fold {fold}: least bending measure {least} < δ²/2 = {bound}"
+            );
+            assert!(least > last, "bending measure grows with the fold");
+            last = least;
+        }
     }
 }
