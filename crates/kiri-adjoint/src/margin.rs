@@ -18,7 +18,7 @@ use kiri_shell::scene::Scene;
 use kiri_shell::solve::eigen::{sym_matvec, EigenSettings};
 use kiri_shell::solve::newton::NewtonSolver;
 
-use crate::sensitivity::{cut_layer_quadratic, scaled_scene, AdjointError};
+use crate::sensitivity::{cut_layer_law, scaled_scene, AdjointError};
 
 /// The stability margin and its derivatives.
 #[derive(Clone, Debug)]
@@ -190,7 +190,7 @@ pub fn margin_sensitivity(
         }
         d_coverage = vec![0.0; shell.faces.len()];
         for (f, d) in d_coverage.iter_mut().enumerate() {
-            let Some(q) = cut_layer_quadratic(scene, param, f) else {
+            let Some(q) = cut_layer_law(scene, param, f) else {
                 continue;
             };
             shell

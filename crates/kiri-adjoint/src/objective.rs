@@ -53,7 +53,7 @@ impl Objective for Energy {
 
     fn partial_coverage(&self, ctx: &Context, x: &[f64], out: &mut [f64]) {
         for (f, o) in out.iter_mut().enumerate() {
-            if let Some(q) = crate::sensitivity::cut_layer_quadratic(ctx.scene, ctx.param, f) {
+            if let Some(q) = crate::sensitivity::cut_layer_law(ctx.scene, ctx.param, f) {
                 *o += ctx.shell.face_state(x, f).energy(&q).unwrap_or(f64::NAN);
             }
         }

@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use kiri_shell::energy::face_quadratic::FaceQuadratic;
+use kiri_shell::energy::face_law::FaceLaw;
 use kiri_shell::energy::midedge_face::{LocalGrad, LocalHess};
 use kiri_shell::energy::shell::{Shell, NO_DOF};
 use kiri_shell::scene::Scene;
@@ -80,12 +80,16 @@ pub fn scaled_scene(scene: &Scene, dr: f64) -> Scene {
     s
 }
 
-/// The energy quadratic of the cut layer alone on face `f` at full coverage, if the scene
-/// has a cut layer.
-pub fn cut_layer_quadratic(scene: &Scene, param: f64, f: usize) -> Option<FaceQuadratic> {
+/// The energy of the cut layer alone on face `f` at full coverage, if the scene has a cut
+/// layer (the face energy is linear in the coverage weight, for either material law).
+pub fn cut_layer_law(scene: &Scene, param: f64, f: usize) -> Option<FaceLaw> {
     let laws = scene.layer_laws(param);
     let (law, _) = laws.iter().find(|(_, cut)| *cut)?;
-    FaceQuadratic::new(scene.reference_l2(f), &[(*law, 1.0)])
+    FaceLaw::new(
+        scene.design.material_law(),
+        scene.reference_l2(f),
+        &[(*law, 1.0)],
+    )
 }
 
 /// Derivatives of `objective` at the equilibrium `x` of `scene` at load `param`.
@@ -134,7 +138,7 @@ pub fn sensitivities(
         objective.partial_coverage(&ctx, x, &mut d_coverage);
         let mut local = LocalGrad::zeros();
         for (f, dc) in d_coverage.iter_mut().enumerate() {
-            let Some(q) = cut_layer_quadratic(scene, param, f) else {
+            let Some(q) = cut_layer_law(scene, param, f) else {
                 continue;
             };
             if shell

@@ -14,10 +14,19 @@ use crate::solve::continuation::{
 use crate::solve::linear::Inertia;
 use crate::solve::newton::{NewtonSolver, NewtonTimings};
 
-/// The model that ran, stated in every summary.
-pub const MODEL: &str =
-    "discrete Kirchhoff–Love shell: mid-edge (Morley-type) bending with edge director angles, \
-St Venant–Kirchhoff layers integrated exactly through the thickness";
+/// The model that ran for a material law, stated in every summary.
+pub fn model(law: crate::design::MaterialLaw) -> &'static str {
+    match law {
+        crate::design::MaterialLaw::Stvk => {
+            "discrete Kirchhoff–Love shell: mid-edge (Morley-type) bending with edge director \
+             angles, St Venant–Kirchhoff layers integrated exactly through the thickness"
+        }
+        crate::design::MaterialLaw::NeoHookean => {
+            "discrete Kirchhoff–Love shell: mid-edge (Morley-type) bending with edge director \
+             angles, compressible neo-Hookean layers (4-point Gauss quadrature through each)"
+        }
+    }
+}
 
 /// A converged forward simulation.
 pub struct Simulation {
@@ -238,7 +247,7 @@ impl Simulation {
         let last = &self.continuation.last;
         Summary {
             converged: true,
-            model: MODEL.to_string(),
+            model: model(self.scene.design.material_law()).to_string(),
             scene: match d {
                 Design::Bilayer(_) => "bilayer",
                 Design::Uniform(_) => "uniform",

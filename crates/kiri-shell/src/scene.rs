@@ -11,7 +11,7 @@
 use kiri_mesh::{disc_mesh, strip_mesh, Topology, TriMesh, WedgeCuts};
 
 use crate::design::{Design, Domain, PrestrainLaw, Stretched};
-use crate::energy::face_quadratic::FaceQuadratic;
+use crate::energy::face_law::FaceLaw;
 use crate::energy::layer_law::LayerLaw;
 use crate::energy::shell::Shell;
 use crate::solve::rigid::rigid_pins;
@@ -224,7 +224,10 @@ impl Scene {
                 .iter()
                 .map(|(law, cut)| (*law, if *cut { self.coverage[f] } else { 1.0 }))
                 .collect();
-            quads.push(FaceQuadratic::new(l2, &layers).ok_or(SceneError::DegenerateFace(f))?);
+            quads.push(
+                FaceLaw::new(self.design.material_law(), l2, &layers)
+                    .ok_or(SceneError::DegenerateFace(f))?,
+            );
         }
         Ok(Shell::new(&self.mesh, &self.topology, quads))
     }

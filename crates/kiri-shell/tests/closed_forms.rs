@@ -12,34 +12,40 @@ fn design(json: &str) -> Design {
 
 /// Uncut paper-vhb disc at λ = 1.001: κR²/h ≈ 0.12, so the height is κR²/2 up to a
 /// membrane correction of ~0.05·(κR²/h)² ≈ 0.1%; κ from Timoshenko's bimetal formula
-/// (plate form) with mismatch ε = 1 − 1/λ and the bottom layer thinned by λ².
+/// (plate form) with mismatch ε = 1 − 1/λ and the bottom layer thinned by λ². Both
+/// material laws (they share the small-strain moduli; neo-Hookean is integrated through
+/// the thickness by quadrature, so this also checks that quadrature).
 #[test]
 fn small_prestretch_matches_laminate_theory() {
     let lambda = 1.001;
-    let d = design(
-        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.001,"mesh":{"edge_mm":1.5}}"#,
-    );
-    let sim = simulate(&d, &mut |_| {}).expect("converges");
-    let (b, t) = paper_vhb();
-    let eps = 1.0 - 1.0 / lambda;
-    let kappa = bilayer_curvature(
-        b.thickness_mm / (lambda * lambda),
-        b.youngs_kpa,
-        b.poisson,
-        t.thickness_mm,
-        t.youngs_kpa,
-        t.poisson,
-        eps,
-    )
-    .abs();
-    let expected = kappa * 20.0 * 20.0 / 2.0;
-    let h = sim.metrics.as_ref().unwrap().height_mm;
-    assert!(
-        (h - expected).abs() <= 0.01 * expected,
-        "height {h:.6} mm vs laminate κR²/2 = {expected:.6} mm"
-    );
-    assert!(sim.inertia.negative == 0, "the small-λ cup is stable");
-    assert_eq!(sim.metrics.as_ref().unwrap().mode_k, 0);
+    for law in ["stvk", "neo_hookean"] {
+        let d = design(&format!(
+            r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.001,
+                "material_law":"{law}","mesh":{{"edge_mm":1.5}}}}"#
+        ));
+        let sim = simulate(&d, &mut |_| {}).expect("converges");
+        let (b, t) = paper_vhb();
+        let eps = 1.0 - 1.0 / lambda;
+        let kappa = bilayer_curvature(
+            b.thickness_mm / (lambda * lambda),
+            b.youngs_kpa,
+            b.poisson,
+            t.thickness_mm,
+            t.youngs_kpa,
+            t.poisson,
+            eps,
+        )
+        .abs();
+        let expected = kappa * 20.0 * 20.0 / 2.0;
+        let h = sim.metrics.as_ref().unwrap().height_mm;
+        eprintln!("{law}: H = {h:.6} mm, laminate κR²/2 = {expected:.6} mm");
+        assert!(
+            (h - expected).abs() <= 0.01 * expected,
+            "{law}: height {h:.6} mm vs laminate κR²/2 = {expected:.6} mm"
+        );
+        assert!(sim.inertia.negative == 0, "the small-λ cup is stable");
+        assert_eq!(sim.metrics.as_ref().unwrap().mode_k, 0);
+    }
 }
 
 /// A strip with natural curvature κ0 and length 2π/κ0 rolls into a closed ring: the two

@@ -53,3 +53,54 @@ fn paper_kirigami_disc_converges_by_continuation() {
     // The cup deepens from 1.05 to 1.15.
     assert!(heights[1].1 > h105);
 }
+
+/// With neo-Hookean layers and a mesh that resolves the gaps (edge 0.87 mm: the gaps are
+/// 0.8–2 mm wide), continuation from flat reaches λ = 1.05, 1.15 and 1.25, each a minimizer
+/// by the inertia, and no bare gap face is squashed below half its rest area (the bottom
+/// layer's rest area is 1/λ² of the reference). St Venant–Kirchhoff layers on this mesh
+/// stall near λ ≈ 1.23 as gap faces collapse (README, known limitations).
+#[test]
+fn neo_hookean_disc_converges_on_a_gap_resolving_mesh() {
+    for lambda in [1.05, 1.15, 1.25] {
+        let d: Design = serde_json::from_str(&format!(
+            r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb",
+                "pattern":{{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}},"lambda":{lambda},
+                "material_law":"neo_hookean","mesh":{{"edge_mm":0.87}}}}"#
+        ))
+        .unwrap();
+        let sim = simulate(&d, &mut |_| {}).unwrap_or_else(|e| panic!("λ = {lambda}: {e}"));
+        let last = &sim.continuation.last;
+        assert!(last.residual <= 1e-8 * last.residual_reference || last.residual < 1e-6);
+        assert_eq!(sim.inertia.negative, 0, "λ = {lambda}: a minimizer");
+        let mesh = &sim.scene.mesh;
+        let area = |p: [[f64; 3]; 3]| {
+            let u = [p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]];
+            let w = [p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]];
+            let c = [
+                u[1] * w[2] - u[2] * w[1],
+                u[2] * w[0] - u[0] * w[2],
+                u[0] * w[1] - u[1] * w[0],
+            ];
+            0.5 * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()
+        };
+        let mut least = f64::INFINITY;
+        for (f, tri) in mesh.faces.iter().enumerate() {
+            if sim.scene.coverage[f] > 0.0 {
+                continue;
+            }
+            let now = tri.map(|v| [sim.x[3 * v], sim.x[3 * v + 1], sim.x[3 * v + 2]]);
+            let rest = tri.map(|v| [mesh.vertices[v][0], mesh.vertices[v][1], 0.0]);
+            least = least.min(area(now) / (area(rest) / (lambda * lambda)));
+        }
+        let m = sim.metrics.as_ref().unwrap();
+        eprintln!(
+            "λ = {lambda}: H/R = {:.4}, mode k = {}, least bare-face area / rest area = {least:.3}",
+            m.height_mm / 20.0,
+            m.mode_k
+        );
+        assert!(
+            least > 0.5,
+            "λ = {lambda}: a bare face squashed to {least:.3} of its rest area"
+        );
+    }
+}

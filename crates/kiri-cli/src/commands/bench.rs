@@ -1,7 +1,8 @@
 //! `kiri-design bench`: forward-solver benchmark. Times the uniform disc (R = 20 mm,
 //! h = 2.1 mm, E = 300 kPa, ν = 0.45, κ0 = 0.025/mm) at about 1k, 4k and 8k faces and the
-//! paper's kirigami disc (paper-vhb, n_c = 10, r̄ = 0.4, dθ = 0.1) at λ = 1.05, 1.15, 1.25,
-//! one thread, and writes a Markdown report.
+//! paper's kirigami disc (paper-vhb, n_c = 10, r̄ = 0.4, dθ = 0.1) at λ = 1.05, 1.15, 1.25
+//! with St Venant–Kirchhoff and with neo-Hookean layers, one thread, and writes a Markdown
+//! report.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -41,11 +42,11 @@ fn uniform(edge: f64) -> Design {
     .expect("built-in design")
 }
 
-fn kirigami(edge: f64, lambda: f64) -> Design {
+fn kirigami(edge: f64, lambda: f64, law: &str) -> Design {
     serde_json::from_str(&format!(
         r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb",
             "pattern":{{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}},"lambda":{lambda},
-            "mesh":{{"edge_mm":{edge}}}}}"#
+            "material_law":"{law}","mesh":{{"edge_mm":{edge}}}}}"#
     ))
     .expect("built-in design")
 }
@@ -138,20 +139,21 @@ pub fn run(a: BenchArgs) -> Result<()> {
         )?;
         writeln!(
             md,
-            "| λ | faces | DOFs | continuation steps | rejected | snap-throughs | Newton it. | coarse levels (it.) | total (s) | H/R | mode k | stable | negative eigenvalues | max bending angle (rad) |"
+            "| layers | λ | faces | DOFs | continuation steps | rejected | snap-throughs | Newton it. | coarse levels (it.) | total (s) | H/R | mode k | stable | negative eigenvalues | max bending angle (rad) |"
         )?;
         writeln!(
             md,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         )?;
-        for lambda in [1.05, 1.15, 1.25] {
-            eprintln!("kirigami disc, λ = {lambda} ...");
-            match run_one(&kirigami(a.kirigami_edge_mm, lambda), !a.no_sequencing) {
-                Ok(sim) => {
-                    let s = sim.summary();
-                    writeln!(
+        for law in ["stvk", "neo_hookean"] {
+            for lambda in [1.05, 1.15, 1.25] {
+                eprintln!("kirigami disc, {law}, λ = {lambda} ...");
+                match run_one(&kirigami(a.kirigami_edge_mm, lambda, law), !a.no_sequencing) {
+                    Ok(sim) => {
+                        let s = sim.summary();
+                        writeln!(
                         md,
-                        "| {lambda} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} | {:.2} |",
+                        "| {law} | {lambda} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} | {:.2} |",
                         s.faces,
                         s.dofs,
                         s.continuation_steps,
@@ -166,8 +168,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
                         s.negative_eigenvalues,
                         s.max_bending_angle_rad
                     )?;
+                    }
+                    Err(e) => writeln!(md, "| {law} | {lambda} | failed: {e} ||||||||||||")?,
                 }
-                Err(e) => writeln!(md, "| {lambda} | failed: {e} ||||||||||||")?,
             }
         }
     }
@@ -277,7 +280,7 @@ fn adjoint_section(md: &mut String, edge: f64) -> Result<()> {
     use kiri_shell::scene::Scene;
     use kiri_shell::solve::newton::NewtonSolver;
     eprintln!("adjoint gradient cost ...");
-    let design = kirigami(edge, 1.05);
+    let design = kirigami(edge, 1.05, "stvk");
     let scene = Scene::new(&design)?;
     let shell0 = scene.shell_at(1.0)?;
     let mut newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 pub use material::{paper_vhb, LayerSpec};
 pub use pattern::Pattern;
 
+pub use crate::energy::face_law::MaterialLaw;
 use crate::solve::continuation::ContinuationSettings;
 use crate::solve::newton::NewtonSettings;
 
@@ -166,6 +167,9 @@ pub struct BilayerDesign {
     /// Prestrain law [exact].
     #[serde(default)]
     pub prestrain_law: PrestrainLaw,
+    /// Layer material law [stvk]: `stvk` (St Venant–Kirchhoff) or `neo_hookean`.
+    #[serde(default)]
+    pub material_law: MaterialLaw,
     /// Mesh size.
     #[serde(default)]
     pub mesh: MeshSpec,
@@ -202,6 +206,9 @@ pub struct UniformDesign {
     pub layer: LayerSpec,
     /// Natural curvature κ0 (1/mm).
     pub kappa0_per_mm: f64,
+    /// Layer material law [stvk].
+    #[serde(default)]
+    pub material_law: MaterialLaw,
     /// Mesh size.
     #[serde(default)]
     pub mesh: MeshSpec,
@@ -307,6 +314,14 @@ impl Design {
             }
         }
         Ok(())
+    }
+
+    /// The layers' material law.
+    pub fn material_law(&self) -> MaterialLaw {
+        match self {
+            Design::Bilayer(b) => b.material_law,
+            Design::Uniform(u) => u.material_law,
+        }
     }
 
     /// Mesh settings.

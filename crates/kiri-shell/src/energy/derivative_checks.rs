@@ -1,5 +1,6 @@
 //! Finite-difference and invariance checks of the assembled shell energy, run for every
-//! layer-law variant (bilayer exact / linear with cuts, uniform natural curvature).
+//! layer-law variant (bilayer exact / linear with cuts, neo-Hookean with cuts, uniform
+//! natural curvature).
 
 use crate::design::Design;
 use crate::scene::Scene;
@@ -30,6 +31,12 @@ fn scenes() -> Vec<(Scene, f64)> {
             "pattern":{"n_c":4,"gap_rad":0.4,"inner_ratio":0.4},"mesh":{"edge_mm":1.5}}"#,
     )
     .unwrap();
+    let neo_hookean: Design = serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.2,
+            "material_law":"neo_hookean",
+            "pattern":{"n_c":4,"gap_rad":0.4,"inner_ratio":0.4},"mesh":{"edge_mm":1.5}}"#,
+    )
+    .unwrap();
     let linear: Design = serde_json::from_str(
         r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.2,
             "prestrain_law":"linear","mesh":{"edge_mm":1.5}}"#,
@@ -51,12 +58,19 @@ fn scenes() -> Vec<(Scene, f64)> {
         (Scene::new(&strip).unwrap(), 0.1),
         (Scene::new(&bilayer).unwrap(), 1.2),
         (Scene::new(&linear).unwrap(), 1.2),
+        (Scene::new(&neo_hookean).unwrap(), 1.2),
         (Scene::new(&uniform).unwrap(), 0.1),
     ]
 }
 
-/// A curved, perturbed state: a spherical cap plus noise, random director angles.
+/// A curved, perturbed state: a spherical cap plus noise, random director angles (up to
+/// 0.2 rad; 0.05 rad on neo-Hookean shells, whose layers must stay uninverted through the
+/// thickness: 0.2 rad over a 1.5 mm edge bends the 1.1 mm top layer past zero metric).
 fn random_state(shell: &Shell, rng: &mut Rng, curvature: f64, noise: f64) -> Vec<f64> {
+    let theta_amplitude = match shell.quads.first() {
+        Some(super::face_law::FaceLaw::NeoHookean(_)) => 0.05,
+        _ => 0.2,
+    };
     let mut x = shell.flat_state();
     let nv = shell.n_vertices();
     for v in 0..nv {
@@ -68,7 +82,7 @@ fn random_state(shell: &Shell, rng: &mut Rng, curvature: f64, noise: f64) -> Vec
         }
     }
     for e in 0..shell.n_edges {
-        x[3 * nv + e] = 0.2 * rng.uniform();
+        x[3 * nv + e] = theta_amplitude * rng.uniform();
     }
     x
 }

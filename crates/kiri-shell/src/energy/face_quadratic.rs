@@ -28,7 +28,7 @@ pub struct FaceQuadratic {
 }
 
 /// Edge-value basis: the 2×2 form whose edge values are the unit vector `m`.
-const EDGE_BASIS: [Mat2; 3] = [
+pub(crate) const EDGE_BASIS: [Mat2; 3] = [
     [[0.0, -0.5], [-0.5, 0.0]],
     [[0.0, 0.5], [0.5, 1.0]],
     [[1.0, 0.5], [0.5, 0.0]],

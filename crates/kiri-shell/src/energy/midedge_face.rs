@@ -28,7 +28,7 @@
 
 use nalgebra::{SMatrix, SVector, Vector3};
 
-use super::face_quadratic::FaceQuadratic;
+use super::face_law::FaceLaw;
 use crate::geometry::{altitude, dihedral, dihedral_angle};
 
 /// Local gradient (21) of a face energy.
@@ -85,14 +85,14 @@ impl FaceState {
     }
 
     /// Face energy (kPa·mm³).
-    pub fn energy(&self, quad: &FaceQuadratic) -> Result<f64, DegenerateFace> {
-        Ok(quad.energy(&self.strains()?))
+    pub fn energy(&self, law: &FaceLaw) -> Result<f64, DegenerateFace> {
+        law.energy(&self.strains()?)
     }
 
     /// Face energy, local gradient and (if `hess` is given) local Hessian.
     pub fn derivatives(
         &self,
-        quad: &FaceQuadratic,
+        law: &FaceLaw,
         grad: &mut LocalGrad,
         hess: Option<&mut LocalHess>,
     ) -> Result<f64, DegenerateFace> {
@@ -180,12 +180,11 @@ impl FaceState {
         if !s.iter().all(|v| v.is_finite()) {
             return Err(DegenerateFace);
         }
-        let energy = quad.energy(&s);
-        let w = quad.gradient(&s);
+        let (energy, w, k_mat) = law.evaluate(&s, want_hess)?;
         let wv = SVector::<f64, 6>::from_column_slice(&w);
         *grad = jac.transpose() * wv;
-        if let Some(hess) = hess {
-            let kmat = SMatrix::<f64, 6, 6>::from_fn(|r, c| quad.k_mat[r][c]);
+        if let (Some(hess), Some(k_mat)) = (hess, k_mat) {
+            let kmat = SMatrix::<f64, 6, 6>::from_fn(|r, c| k_mat[r][c]);
             let kj = kmat * jac;
             *hess = jac.transpose() * kj;
             // Edge-length terms: ∂²|E_j|² = 2 [[I, −I], [−I, I]] on (a, b).

@@ -1,10 +1,12 @@
-//! The shell energy: layer laws (through-thickness integration), the per-face quadratic
-//! in the strain measures, the mid-edge bending kinematics of a face, and the sum over
+//! The shell energy: layer laws (through-thickness integration), the per-face material
+//! law in the strain measures (St Venant–Kirchhoff quadratic or neo-Hookean quadrature), the mid-edge bending kinematics of a face, and the sum over
 //! the mesh.
 
+pub mod face_law;
 pub mod face_quadratic;
 pub mod layer_law;
 pub mod midedge_face;
+pub mod neo_hookean;
 pub mod shell;
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use kiri_mesh::{Topology, TriMesh};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::face_quadratic::FaceQuadratic;
+use super::face_law::FaceLaw;
 use super::midedge_face::{DegenerateFace, FaceState, LocalGrad, LocalHess};
 
 /// Receives every face's local Hessian, in face order: `(face, local)`.
@@ -38,8 +38,8 @@ pub struct Shell {
     pub face_edges: Vec<[usize; 3]>,
     /// Per face: orientation (±1) of each local edge's director angle.
     pub face_edge_sign: Vec<[f64; 3]>,
-    /// Per face: the energy as a quadratic in its strain measures.
-    pub quads: Vec<FaceQuadratic>,
+    /// Per face: the energy as a function of its strain measures.
+    pub quads: Vec<FaceLaw>,
 }
 
 /// Error from evaluating the shell energy.
@@ -54,8 +54,8 @@ pub enum ShellError {
 }
 
 impl Shell {
-    /// Builds a shell on `mesh` with one energy quadratic per face (see [`FaceQuadratic`]).
-    pub fn new(mesh: &TriMesh, topo: &Topology, quads: Vec<FaceQuadratic>) -> Shell {
+    /// Builds a shell on `mesh` with one material law per face (see [`FaceLaw`]).
+    pub fn new(mesh: &TriMesh, topo: &Topology, quads: Vec<FaceLaw>) -> Shell {
         let nv = mesh.vertices.len();
         let mut stencils = Vec::with_capacity(mesh.faces.len());
         for (f, face) in mesh.faces.iter().enumerate() {

@@ -1,0 +1,70 @@
+//! The material law of one face as a function of its six strain measures: the exact
+//! quadratic of St Venant–Kirchhoff layers or the quadrature of neo-Hookean layers.
+
+use super::face_quadratic::FaceQuadratic;
+use super::layer_law::LayerLaw;
+use super::midedge_face::DegenerateFace;
+use super::neo_hookean::{FaceNeoHookean, StrainDerivatives};
+
+/// Which hyperelastic density the layers follow.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MaterialLaw {
+    /// St Venant–Kirchhoff, integrated through the thickness exactly (default).
+    #[default]
+    Stvk,
+    /// Compressible neo-Hookean with the same small-strain moduli (resists collapse).
+    NeoHookean,
+}
+
+/// One face's energy in its strain measures `s` (kPa·mm³).
+// The common variant is the large one; boxing it would put an indirection in assembly.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+pub enum FaceLaw {
+    /// St Venant–Kirchhoff layers: an exact quadratic in `s`.
+    Quadratic(FaceQuadratic),
+    /// Neo-Hookean layers: Gauss quadrature through each layer.
+    NeoHookean(FaceNeoHookean),
+}
+
+impl FaceLaw {
+    /// The face law of `law` for reference squared edge lengths `ref_l2` (mm²) and the
+    /// layers present with their weights; `None` for a degenerate reference triangle.
+    pub fn new(law: MaterialLaw, ref_l2: [f64; 3], layers: &[(LayerLaw, f64)]) -> Option<Self> {
+        Some(match law {
+            MaterialLaw::Stvk => FaceLaw::Quadratic(FaceQuadratic::new(ref_l2, layers)?),
+            MaterialLaw::NeoHookean => FaceLaw::NeoHookean(FaceNeoHookean::new(ref_l2, layers)?),
+        })
+    }
+
+    /// Energy at `s`.
+    #[inline]
+    pub fn energy(&self, s: &[f64; 6]) -> Result<f64, DegenerateFace> {
+        match self {
+            FaceLaw::Quadratic(q) => Ok(q.energy(s)),
+            FaceLaw::NeoHookean(n) => n.energy(s),
+        }
+    }
+
+    /// Energy, gradient in `s` and (if `want_hess`) the 6×6 Hessian in `s`.
+    #[inline]
+    pub fn evaluate(
+        &self,
+        s: &[f64; 6],
+        want_hess: bool,
+    ) -> Result<StrainDerivatives, DegenerateFace> {
+        match self {
+            FaceLaw::Quadratic(q) => Ok((q.energy(s), q.gradient(s), want_hess.then_some(q.k_mat))),
+            FaceLaw::NeoHookean(n) => n.evaluate(s, want_hess),
+        }
+    }
+
+    /// The St Venant–Kirchhoff quadratic, if this face has one.
+    pub fn quadratic(&self) -> Option<&FaceQuadratic> {
+        match self {
+            FaceLaw::Quadratic(q) => Some(q),
+            FaceLaw::NeoHookean(_) => None,
+        }
+    }
+}

@@ -1,0 +1,297 @@
+//! The layer-integrated energy of one face for compressible neo-Hookean layers, as a
+//! function of its six strain measures `s = (a₀, a₁, a₂, B₀, B₁, B₂)` (see
+//! [`super::face_quadratic`] for their meaning).
+//!
+//! At height `z` in a layer the (mixed) right Cauchy–Green tensor relative to the layer's
+//! rest state is `C(z) = I + 2 M(z)`, with `M(z)` the layer strain of [`LayerLaw`]; it is
+//! affine in `s`: `C = c₀ I + Σₘ sₘ Dₘ`. The density (kPa) is the 2D compressible
+//! neo-Hookean
+//!
+//! ```text
+//! W = μ/2 (tr C − 2 − ln det C) + Λ/8 (ln det C)²,
+//! ```
+//!
+//! with the same μ and plane-stress Lamé Λ as the St Venant–Kirchhoff law, so that both
+//! agree to second order in the strain (`W ≈ μ tr M² + Λ/2 (tr M)²`). Unlike St
+//! Venant–Kirchhoff, whose compressive stress peaks at a stretch of 1/√3 and vanishes at
+//! 0 (an element can collapse at finite energy), `W → ∞` as `det C → 0`. Integrated
+//! through each layer by 4-point Gauss–Legendre quadrature (the integrand is not a
+//! polynomial in z).
+
+use super::face_quadratic::{metric_from_edges, EDGE_BASIS};
+use super::layer_law::{LayerLaw, Mat2};
+use super::midedge_face::DegenerateFace;
+
+/// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7).
+const GAUSS: [(f64, f64); 4] = [
+    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+];
+
+/// One face's neo-Hookean layers: reference geometry and the layers present.
+#[derive(Clone, Debug)]
+pub struct FaceNeoHookean {
+    /// `ā⁻¹·Eₘ`: the mixed tensor of each edge-value basis form (1/mm²).
+    basis: [Mat2; 3],
+    /// Reference area (mm²).
+    area: f64,
+    /// Layers with their weights (coverage fraction).
+    layers: Vec<(LayerLaw, f64)>,
+}
+
+/// Energy (kPa·mm³), gradient in `s` and, if asked, its 6×6 Hessian.
+pub type StrainDerivatives = (f64, [f64; 6], Option<[[f64; 6]; 6]>);
+
+#[inline]
+fn mul(a: &Mat2, b: &Mat2) -> Mat2 {
+    [
+        [
+            a[0][0] * b[0][0] + a[0][1] * b[1][0],
+            a[0][0] * b[0][1] + a[0][1] * b[1][1],
+        ],
+        [
+            a[1][0] * b[0][0] + a[1][1] * b[1][0],
+            a[1][0] * b[0][1] + a[1][1] * b[1][1],
+        ],
+    ]
+}
+
+#[inline]
+fn trace_of_product(a: &Mat2, b: &Mat2) -> f64 {
+    a[0][0] * b[0][0] + a[0][1] * b[1][0] + a[1][0] * b[0][1] + a[1][1] * b[1][1]
+}
+
+impl FaceNeoHookean {
+    /// Builds the face energy for reference squared edge lengths `ref_l2` (mm²) and the
+    /// layers present on the face, each with a weight in `[0, 1]`. `None` for a degenerate
+    /// reference triangle.
+    pub fn new(ref_l2: [f64; 3], layers: &[(LayerLaw, f64)]) -> Option<FaceNeoHookean> {
+        let abar = metric_from_edges(ref_l2);
+        let det = abar[0][0] * abar[1][1] - abar[0][1] * abar[1][0];
+        if !(det > 0.0) {
+            return None;
+        }
+        let inv = [
+            [abar[1][1] / det, -abar[0][1] / det],
+            [-abar[1][0] / det, abar[0][0] / det],
+        ];
+        Some(FaceNeoHookean {
+            basis: EDGE_BASIS.map(|e| mul(&inv, &e)),
+            area: 0.5 * det.sqrt(),
+            layers: layers.iter().copied().filter(|(_, w)| *w != 0.0).collect(),
+        })
+    }
+
+    /// Energy at `s` (kPa·mm³); `DegenerateFace` where some layer point has `det C ≤ 0`.
+    pub fn energy(&self, s: &[f64; 6]) -> Result<f64, DegenerateFace> {
+        Ok(self.evaluate(s, false)?.0)
+    }
+
+    /// Energy, gradient in `s` and (if `want_hess`) the Hessian in `s`.
+    pub fn evaluate(
+        &self,
+        s: &[f64; 6],
+        want_hess: bool,
+    ) -> Result<StrainDerivatives, DegenerateFace> {
+        let mut e = 0.0;
+        let mut g = [0.0; 6];
+        let mut h = [[0.0; 6]; 6];
+        // Σ sₘ Eₘ for the metric part and the curvature part.
+        let mut a_part = [[0.0; 2]; 2];
+        let mut b_part = [[0.0; 2]; 2];
+        for m in 0..3 {
+            for i in 0..2 {
+                for j in 0..2 {
+                    a_part[i][j] += s[m] * self.basis[m][i][j];
+                    b_part[i][j] += s[m + 3] * self.basis[m][i][j];
+                }
+            }
+        }
+        for (law, weight) in &self.layers {
+            let half = 0.5 * (law.z1 - law.z0);
+            let mid = 0.5 * (law.z1 + law.z0);
+            for (xi, wq) in GAUSS {
+                let z = mid + half * xi;
+                let w = weight * self.area * half * wq;
+                // C = c₀ I + p Σ sₘ Eₘ − 2 z p Σ s₃₊ₘ Eₘ (from C = I + 2(M0 − z M1)).
+                let c0 = 1.0 - law.p + 2.0 * law.q - 2.0 * z * law.r;
+                let mut c = [[0.0; 2]; 2];
+                for i in 0..2 {
+                    for j in 0..2 {
+                        c[i][j] = law.p * (a_part[i][j] - 2.0 * z * b_part[i][j]);
+                    }
+                    c[i][i] += c0;
+                }
+                let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
+                if !(det > 0.0) {
+                    return Err(DegenerateFace);
+                }
+                let cinv = [
+                    [c[1][1] / det, -c[0][1] / det],
+                    [-c[1][0] / det, c[0][0] / det],
+                ];
+                let ln_det = det.ln();
+                let (mu, lame) = (law.mu, law.lame);
+                e += w
+                    * (0.5 * mu * (c[0][0] + c[1][1] - 2.0 - ln_det)
+                        + 0.125 * lame * ln_det * ln_det);
+                // ∂C/∂sₘ = Dₘ; Pₘ = C⁻¹Dₘ; ∂ ln det C/∂sₘ = tr Pₘ.
+                let mut p = [[[0.0; 2]; 2]; 6];
+                let mut tr_d = [0.0; 6];
+                let mut tr_p = [0.0; 6];
+                for m in 0..6 {
+                    let scale = if m < 3 { law.p } else { -2.0 * z * law.p };
+                    let d = self.basis[m % 3].map(|row| row.map(|v| v * scale));
+                    tr_d[m] = d[0][0] + d[1][1];
+                    p[m] = mul(&cinv, &d);
+                    tr_p[m] = p[m][0][0] + p[m][1][1];
+                }
+                for m in 0..6 {
+                    g[m] += w * (0.5 * mu * (tr_d[m] - tr_p[m]) + 0.25 * lame * ln_det * tr_p[m]);
+                }
+                if want_hess {
+                    // ∂² ln det C/∂sₘ∂sₙ = −tr(PₘPₙ).
+                    for m in 0..6 {
+                        for n in m..6 {
+                            let l_mn = -trace_of_product(&p[m], &p[n]);
+                            let v = w
+                                * (-0.5 * mu * l_mn
+                                    + 0.25 * lame * (tr_p[m] * tr_p[n] + ln_det * l_mn));
+                            h[m][n] += v;
+                            if n != m {
+                                h[n][m] += v;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Ok((e, g, want_hess.then_some(h)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::face_quadratic::FaceQuadratic;
+    use super::*;
+
+    fn laws() -> Vec<(LayerLaw, f64)> {
+        // A prestretched bottom (exact law, λ = 1.2) and an unstretched top, as in the scene.
+        let lam: f64 = 1.2;
+        vec![
+            (
+                LayerLaw::new(
+                    115.5,
+                    0.49,
+                    -1.0 / (lam * lam),
+                    0.0,
+                    lam * lam,
+                    0.5 * (lam * lam - 1.0),
+                    0.0,
+                ),
+                1.0,
+            ),
+            (LayerLaw::new(445.8, 0.347, 0.0, 1.1, 1.0, 0.0, 0.0), 0.7),
+        ]
+    }
+
+    const REF_L2: [f64; 3] = [2.0, 1.3, 1.1];
+
+    /// A state near `s̄` displaced by `eps` along a fixed direction.
+    fn state(eps: f64) -> [f64; 6] {
+        let dir = [0.3, -0.2, 0.25, 0.4, -0.1, 0.2];
+        let mut s = [REF_L2[0], REF_L2[1], REF_L2[2], 0.0, 0.0, 0.0];
+        for m in 0..6 {
+            s[m] += eps * dir[m];
+        }
+        s
+    }
+
+    /// Small strains: the neo-Hookean energy tends to the St Venant–Kirchhoff one (same μ, Λ),
+    /// relative difference O(strain): the ratio of the differences at two strain levels is
+    /// about their ratio.
+    #[test]
+    fn small_strain_limit_is_st_venant_kirchhoff() {
+        // Unstretched layers so that the rest state is the reference (no prestress).
+        let layers = vec![(LayerLaw::new(300.0, 0.45, -0.5, 0.5, 1.0, 0.0, 0.0), 1.0)];
+        let nh = FaceNeoHookean::new(REF_L2, &layers).unwrap();
+        let sv = FaceQuadratic::new(REF_L2, &layers).unwrap();
+        let rel = |eps: f64| {
+            let s = state(eps);
+            let (a, b) = (nh.energy(&s).unwrap(), sv.energy(&s));
+            (a - b).abs() / b
+        };
+        let (r1, r2) = (rel(1e-3), rel(1e-4));
+        assert!(r1 < 1e-2, "relative difference {r1} at strain ~1e-3");
+        assert!(
+            (r1 / r2 - 10.0).abs() < 2.0,
+            "first-order convergence: {r1} / {r2}"
+        );
+    }
+
+    /// Gradient and Hessian in `s` against central differences of energy and gradient.
+    #[test]
+    fn strain_derivatives_match_central_differences() {
+        let nh = FaceNeoHookean::new(REF_L2, &laws()).unwrap();
+        let s = state(0.05);
+        let (_, g, h) = nh.evaluate(&s, true).unwrap();
+        let h = h.unwrap();
+        let step = 1e-6;
+        for m in 0..6 {
+            let (mut sp, mut sm) = (s, s);
+            sp[m] += step;
+            sm[m] -= step;
+            let fd = (nh.energy(&sp).unwrap() - nh.energy(&sm).unwrap()) / (2.0 * step);
+            assert!(
+                (fd - g[m]).abs() <= 1e-6 * g[m].abs().max(1.0),
+                "g[{m}] {} vs {fd}",
+                g[m]
+            );
+            let (gp, gm) = (
+                nh.evaluate(&sp, false).unwrap().1,
+                nh.evaluate(&sm, false).unwrap().1,
+            );
+            for n in 0..6 {
+                let fd = (gp[n] - gm[n]) / (2.0 * step);
+                let scale = h[m][m].abs().max(h[n][n].abs()).max(1.0);
+                assert!(
+                    (fd - h[m][n]).abs() <= 1e-6 * scale,
+                    "H[{m}][{n}] {} vs {fd}",
+                    h[m][n]
+                );
+            }
+        }
+    }
+
+    /// Squashing a face toward zero area costs unbounded energy (St Venant–Kirchhoff's stays
+    /// finite and its compressive force even falls once the stretch is below 1/√3).
+    #[test]
+    fn collapse_costs_unbounded_energy() {
+        let layers = vec![(LayerLaw::new(300.0, 0.45, -0.5, 0.5, 1.0, 0.0, 0.0), 1.0)];
+        let nh = FaceNeoHookean::new(REF_L2, &layers).unwrap();
+        let sv = FaceQuadratic::new(REF_L2, &layers).unwrap();
+        let squash = |t: f64| {
+            [
+                REF_L2[0] * t * t,
+                REF_L2[1] * t * t,
+                REF_L2[2] * t * t,
+                0.0,
+                0.0,
+                0.0,
+            ]
+        };
+        let mut last = 0.0;
+        for t in [0.5, 0.2, 0.1, 0.01, 0.001] {
+            let e = nh.energy(&squash(t)).unwrap();
+            assert!(e > last, "energy grows as the face shrinks");
+            last = e;
+        }
+        assert!(last > 100.0 * sv.energy(&squash(0.001)), "{last}");
+        assert!(
+            nh.energy(&squash(0.0)).is_err(),
+            "zero area is not admissible"
+        );
+    }
+}
