@@ -11,7 +11,7 @@
 //! cancellation between large terms (the membrane energy of a strain ε is O(ε²) and would
 //! drown in round-off of O(1e-16) relative to `K s̄²` in the plain expansion).
 
-use super::layer_law::{LayerLaw, Mat2};
+use super::layer_law::{mat2_inverse_positive, mat2_mul, LayerLaw, Mat2};
 
 /// Coefficients of one face's energy `E(s) = c + kᵀds + ½ dsᵀK ds`, `ds = s − s̄`
 /// (kPa·mm³ when `s` is in mm² and mm).
@@ -33,19 +33,6 @@ pub(crate) const EDGE_BASIS: [Mat2; 3] = [
     [[0.0, 0.5], [0.5, 1.0]],
     [[1.0, 0.5], [0.5, 0.0]],
 ];
-
-fn mul(a: &Mat2, b: &Mat2) -> Mat2 {
-    [
-        [
-            a[0][0] * b[0][0] + a[0][1] * b[1][0],
-            a[0][0] * b[0][1] + a[0][1] * b[1][1],
-        ],
-        [
-            a[1][0] * b[0][0] + a[1][1] * b[1][0],
-            a[1][0] * b[0][1] + a[1][1] * b[1][1],
-        ],
-    ]
-}
 
 fn scale(a: &Mat2, s: f64) -> Mat2 {
     [[a[0][0] * s, a[0][1] * s], [a[1][0] * s, a[1][1] * s]]
@@ -74,20 +61,12 @@ impl FaceQuadratic {
     /// layers present on the face, each with a weight (coverage fraction in `[0, 1]`).
     /// Returns `None` for a degenerate reference triangle.
     pub fn new(ref_l2: [f64; 3], layers: &[(LayerLaw, f64)]) -> Option<FaceQuadratic> {
-        let abar = metric_from_edges(ref_l2);
-        let det = abar[0][0] * abar[1][1] - abar[0][1] * abar[1][0];
-        if !(det > 0.0) {
-            return None;
-        }
+        let (inv, det) = mat2_inverse_positive(&metric_from_edges(ref_l2))?;
         let area = 0.5 * det.sqrt();
-        let inv = [
-            [abar[1][1] / det, -abar[0][1] / det],
-            [-abar[1][0] / det, abar[0][0] / det],
-        ];
         let basis: [Mat2; 3] = [
-            mul(&inv, &EDGE_BASIS[0]),
-            mul(&inv, &EDGE_BASIS[1]),
-            mul(&inv, &EDGE_BASIS[2]),
+            mat2_mul(&inv, &EDGE_BASIS[0]),
+            mat2_mul(&inv, &EDGE_BASIS[1]),
+            mat2_mul(&inv, &EDGE_BASIS[2]),
         ];
         let id: Mat2 = [[1.0, 0.0], [0.0, 1.0]];
         let zero: Mat2 = [[0.0; 2]; 2];
@@ -190,8 +169,8 @@ mod tests {
         for (t, wt) in pts.iter().zip(wts) {
             let z = 0.5 * (law.z0 + law.z1) + 0.5 * (law.z1 - law.z0) * t;
             let mut m = [[0.0; 2]; 2];
-            let ga = mul(&inv, &a);
-            let hb = mul(&inv, &bf);
+            let ga = mat2_mul(&inv, &a);
+            let hb = mat2_mul(&inv, &bf);
             for i in 0..2 {
                 for j in 0..2 {
                     let id = if i == j { 1.0 } else { 0.0 };

@@ -72,3 +72,35 @@ impl LayerLaw {
 
 /// A 2×2 matrix, row-major.
 pub type Mat2 = [[f64; 2]; 2];
+
+/// The product `a·b` of 2×2 matrices.
+#[inline]
+pub fn mat2_mul(a: &Mat2, b: &Mat2) -> Mat2 {
+    [
+        [
+            a[0][0] * b[0][0] + a[0][1] * b[1][0],
+            a[0][0] * b[0][1] + a[0][1] * b[1][1],
+        ],
+        [
+            a[1][0] * b[0][0] + a[1][1] * b[1][0],
+            a[1][0] * b[0][1] + a[1][1] * b[1][1],
+        ],
+    ]
+}
+
+/// The inverse and determinant of a 2×2 matrix with positive determinant; `None` otherwise
+/// (a metric or stretch tensor that is degenerate or inverted).
+#[inline]
+pub fn mat2_inverse_positive(a: &Mat2) -> Option<(Mat2, f64)> {
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    if !(det > 0.0) {
+        return None;
+    }
+    Some((
+        [
+            [a[1][1] / det, -a[0][1] / det],
+            [-a[1][0] / det, a[0][0] / det],
+        ],
+        det,
+    ))
+}

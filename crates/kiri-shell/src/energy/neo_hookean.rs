@@ -19,7 +19,7 @@
 //! polynomial in z).
 
 use super::face_quadratic::{metric_from_edges, EDGE_BASIS};
-use super::layer_law::{LayerLaw, Mat2};
+use super::layer_law::{mat2_inverse_positive, mat2_mul, LayerLaw, Mat2};
 use super::midedge_face::DegenerateFace;
 
 /// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7).
@@ -45,20 +45,6 @@ pub struct FaceNeoHookean {
 pub type StrainDerivatives = (f64, [f64; 6], Option<[[f64; 6]; 6]>);
 
 #[inline]
-fn mul(a: &Mat2, b: &Mat2) -> Mat2 {
-    [
-        [
-            a[0][0] * b[0][0] + a[0][1] * b[1][0],
-            a[0][0] * b[0][1] + a[0][1] * b[1][1],
-        ],
-        [
-            a[1][0] * b[0][0] + a[1][1] * b[1][0],
-            a[1][0] * b[0][1] + a[1][1] * b[1][1],
-        ],
-    ]
-}
-
-#[inline]
 fn trace_of_product(a: &Mat2, b: &Mat2) -> f64 {
     a[0][0] * b[0][0] + a[0][1] * b[1][0] + a[1][0] * b[0][1] + a[1][1] * b[1][1]
 }
@@ -68,17 +54,9 @@ impl FaceNeoHookean {
     /// layers present on the face, each with a weight in `[0, 1]`. `None` for a degenerate
     /// reference triangle.
     pub fn new(ref_l2: [f64; 3], layers: &[(LayerLaw, f64)]) -> Option<FaceNeoHookean> {
-        let abar = metric_from_edges(ref_l2);
-        let det = abar[0][0] * abar[1][1] - abar[0][1] * abar[1][0];
-        if !(det > 0.0) {
-            return None;
-        }
-        let inv = [
-            [abar[1][1] / det, -abar[0][1] / det],
-            [-abar[1][0] / det, abar[0][0] / det],
-        ];
+        let (inv, det) = mat2_inverse_positive(&metric_from_edges(ref_l2))?;
         Some(FaceNeoHookean {
-            basis: EDGE_BASIS.map(|e| mul(&inv, &e)),
+            basis: EDGE_BASIS.map(|e| mat2_mul(&inv, &e)),
             area: 0.5 * det.sqrt(),
             layers: layers.iter().copied().filter(|(_, w)| *w != 0.0).collect(),
         })
@@ -124,14 +102,7 @@ impl FaceNeoHookean {
                     }
                     c[i][i] += c0;
                 }
-                let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
-                if !(det > 0.0) {
-                    return Err(DegenerateFace);
-                }
-                let cinv = [
-                    [c[1][1] / det, -c[0][1] / det],
-                    [-c[1][0] / det, c[0][0] / det],
-                ];
+                let (cinv, det) = mat2_inverse_positive(&c).ok_or(DegenerateFace)?;
                 let ln_det = det.ln();
                 let (mu, lame) = (law.mu, law.lame);
                 e += w
@@ -145,7 +116,7 @@ impl FaceNeoHookean {
                     let scale = if m < 3 { law.p } else { -2.0 * z * law.p };
                     let d = self.basis[m % 3].map(|row| row.map(|v| v * scale));
                     tr_d[m] = d[0][0] + d[1][1];
-                    p[m] = mul(&cinv, &d);
+                    p[m] = mat2_mul(&cinv, &d);
                     tr_p[m] = p[m][0][0] + p[m][1][1];
                 }
                 for m in 0..6 {
