@@ -197,3 +197,57 @@ fn simulate_reports_target_distance_and_rejects_bad_obj() {
     assert!(err.contains("OBJ") && !err.contains("panicked"), "{err}");
     assert!(!out2.join("shape.obj").exists());
 }
+
+/// `--material-law` switches the layers' law and says so in the summary's `model`. The laws
+/// share their small-strain moduli and differ at relative order strain, so at λ − 1 = 0.01
+/// the cups agree to within 2%; an unknown law is refused.
+#[test]
+fn material_law_override_is_applied_and_agrees_at_small_strain() {
+    let design = root().join("targets/designs/paper-uncut.json");
+    let mut heights = Vec::new();
+    for law in ["stvk", "neo_hookean"] {
+        let out = scratch_dir(&format!("simulate_law_{law}"));
+        let o = run(&[
+            "simulate",
+            "--design",
+            design.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--edge-mm",
+            "2.0",
+            "--lambda",
+            "1.01",
+            "--material-law",
+            law,
+            "--quiet",
+        ]);
+        assert!(
+            o.status.success(),
+            "stderr: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let model = s["model"].as_str().unwrap().to_string();
+        let named = if law == "stvk" {
+            "St Venant–Kirchhoff"
+        } else {
+            "neo-Hookean"
+        };
+        assert!(model.contains(named), "{law}: model says {model}");
+        heights.push(s["height_mm"].as_f64().unwrap());
+    }
+    let (a, b) = (heights[0], heights[1]);
+    assert!((a - b).abs() <= 0.02 * a, "heights {a} vs {b} mm");
+    let bad = run(&[
+        "simulate",
+        "--design",
+        design.to_str().unwrap(),
+        "--out",
+        scratch_dir("simulate_law_bad").to_str().unwrap(),
+        "--material-law",
+        "rubber",
+    ]);
+    assert!(!bad.status.success(), "an unknown law is refused");
+}

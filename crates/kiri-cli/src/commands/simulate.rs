@@ -43,6 +43,10 @@ pub struct SimulateArgs {
     /// Override the mesh's target edge length (mm).
     #[arg(long, value_name = "H")]
     pub edge_mm: Option<f64>,
+    /// Override the layers' material law: `stvk` (St Venant–Kirchhoff, exact through the
+    /// thickness; cheapest) or `neo_hookean` (resists collapse under strong compression).
+    #[arg(long, value_name = "LAW", value_parser = ["stvk", "neo_hookean"])]
+    pub material_law: Option<String>,
     /// Relative Newton tolerance on the gradient norm (default 1e-8).
     #[arg(long, value_name = "TOL")]
     pub tol: Option<f64>,
@@ -75,6 +79,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
     if let Some(h) = a.edge_mm {
         design.mesh_mut().edge_mm = h;
+    }
+    if let Some(law) = &a.material_law {
+        design.set_material_law(serde_json::from_value(serde_json::Value::String(
+            law.clone(),
+        ))?);
     }
     if let Some(t) = a.tol {
         if !(t.is_finite() && t > 0.0 && t < 1.0) {

@@ -324,6 +324,14 @@ impl Design {
         }
     }
 
+    /// Sets the layers' material law.
+    pub fn set_material_law(&mut self, law: MaterialLaw) {
+        match self {
+            Design::Bilayer(b) => b.material_law = law,
+            Design::Uniform(u) => u.material_law = law,
+        }
+    }
+
     /// Mesh settings.
     pub fn mesh(&self) -> MeshSpec {
         match self {
