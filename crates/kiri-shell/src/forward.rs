@@ -72,6 +72,8 @@ fn coarse_level(
     }
     let mut coarse = design.clone();
     coarse.mesh_mut().edge_mm *= seq.ratio;
+    let tol = &mut coarse.solver_mut().newton.rel_tol;
+    *tol = tol.max(seq.coarse_rel_tol);
     simulate(&coarse, progress).ok()
 }
 

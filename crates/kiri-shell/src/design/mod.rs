@@ -138,6 +138,9 @@ pub struct SequencingSettings {
     /// Relax the fine mesh's director angles (positions held) before its first full Newton
     /// iteration [true].
     pub relax_directors: bool,
+    /// Relative gradient tolerance of the coarser levels' solves [1e-5]: they only supply a
+    /// starting point; the finest level is always solved to the Newton tolerance.
+    pub coarse_rel_tol: f64,
 }
 
 impl Default for SequencingSettings {
@@ -147,6 +150,7 @@ impl Default for SequencingSettings {
             min_faces: 3000,
             ratio: 2.0,
             relax_directors: true,
+            coarse_rel_tol: 1e-5,
         }
     }
 }
