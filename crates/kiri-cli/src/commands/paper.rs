@@ -57,12 +57,27 @@ pub fn run(a: PaperArgs) -> Result<()> {
     writeln!(md, "## Uncut disc\n")?;
     eprintln!("uncut disc: critical λ ...");
     match find_critical(&uncut, &CriticalSettings::default()) {
-        Ok(c) => writeln!(
-            md,
-            "The axisymmetric cup loses stability at **λ_c = {:.4}** to a k = {} mode \
-             (lowest eigenvalue extrapolated to zero from the stable side, precision {:.1e}).\n",
-            c.critical, c.mode_k, c.last_change
-        )?,
+        Ok(c) => {
+            let precision = if c.last_change.is_finite() {
+                format!("precision {:.1e}", c.last_change)
+            } else {
+                // One extrapolation only: the last sample was already close to critical.
+                let mu = |s: Option<&kiri_shell::stability::critical::BranchSample>| {
+                    s.map_or(f64::NAN, |s| s.lowest_eigenvalue)
+                };
+                format!(
+                    "one extrapolation: the lowest eigenvalue fell from {:.1e} to {:.1e} over the samples",
+                    mu(c.samples.first()),
+                    mu(c.samples.last())
+                )
+            };
+            writeln!(
+                md,
+                "The axisymmetric cup loses stability at **λ_c = {:.4}** to a k = {} mode \
+                 (lowest eigenvalue extrapolated to zero from the stable side, {precision}).\n",
+                c.critical, c.mode_k
+            )?
+        }
         Err(e) => writeln!(md, "Critical λ: not found ({e}).\n")?,
     }
     writeln!(
@@ -190,8 +205,10 @@ pub fn run(a: PaperArgs) -> Result<()> {
          - **Kirigami disc.** Our n_c-fold branch loses stability to k = 2 (bifurcation above) earlier than \
          the paper's window; the symmetric branch past it is followed with the critical pair held fixed \
          until another mode goes critical (the bordered Newton stalls there), so ΔE is sampled only where \
-         both branches were computed. Past λ ≈ 1.2 the minimizer reaches k = 3 states in which the \
-         bottom-only gap strips crease sharply; the model has no self-contact, which closing gaps bring.\n\
+         both branches were computed. Past λ ≈ 1.2 the minimizer reaches nearly flat k = 3 saddles \
+         (H/R < 0.01), not the paper's near-hemispherical cap. The bare gap strips are strongly \
+         compressed there: on meshes that resolve the gaps St Venant–Kirchhoff elements collapse and \
+         neo-Hookean layers are needed (README, known limitations); the model has no self-contact.\n\
          - **Mesh.** Edge {} mm (coarse, to keep the study near a minute); which local minimum is reached \
          depends on the path, as the paper notes for its FE.\n",
         a.edge_mm
