@@ -140,6 +140,17 @@ pub fn simulate(
         );
         stamp("prolongation");
         if solver.sequencing.relax_directors {
+            if design.material_law() != crate::design::MaterialLaw::Stvk {
+                // Angles first under St Venant–Kirchhoff layers, where the energy is quadratic
+                // in θ (one step is exact) and moderate for any interpolated state; measured on
+                // the paper disc at λ = 1.25: neo-Hookean relaxation from there starts at
+                // 1.4e4 instead of 1.7e7 kPa·mm³, and the fine solve takes 16 iterations, not 46.
+                let stvk = scene.shell_with_law(target, crate::design::MaterialLaw::Stvk)?;
+                let pre = crate::sequencing::relax_directors(&stvk, &mut trial);
+                stamp(&format!(
+                    "director relaxation (St Venant–Kirchhoff): {pre:?}"
+                ));
+            }
             let relaxed = crate::sequencing::relax_directors(&shell, &mut trial);
             stamp(&format!("director relaxation: {relaxed:?}"));
         }

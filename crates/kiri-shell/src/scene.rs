@@ -11,7 +11,7 @@
 use kiri_mesh::{disc_mesh, strip_mesh, Topology, TriMesh, WedgeCuts};
 
 use crate::design::{Design, Domain, PrestrainLaw, Stretched};
-use crate::energy::face_law::FaceLaw;
+use crate::energy::face_law::{FaceLaw, MaterialLaw};
 use crate::energy::layer_law::LayerLaw;
 use crate::energy::shell::Shell;
 use crate::solve::rigid::rigid_pins;
@@ -216,6 +216,11 @@ impl Scene {
 
     /// The shell with its rest state at load parameter `param` (λ or κ0).
     pub fn shell_at(&self, param: f64) -> Result<Shell, SceneError> {
+        self.shell_with_law(param, self.design.material_law())
+    }
+
+    /// The shell at `param` with the layers following `law` instead of the design's.
+    pub fn shell_with_law(&self, param: f64, law: MaterialLaw) -> Result<Shell, SceneError> {
         let laws = self.layer_laws(param);
         let mut quads = Vec::with_capacity(self.mesh.faces.len());
         for f in 0..self.mesh.faces.len() {
@@ -224,10 +229,7 @@ impl Scene {
                 .iter()
                 .map(|(law, cut)| (*law, if *cut { self.coverage[f] } else { 1.0 }))
                 .collect();
-            quads.push(
-                FaceLaw::new(self.design.material_law(), l2, &layers)
-                    .ok_or(SceneError::DegenerateFace(f))?,
-            );
+            quads.push(FaceLaw::new(law, l2, &layers).ok_or(SceneError::DegenerateFace(f))?);
         }
         Ok(Shell::new(&self.mesh, &self.topology, quads))
     }

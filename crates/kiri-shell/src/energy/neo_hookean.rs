@@ -14,9 +14,10 @@
 //! with the same μ and plane-stress Lamé Λ as the St Venant–Kirchhoff law, so that both
 //! agree to second order in the strain (`W ≈ μ tr M² + Λ/2 (tr M)²`). Unlike St
 //! Venant–Kirchhoff, whose compressive stress peaks at a stretch of 1/√3 and vanishes at
-//! 0 (an element can collapse at finite energy), `W → ∞` as `det C → 0`. Integrated
-//! through each layer by 4-point Gauss–Legendre quadrature (the integrand is not a
-//! polynomial in z).
+//! 0 (an element can collapse at little cost), the `ln det C` terms resist compression more
+//! and more steeply; below [`DET_FLOOR`] the logarithm is continued by its Taylor polynomial so
+//! that the energy is finite everywhere. Integrated through each layer by 4-point
+//! Gauss–Legendre quadrature (the integrand is not a polynomial in z).
 
 use super::face_quadratic::{metric_from_edges, EDGE_BASIS};
 use super::layer_law::{mat2_inverse_positive, mat2_mul, LayerLaw, Mat2};
@@ -43,6 +44,28 @@ pub struct FaceNeoHookean {
 
 /// Energy (kPa·mm³), gradient in `s` and, if asked, its 6×6 Hessian.
 pub type StrainDerivatives = (f64, [f64; 6], Option<[[f64; 6]; 6]>);
+
+/// Below this `det C` (an area ratio of 0.1 to the layer's rest state) `ln det C` is continued
+/// by its second-order Taylor polynomial: the energy stays C² and finite for every state, so
+/// interpolated or overshooting trial states are admissible, while the barrier still rises
+/// steeply. The minimizers computed here stay far above it (least bare-face area ratio 0.71
+/// at λ = 1.25, det 0.5).
+pub const DET_FLOOR: f64 = 1e-2;
+
+/// `(L, L', L'')` of the continued logarithm `L(det)` (see [`DET_FLOOR`]).
+#[inline]
+fn log_det(det: f64) -> (f64, f64, f64) {
+    if det >= DET_FLOOR {
+        (det.ln(), 1.0 / det, -1.0 / (det * det))
+    } else {
+        let (e, t) = (DET_FLOOR, det - DET_FLOOR);
+        (
+            e.ln() + t / e - 0.5 * t * t / (e * e),
+            1.0 / e - t / (e * e),
+            -1.0 / (e * e),
+        )
+    }
+}
 
 #[inline]
 fn trace_of_product(a: &Mat2, b: &Mat2) -> f64 {
@@ -102,34 +125,37 @@ impl FaceNeoHookean {
                     }
                     c[i][i] += c0;
                 }
-                let (cinv, det) = mat2_inverse_positive(&c).ok_or(DegenerateFace)?;
-                let ln_det = det.ln();
-                let (mu, lame) = (law.mu, law.lame);
-                e += w
-                    * (0.5 * mu * (c[0][0] + c[1][1] - 2.0 - ln_det)
-                        + 0.125 * lame * ln_det * ln_det);
-                // ∂C/∂sₘ = Dₘ; Pₘ = C⁻¹Dₘ; ∂ ln det C/∂sₘ = tr Pₘ.
-                let mut p = [[[0.0; 2]; 2]; 6];
+                // det C and its derivatives (det is quadratic in s): ∂det/∂sₘ = tr(adj C·Dₘ),
+                // ∂²det/∂sₘ∂sₙ = the polarization of det on (Dₘ, Dₙ).
+                let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
+                let adj = [[c[1][1], -c[0][1]], [-c[1][0], c[0][0]]];
+                let mut dm = [[[0.0; 2]; 2]; 6];
                 let mut tr_d = [0.0; 6];
-                let mut tr_p = [0.0; 6];
+                let mut det_d = [0.0; 6];
                 for m in 0..6 {
                     let scale = if m < 3 { law.p } else { -2.0 * z * law.p };
-                    let d = self.basis[m % 3].map(|row| row.map(|v| v * scale));
-                    tr_d[m] = d[0][0] + d[1][1];
-                    p[m] = mat2_mul(&cinv, &d);
-                    tr_p[m] = p[m][0][0] + p[m][1][1];
+                    dm[m] = self.basis[m % 3].map(|row| row.map(|v| v * scale));
+                    tr_d[m] = dm[m][0][0] + dm[m][1][1];
+                    det_d[m] = trace_of_product(&adj, &dm[m]);
                 }
+                let (l0, l1, l2) = log_det(det);
+                let (mu, lame) = (law.mu, law.lame);
+                e += w * (0.5 * mu * (c[0][0] + c[1][1] - 2.0 - l0) + 0.125 * lame * l0 * l0);
                 for m in 0..6 {
-                    g[m] += w * (0.5 * mu * (tr_d[m] - tr_p[m]) + 0.25 * lame * ln_det * tr_p[m]);
+                    let l_m = l1 * det_d[m];
+                    g[m] += w * (0.5 * mu * (tr_d[m] - l_m) + 0.25 * lame * l0 * l_m);
                 }
                 if want_hess {
-                    // ∂² ln det C/∂sₘ∂sₙ = −tr(PₘPₙ).
                     for m in 0..6 {
                         for n in m..6 {
-                            let l_mn = -trace_of_product(&p[m], &p[n]);
+                            let (x, y) = (&dm[m], &dm[n]);
+                            let det_mn = x[0][0] * y[1][1] + y[0][0] * x[1][1]
+                                - x[0][1] * y[1][0]
+                                - y[0][1] * x[1][0];
+                            let l_mn = l2 * det_d[m] * det_d[n] + l1 * det_mn;
                             let v = w
                                 * (-0.5 * mu * l_mn
-                                    + 0.25 * lame * (tr_p[m] * tr_p[n] + ln_det * l_mn));
+                                    + 0.25 * lame * (l1 * l1 * det_d[m] * det_d[n] + l0 * l_mn));
                             h[m][n] += v;
                             if n != m {
                                 h[n][m] += v;
@@ -236,10 +262,11 @@ mod tests {
         }
     }
 
-    /// Squashing a face toward zero area costs unbounded energy (St Venant–Kirchhoff's stays
-    /// finite and its compressive force even falls once the stretch is below 1/√3).
+    /// Squashing a face costs more and more energy, far more than St Venant–Kirchhoff (whose
+    /// compressive force falls once the stretch is below 1/√3), and stays finite and smooth
+    /// through the continuation below `DET_FLOOR` (stretch 1/√10).
     #[test]
-    fn collapse_costs_unbounded_energy() {
+    fn squashing_costs_more_and_more() {
         let layers = vec![(LayerLaw::new(300.0, 0.45, -0.5, 0.5, 1.0, 0.0, 0.0), 1.0)];
         let nh = FaceNeoHookean::new(REF_L2, &layers).unwrap();
         let sv = FaceQuadratic::new(REF_L2, &layers).unwrap();
@@ -254,15 +281,94 @@ mod tests {
             ]
         };
         let mut last = 0.0;
-        for t in [0.5, 0.2, 0.1, 0.01, 0.001] {
+        for t in [0.8, 0.5, 0.35, 0.3, 0.2, 0.1, 0.0] {
             let e = nh.energy(&squash(t)).unwrap();
-            assert!(e > last, "energy grows as the face shrinks");
+            assert!(
+                e.is_finite() && e > last,
+                "energy grows as the face shrinks (t = {t})"
+            );
+            if t <= 0.35 {
+                assert!(e > 1.5 * sv.energy(&squash(t)), "t = {t}: {e}");
+            }
             last = e;
         }
-        assert!(last > 100.0 * sv.energy(&squash(0.001)), "{last}");
-        assert!(
-            nh.energy(&squash(0.0)).is_err(),
-            "zero area is not admissible"
+    }
+
+    /// The continued logarithm is C² at the floor: value, slope and curvature match.
+    #[test]
+    fn log_continuation_is_c2_at_the_floor() {
+        let (a, b) = (
+            log_det(DET_FLOOR * (1.0 + 1e-12)),
+            log_det(DET_FLOOR * (1.0 - 1e-12)),
         );
+        assert!((a.0 - b.0).abs() < 1e-10 && (a.1 - b.1).abs() < 1e-8 * a.1);
+        assert!((a.2 - b.2).abs() < 1e-8 * a.2.abs());
+    }
+
+    /// Derivatives also hold where part of the layer is below the floor (a strongly curved,
+    /// compressed state).
+    #[test]
+    fn strain_derivatives_match_below_the_floor() {
+        let nh = FaceNeoHookean::new(REF_L2, &laws()).unwrap();
+        let mut s = state(0.0);
+        for m in 0..3 {
+            s[m] *= 0.3;
+        }
+        s[3] = 0.5;
+        s[4] = 0.4;
+        s[5] = 0.45;
+        // Some Gauss point really is below the floor, some above.
+        let dets: Vec<f64> = nh
+            .layers
+            .iter()
+            .flat_map(|(law, _)| {
+                GAUSS.map(|(xi, _)| {
+                    let z = 0.5 * (law.z1 + law.z0) + 0.5 * (law.z1 - law.z0) * xi;
+                    let c0 = 1.0 - law.p + 2.0 * law.q - 2.0 * z * law.r;
+                    let mut c = [[0.0; 2]; 2];
+                    for m in 0..3 {
+                        for i in 0..2 {
+                            for j in 0..2 {
+                                c[i][j] += law.p * (s[m] - 2.0 * z * s[m + 3]) * nh.basis[m][i][j];
+                            }
+                        }
+                    }
+                    c[0][0] += c0;
+                    c[1][1] += c0;
+                    c[0][0] * c[1][1] - c[0][1] * c[1][0]
+                })
+            })
+            .collect();
+        assert!(
+            dets.iter().any(|&d| d < DET_FLOOR) && dets.iter().any(|&d| d > DET_FLOOR),
+            "{dets:?}"
+        );
+        let (_, g, h) = nh.evaluate(&s, true).unwrap();
+        let h = h.unwrap();
+        let step = 1e-7;
+        for m in 0..6 {
+            let (mut sp, mut sm) = (s, s);
+            sp[m] += step;
+            sm[m] -= step;
+            let fd = (nh.energy(&sp).unwrap() - nh.energy(&sm).unwrap()) / (2.0 * step);
+            assert!(
+                (fd - g[m]).abs() <= 1e-5 * g[m].abs().max(1.0),
+                "g[{m}] {} vs {fd}",
+                g[m]
+            );
+            let (gp, gm) = (
+                nh.evaluate(&sp, false).unwrap().1,
+                nh.evaluate(&sm, false).unwrap().1,
+            );
+            for n in 0..6 {
+                let fd = (gp[n] - gm[n]) / (2.0 * step);
+                let scale = h[m][m].abs().max(h[n][n].abs()).max(1.0);
+                assert!(
+                    (fd - h[m][n]).abs() <= 1e-5 * scale,
+                    "H[{m}][{n}] {} vs {fd}",
+                    h[m][n]
+                );
+            }
+        }
     }
 }
