@@ -59,12 +59,4 @@ impl FaceLaw {
             FaceLaw::NeoHookean(n) => n.evaluate(s, want_hess),
         }
     }
-
-    /// The St Venant–Kirchhoff quadratic, if this face has one.
-    pub fn quadratic(&self) -> Option<&FaceQuadratic> {
-        match self {
-            FaceLaw::Quadratic(q) => Some(q),
-            FaceLaw::NeoHookean(_) => None,
-        }
-    }
 }

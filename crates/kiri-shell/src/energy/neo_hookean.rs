@@ -85,12 +85,12 @@ impl FaceNeoHookean {
         })
     }
 
-    /// Energy at `s` (kPa·mm³); `DegenerateFace` where some layer point has `det C ≤ 0`.
+    /// Energy at `s` (kPa·mm³); finite for every `s` (the `Result` matches [`super::face_law::FaceLaw`]).
     pub fn energy(&self, s: &[f64; 6]) -> Result<f64, DegenerateFace> {
         Ok(self.evaluate(s, false)?.0)
     }
 
-    /// Energy, gradient in `s` and (if `want_hess`) the Hessian in `s`.
+    /// Energy, gradient in `s` and (if `want_hess`) the Hessian in `s`; never fails.
     pub fn evaluate(
         &self,
         s: &[f64; 6],
