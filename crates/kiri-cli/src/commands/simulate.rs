@@ -162,7 +162,15 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 "param": design.param(),
             });
             write_json(&a.out.join("summary.json"), &failure)?;
-            bail!("simulation failed: {e}");
+            let hint = if matches!(design, Design::Bilayer(_))
+                && design.material_law() == kiri_shell::design::MaterialLaw::Stvk
+            {
+                "\nhint: strongly compressed regions (e.g. bare gap strips at large λ on fine \
+                 meshes) defeat St Venant–Kirchhoff layers; try --material-law neo_hookean"
+            } else {
+                ""
+            };
+            bail!("simulation failed: {e}{hint}");
         }
     }
 }
