@@ -252,6 +252,7 @@ impl Simulation {
 
     /// The machine-readable summary.
     pub fn summary(&self) -> Summary {
+        let shell = self.scene.shell_at(self.scene.design.param()).ok();
         let d = &self.scene.design;
         let (alpha, law) = match d {
             Design::Bilayer(b) => (b.pattern.alpha().unwrap_or(0.0), Some(b.prestrain_law)),
@@ -291,10 +292,21 @@ impl Simulation {
             wall_s: self.wall_s,
             timings: self.continuation.timings,
             stable: self.inertia.negative == 0 && self.inertia.zero == 0,
-            max_bending_angle_rad: self
-                .scene
-                .shell_at(self.scene.design.param())
+            max_bending_angle_rad: shell
+                .as_ref()
                 .map(|s| s.max_bending_angle(&self.x))
+                .unwrap_or(f64::NAN),
+            least_layer_det_c: shell
+                .as_ref()
+                .map(|s| {
+                    crate::analysis::compression::least_stretch_det(
+                        &self.scene,
+                        s,
+                        &self.x,
+                        self.scene.design.param(),
+                    )
+                    .0
+                })
                 .unwrap_or(f64::NAN),
             negative_eigenvalues: self.inertia.negative,
             rim_fourier: self.metrics.as_ref().map(|m| RimFourierSummary {
@@ -377,6 +389,11 @@ pub struct Summary {
     pub stable: bool,
     /// Largest |bending angle| between adjacent faces (rad): sharp creases show up here.
     pub max_bending_angle_rad: f64,
+    /// Least `det C` of any layer relative to its rest state (squared area ratio) over faces
+    /// and heights: below 1/3 St Venant–Kirchhoff layers are past their compressive peak,
+    /// below 0.01 neo-Hookean ones are in the continued range (see
+    /// [`crate::analysis::compression`]).
+    pub least_layer_det_c: f64,
     /// Count of negative eigenvalues of the rigid-mode-free Hessian.
     pub negative_eigenvalues: usize,
     /// Rim offsets' Fourier coefficients (mm; discs only).

@@ -136,8 +136,24 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     );
                 }
             }
+            let s = sim.summary();
+            let (limit, law) = match sim.scene.design.material_law() {
+                kiri_shell::design::MaterialLaw::Stvk => (
+                    kiri_shell::analysis::compression::STVK_COMPRESSION_LIMIT,
+                    "St Venant–Kirchhoff layers are past their compressive peak; consider --material-law neo_hookean",
+                ),
+                kiri_shell::design::MaterialLaw::NeoHookean => (
+                    kiri_shell::energy::neo_hookean::DET_FLOOR,
+                    "neo-Hookean layers are in the continued (non-physical) range",
+                ),
+            };
+            if s.least_layer_det_c < limit {
+                eprintln!(
+                    "warning: a layer is compressed to det C = {:.3} (< {limit:.3}): {law}",
+                    s.least_layer_det_c
+                );
+            }
             if !quiet {
-                let s = sim.summary();
                 eprintln!(
                     "converged: H = {:.4} mm (H/R = {:.4}), mode k = {}, stable = {}, {} faces, {} DOFs, {} Newton iterations, {:.3} s → {}",
                     s.height_mm.unwrap_or(f64::NAN),

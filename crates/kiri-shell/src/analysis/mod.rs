@@ -1,8 +1,9 @@
 //! Post-processing of equilibrium shapes: best-fit planes, dome height, rim Fourier
-//! modes, and closed-form laminate references used to validate the solver.
+//! modes, how hard the layers are compressed, and closed-form laminate references used to validate the solver.
 //!
 //! Units throughout: lengths in mm, moduli in kPa, angles in rad, curvatures in 1/mm.
 
+pub mod compression;
 mod error;
 mod fourier;
 mod laminate;

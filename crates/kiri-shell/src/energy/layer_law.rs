@@ -60,6 +60,22 @@ impl LayerLaw {
         (b - a, 0.5 * (b * b - a * a), (b * b * b - a * a * a) / 3.0)
     }
 
+    /// The (mixed) right Cauchy–Green tensor of this layer relative to its rest state at
+    /// height `z` (mm), `C = I + 2(M0 − z M1)`, from the strain parts `a_part = Σ aₘ ā⁻¹Eₘ`
+    /// and `b_part = Σ Bₘ ā⁻¹Eₘ` of a face (see [`strain_parts`]).
+    #[inline]
+    pub fn stretch(&self, a_part: &Mat2, b_part: &Mat2, z: f64) -> Mat2 {
+        let c0 = 1.0 - self.p + 2.0 * self.q - 2.0 * z * self.r;
+        let mut c = [[0.0; 2]; 2];
+        for i in 0..2 {
+            for j in 0..2 {
+                c[i][j] = self.p * (a_part[i][j] - 2.0 * z * b_part[i][j]);
+            }
+            c[i][i] += c0;
+        }
+        c
+    }
+
     /// The bilinear form `β(X, Y) = μ tr(XY) + (λ/2) tr X tr Y` on 2×2 mixed tensors.
     #[inline]
     pub fn beta(&self, x: &Mat2, y: &Mat2) -> f64 {
@@ -72,6 +88,23 @@ impl LayerLaw {
 
 /// A 2×2 matrix, row-major.
 pub type Mat2 = [[f64; 2]; 2];
+
+/// The strain parts of a face's measures `s = (a₀, a₁, a₂, B₀, B₁, B₂)`:
+/// `(Σ aₘ basisₘ, Σ Bₘ basisₘ)` with `basisₘ = ā⁻¹Eₘ` the mixed edge-value basis.
+#[inline]
+pub fn strain_parts(basis: &[Mat2; 3], s: &[f64; 6]) -> (Mat2, Mat2) {
+    let mut a_part = [[0.0; 2]; 2];
+    let mut b_part = [[0.0; 2]; 2];
+    for m in 0..3 {
+        for i in 0..2 {
+            for j in 0..2 {
+                a_part[i][j] += s[m] * basis[m][i][j];
+                b_part[i][j] += s[m + 3] * basis[m][i][j];
+            }
+        }
+    }
+    (a_part, b_part)
+}
 
 /// The product `a·b` of 2×2 matrices.
 #[inline]

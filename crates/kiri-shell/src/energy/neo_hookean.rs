@@ -20,7 +20,7 @@
 //! Gauss–Legendre quadrature (the integrand is not a polynomial in z).
 
 use super::face_quadratic::{metric_from_edges, EDGE_BASIS};
-use super::layer_law::{mat2_inverse_positive, mat2_mul, LayerLaw, Mat2};
+use super::layer_law::{mat2_inverse_positive, mat2_mul, strain_parts, LayerLaw, Mat2};
 use super::midedge_face::DegenerateFace;
 
 /// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7).
@@ -72,14 +72,21 @@ fn trace_of_product(a: &Mat2, b: &Mat2) -> f64 {
     a[0][0] * b[0][0] + a[0][1] * b[1][0] + a[1][0] * b[0][1] + a[1][1] * b[1][1]
 }
 
+/// The mixed edge-value basis `ā⁻¹Eₘ` (1/mm²) and `det ā` of a reference triangle with
+/// squared edge lengths `ref_l2`; `None` if it is degenerate.
+pub fn mixed_basis(ref_l2: [f64; 3]) -> Option<([Mat2; 3], f64)> {
+    let (inv, det) = mat2_inverse_positive(&metric_from_edges(ref_l2))?;
+    Some((EDGE_BASIS.map(|e| mat2_mul(&inv, &e)), det))
+}
+
 impl FaceNeoHookean {
     /// Builds the face energy for reference squared edge lengths `ref_l2` (mm²) and the
     /// layers present on the face, each with a weight in `[0, 1]`. `None` for a degenerate
     /// reference triangle.
     pub fn new(ref_l2: [f64; 3], layers: &[(LayerLaw, f64)]) -> Option<FaceNeoHookean> {
-        let (inv, det) = mat2_inverse_positive(&metric_from_edges(ref_l2))?;
+        let (basis, det) = mixed_basis(ref_l2)?;
         Some(FaceNeoHookean {
-            basis: EDGE_BASIS.map(|e| mat2_mul(&inv, &e)),
+            basis,
             area: 0.5 * det.sqrt(),
             layers: layers.iter().copied().filter(|(_, w)| *w != 0.0).collect(),
         })
@@ -99,17 +106,7 @@ impl FaceNeoHookean {
         let mut e = 0.0;
         let mut g = [0.0; 6];
         let mut h = [[0.0; 6]; 6];
-        // Σ sₘ Eₘ for the metric part and the curvature part.
-        let mut a_part = [[0.0; 2]; 2];
-        let mut b_part = [[0.0; 2]; 2];
-        for m in 0..3 {
-            for i in 0..2 {
-                for j in 0..2 {
-                    a_part[i][j] += s[m] * self.basis[m][i][j];
-                    b_part[i][j] += s[m + 3] * self.basis[m][i][j];
-                }
-            }
-        }
+        let (a_part, b_part) = strain_parts(&self.basis, s);
         for (law, weight) in &self.layers {
             let half = 0.5 * (law.z1 - law.z0);
             let mid = 0.5 * (law.z1 + law.z0);
@@ -117,14 +114,7 @@ impl FaceNeoHookean {
                 let z = mid + half * xi;
                 let w = weight * self.area * half * wq;
                 // C = c₀ I + p Σ sₘ Eₘ − 2 z p Σ s₃₊ₘ Eₘ (from C = I + 2(M0 − z M1)).
-                let c0 = 1.0 - law.p + 2.0 * law.q - 2.0 * z * law.r;
-                let mut c = [[0.0; 2]; 2];
-                for i in 0..2 {
-                    for j in 0..2 {
-                        c[i][j] = law.p * (a_part[i][j] - 2.0 * z * b_part[i][j]);
-                    }
-                    c[i][i] += c0;
-                }
+                let c = law.stretch(&a_part, &b_part, z);
                 // det C and its derivatives (det is quadratic in s): ∂det/∂sₘ = tr(adj C·Dₘ),
                 // ∂²det/∂sₘ∂sₙ = the polarization of det on (Dₘ, Dₙ).
                 let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
@@ -324,17 +314,8 @@ mod tests {
             .flat_map(|(law, _)| {
                 GAUSS.map(|(xi, _)| {
                     let z = 0.5 * (law.z1 + law.z0) + 0.5 * (law.z1 - law.z0) * xi;
-                    let c0 = 1.0 - law.p + 2.0 * law.q - 2.0 * z * law.r;
-                    let mut c = [[0.0; 2]; 2];
-                    for m in 0..3 {
-                        for i in 0..2 {
-                            for j in 0..2 {
-                                c[i][j] += law.p * (s[m] - 2.0 * z * s[m + 3]) * nh.basis[m][i][j];
-                            }
-                        }
-                    }
-                    c[0][0] += c0;
-                    c[1][1] += c0;
+                    let (a_part, b_part) = strain_parts(&nh.basis, &s);
+                    let c = law.stretch(&a_part, &b_part, z);
                     c[0][0] * c[1][1] - c[0][1] * c[1][0]
                 })
             })
