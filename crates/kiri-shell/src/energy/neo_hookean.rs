@@ -218,21 +218,18 @@ mod tests {
         );
     }
 
-    /// Gradient and Hessian in `s` against central differences of energy and gradient.
-    #[test]
-    fn strain_derivatives_match_central_differences() {
-        let nh = FaceNeoHookean::new(REF_L2, &laws()).unwrap();
-        let s = state(0.05);
+    /// Asserts gradient and Hessian in `s` against central differences (step `step`) of
+    /// energy and gradient, to `tol` relative.
+    fn check_derivatives(nh: &FaceNeoHookean, s: [f64; 6], step: f64, tol: f64) {
         let (_, g, h) = nh.evaluate(&s, true).unwrap();
         let h = h.unwrap();
-        let step = 1e-6;
         for m in 0..6 {
             let (mut sp, mut sm) = (s, s);
             sp[m] += step;
             sm[m] -= step;
             let fd = (nh.energy(&sp).unwrap() - nh.energy(&sm).unwrap()) / (2.0 * step);
             assert!(
-                (fd - g[m]).abs() <= 1e-6 * g[m].abs().max(1.0),
+                (fd - g[m]).abs() <= tol * g[m].abs().max(1.0),
                 "g[{m}] {} vs {fd}",
                 g[m]
             );
@@ -244,12 +241,19 @@ mod tests {
                 let fd = (gp[n] - gm[n]) / (2.0 * step);
                 let scale = h[m][m].abs().max(h[n][n].abs()).max(1.0);
                 assert!(
-                    (fd - h[m][n]).abs() <= 1e-6 * scale,
+                    (fd - h[m][n]).abs() <= tol * scale,
                     "H[{m}][{n}] {} vs {fd}",
                     h[m][n]
                 );
             }
         }
+    }
+
+    /// Gradient and Hessian in `s` against central differences of energy and gradient.
+    #[test]
+    fn strain_derivatives_match_central_differences() {
+        let nh = FaceNeoHookean::new(REF_L2, &laws()).unwrap();
+        check_derivatives(&nh, state(0.05), 1e-6, 1e-6);
     }
 
     /// Squashing a face costs more and more energy, far more than St Venant–Kirchhoff (whose
@@ -324,32 +328,6 @@ mod tests {
             dets.iter().any(|&d| d < DET_FLOOR) && dets.iter().any(|&d| d > DET_FLOOR),
             "{dets:?}"
         );
-        let (_, g, h) = nh.evaluate(&s, true).unwrap();
-        let h = h.unwrap();
-        let step = 1e-7;
-        for m in 0..6 {
-            let (mut sp, mut sm) = (s, s);
-            sp[m] += step;
-            sm[m] -= step;
-            let fd = (nh.energy(&sp).unwrap() - nh.energy(&sm).unwrap()) / (2.0 * step);
-            assert!(
-                (fd - g[m]).abs() <= 1e-5 * g[m].abs().max(1.0),
-                "g[{m}] {} vs {fd}",
-                g[m]
-            );
-            let (gp, gm) = (
-                nh.evaluate(&sp, false).unwrap().1,
-                nh.evaluate(&sm, false).unwrap().1,
-            );
-            for n in 0..6 {
-                let fd = (gp[n] - gm[n]) / (2.0 * step);
-                let scale = h[m][m].abs().max(h[n][n].abs()).max(1.0);
-                assert!(
-                    (fd - h[m][n]).abs() <= 1e-5 * scale,
-                    "H[{m}][{n}] {} vs {fd}",
-                    h[m][n]
-                );
-            }
-        }
+        check_derivatives(&nh, s, 1e-7, 1e-5);
     }
 }
