@@ -134,16 +134,18 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if !a.skip_kirigami {
         writeln!(
             md,
-            "\n## Paper kirigami disc (paper-vhb, R = 20 mm, n_c = 10, r̄ = 0.4, dθ = 0.1, edge {} mm)\n",
+            "\n## Paper kirigami disc (paper-vhb, R = 20 mm, n_c = 10, r̄ = 0.4, dθ = 0.1, edge {} mm)\n\n\
+             \"least layer det C\": squared area ratio of the most compressed layer point to its rest \
+             state; below 1/3 St Venant–Kirchhoff layers are past their compressive peak.\n",
             a.kirigami_edge_mm
         )?;
         writeln!(
             md,
-            "| layers | λ | faces | DOFs | continuation steps | rejected | snap-throughs | Newton it. | coarse levels (it.) | total (s) | H/R | mode k | stable | negative eigenvalues | max bending angle (rad) |"
+            "| layers | λ | faces | DOFs | continuation steps | rejected | snap-throughs | Newton it. | coarse levels (it.) | total (s) | H/R | mode k | stable | negative eigenvalues | max bending angle (rad) | least layer det C |"
         )?;
         writeln!(
             md,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         )?;
         for law in ["stvk", "neo_hookean"] {
             for lambda in [1.05, 1.15, 1.25] {
@@ -153,7 +155,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
                         let s = sim.summary();
                         writeln!(
                         md,
-                        "| {law} | {lambda} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} | {:.2} |",
+                        "| {law} | {lambda} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} | {:.2} | {:.3} |",
                         s.faces,
                         s.dofs,
                         s.continuation_steps,
@@ -166,10 +168,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
                         s.mode_k.unwrap_or(0),
                         s.stable,
                         s.negative_eigenvalues,
-                        s.max_bending_angle_rad
+                        s.max_bending_angle_rad,
+                        s.least_layer_det_c
                     )?;
                     }
-                    Err(e) => writeln!(md, "| {law} | {lambda} | failed: {e} ||||||||||||")?,
+                    Err(e) => writeln!(md, "| {law} | {lambda} | failed: {e} |||||||||||||")?,
                 }
             }
         }
