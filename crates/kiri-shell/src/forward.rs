@@ -305,7 +305,6 @@ impl Simulation {
                         &self.x,
                         self.scene.design.param(),
                     )
-                    .0
                 })
                 .unwrap_or(f64::NAN),
             negative_eigenvalues: self.inertia.negative,

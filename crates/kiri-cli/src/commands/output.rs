@@ -6,8 +6,13 @@ use anyhow::{Context, Result};
 use kiri_mesh::{write_atomic, write_obj, write_vtk};
 use kiri_shell::forward::Simulation;
 
-/// Writes `shape.obj`, `shape.vtk` and `summary.json` of `sim` into `dir` (created if needed).
-pub fn write_simulation(dir: &Path, sim: &Simulation) -> Result<()> {
+/// Writes `shape.obj` and `shape.vtk` of `sim` and `summary` as `summary.json` into `dir`
+/// (created if needed).
+pub fn write_simulation<T: serde::Serialize>(
+    dir: &Path,
+    sim: &Simulation,
+    summary: &T,
+) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating output directory {}", dir.display()))?;
     let pos = sim.positions();
@@ -23,7 +28,7 @@ pub fn write_simulation(dir: &Path, sim: &Simulation) -> Result<()> {
         &[("displacement_mm", &disp)],
     )
     .context("writing shape.vtk")?;
-    write_json(&dir.join("summary.json"), &sim.summary())
+    write_json(&dir.join("summary.json"), summary)
 }
 
 /// Serializes `value` as pretty JSON to `path` atomically.

@@ -116,11 +116,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     });
     match result {
         Ok(sim) => {
-            write_simulation(&a.out, &sim)?;
+            let s = sim.summary();
+            let mut summary = serde_json::to_value(&s)?;
             if let Some(t) = target {
                 let j = kiri_adjoint::TargetDistance { target: t };
                 let al = j.align(&sim.x, &sim.scene.mesh.faces, sim.scene.mesh.vertices.len());
-                let mut summary = serde_json::to_value(sim.summary())?;
                 summary["target_distance"] = serde_json::json!({
                     "target": a.target.as_ref().map(|p| p.display().to_string()),
                     "rms_mm": al.rms_mm,
@@ -128,7 +128,6 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     "objective": al.value,
                     "icp_iterations": al.iterations,
                 });
-                write_json(&a.out.join("summary.json"), &summary)?;
                 if !quiet {
                     eprintln!(
                         "target distance: RMS {:.4} mm, max {:.4} mm",
@@ -136,21 +135,22 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     );
                 }
             }
-            let s = sim.summary();
-            let (limit, law) = match sim.scene.design.material_law() {
-                kiri_shell::design::MaterialLaw::Stvk => (
-                    kiri_shell::analysis::compression::STVK_COMPRESSION_LIMIT,
-                    "St Venant–Kirchhoff layers are past their compressive peak; consider --material-law neo_hookean",
-                ),
-                kiri_shell::design::MaterialLaw::NeoHookean => (
-                    kiri_shell::energy::neo_hookean::DET_FLOOR,
-                    "neo-Hookean layers are in the continued (non-physical) range",
-                ),
-            };
-            if s.least_layer_det_c < limit {
+            write_simulation(&a.out, &sim, &summary)?;
+            let law = sim.scene.design.material_law();
+            if s.least_layer_det_c < law.compression_limit() {
                 eprintln!(
-                    "warning: a layer is compressed to det C = {:.3} (< {limit:.3}): {law}",
-                    s.least_layer_det_c
+                    "warning: a layer is compressed to det C = {:.3} (< {:.3}): {}",
+                    s.least_layer_det_c,
+                    law.compression_limit(),
+                    match law {
+                        kiri_shell::design::MaterialLaw::Stvk => {
+                            "St Venant–Kirchhoff layers are past their compressive peak; \
+                             consider --material-law neo_hookean"
+                        }
+                        kiri_shell::design::MaterialLaw::NeoHookean => {
+                            "neo-Hookean layers are in the continued (non-physical) range"
+                        }
+                    }
                 );
             }
             if !quiet {

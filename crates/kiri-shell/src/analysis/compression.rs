@@ -2,22 +2,20 @@
 //! its own rest state) over faces, layers and heights. It is the validity check of the layer
 //! law: St Venant–Kirchhoff's compressive stress peaks at a stretch of 1/√3 (`det C` = 1/3
 //! in uniaxial compression) and falls beyond, so a state below that is outside the law's
-//! useful range; neo-Hookean energy is continued below `det C` = 0.01.
+//! useful range; neo-Hookean energy is continued below `det C` = 0.01
+//! ([`crate::design::MaterialLaw::compression_limit`]).
 
+use crate::energy::face_quadratic::mixed_basis;
 use crate::energy::layer_law::strain_parts;
-use crate::energy::neo_hookean::mixed_basis;
 use crate::energy::shell::Shell;
 use crate::scene::Scene;
 
-/// St Venant–Kirchhoff's uniaxial compressive peak: `det C` at stretch 1/√3.
-pub const STVK_COMPRESSION_LIMIT: f64 = 1.0 / 3.0;
-
 /// The least `det C` over every face, every layer present on it and the layer's bottom,
-/// middle and top, at state `x` of `shell` (the scene's shell at load `param`), with the
-/// face where it occurs. `(NaN, 0)` if no face could be evaluated.
-pub fn least_stretch_det(scene: &Scene, shell: &Shell, x: &[f64], param: f64) -> (f64, usize) {
+/// middle and top, at state `x` of `shell` (the scene's shell at load `param`); NaN if no
+/// face could be evaluated.
+pub fn least_stretch_det(scene: &Scene, shell: &Shell, x: &[f64], param: f64) -> f64 {
     let laws = scene.layer_laws(param);
-    let mut least = (f64::NAN, 0);
+    let mut least = f64::NAN;
     for f in 0..shell.faces.len() {
         let Ok(s) = shell.face_state(x, f).strains() else {
             continue;
@@ -33,8 +31,8 @@ pub fn least_stretch_det(scene: &Scene, shell: &Shell, x: &[f64], param: f64) ->
             for z in [law.z0, 0.5 * (law.z0 + law.z1), law.z1] {
                 let c = law.stretch(&a_part, &b_part, z);
                 let det = c[0][0] * c[1][1] - c[0][1] * c[1][0];
-                if !(det >= least.0) {
-                    least = (det, f);
+                if !(det >= least) {
+                    least = det;
                 }
             }
         }
@@ -59,7 +57,7 @@ mod tests {
         let scene = Scene::new(&d).unwrap();
         let shell = scene.shell_at(lam).unwrap();
         let mut x = shell.flat_state();
-        let (least, _) = least_stretch_det(&scene, &shell, &x, lam);
+        let least = least_stretch_det(&scene, &shell, &x, lam);
         assert!((least - 1.0).abs() < 1e-12, "{least}");
         let t = 0.7;
         for v in 0..shell.n_vertices() {
@@ -67,7 +65,7 @@ mod tests {
                 x[3 * v + k] *= t;
             }
         }
-        let (least, _) = least_stretch_det(&scene, &shell, &x, lam);
+        let least = least_stretch_det(&scene, &shell, &x, lam);
         assert!((least - t.powi(4)).abs() < 1e-12, "{least}");
     }
 }

@@ -17,6 +17,19 @@ pub enum MaterialLaw {
     NeoHookean,
 }
 
+impl MaterialLaw {
+    /// The least `det C` (squared area ratio of a layer to its rest state) at which the law
+    /// is still in its useful range: St Venant–Kirchhoff's uniaxial compressive peak (stretch
+    /// 1/√3, det C = 1/3), or where the neo-Hookean logarithm is continued
+    /// ([`super::neo_hookean::DET_FLOOR`]).
+    pub fn compression_limit(self) -> f64 {
+        match self {
+            MaterialLaw::Stvk => 1.0 / 3.0,
+            MaterialLaw::NeoHookean => super::neo_hookean::DET_FLOOR,
+        }
+    }
+}
+
 /// One face's energy in its strain measures `s` (kPa·mm³).
 // The common variant is the large one; boxing it would put an indirection in assembly.
 #[allow(clippy::large_enum_variant)]

@@ -28,7 +28,7 @@ pub struct FaceQuadratic {
 }
 
 /// Edge-value basis: the 2×2 form whose edge values are the unit vector `m`.
-pub(crate) const EDGE_BASIS: [Mat2; 3] = [
+const EDGE_BASIS: [Mat2; 3] = [
     [[0.0, -0.5], [-0.5, 0.0]],
     [[0.0, 0.5], [0.5, 1.0]],
     [[1.0, 0.5], [0.5, 0.0]],
@@ -51,6 +51,13 @@ pub fn metric_from_edges(l2: [f64; 3]) -> Mat2 {
     m
 }
 
+/// The mixed edge-value basis `ā⁻¹Eₘ` (1/mm²) and `det ā` (mm⁴) of a reference triangle with
+/// squared edge lengths `ref_l2`; `None` if it is degenerate.
+pub fn mixed_basis(ref_l2: [f64; 3]) -> Option<([Mat2; 3], f64)> {
+    let (inv, det) = mat2_inverse_positive(&metric_from_edges(ref_l2))?;
+    Some((EDGE_BASIS.map(|e| mat2_mul(&inv, &e)), det))
+}
+
 /// Area (mm²) of a triangle with metric `a`: `½ √det a`.
 pub fn area_from_metric(a: &Mat2) -> f64 {
     0.5 * (a[0][0] * a[1][1] - a[0][1] * a[1][0]).max(0.0).sqrt()
@@ -61,13 +68,8 @@ impl FaceQuadratic {
     /// layers present on the face, each with a weight (coverage fraction in `[0, 1]`).
     /// Returns `None` for a degenerate reference triangle.
     pub fn new(ref_l2: [f64; 3], layers: &[(LayerLaw, f64)]) -> Option<FaceQuadratic> {
-        let (inv, det) = mat2_inverse_positive(&metric_from_edges(ref_l2))?;
+        let (basis, det) = mixed_basis(ref_l2)?;
         let area = 0.5 * det.sqrt();
-        let basis: [Mat2; 3] = [
-            mat2_mul(&inv, &EDGE_BASIS[0]),
-            mat2_mul(&inv, &EDGE_BASIS[1]),
-            mat2_mul(&inv, &EDGE_BASIS[2]),
-        ];
         let id: Mat2 = [[1.0, 0.0], [0.0, 1.0]];
         let zero: Mat2 = [[0.0; 2]; 2];
         let mut q = FaceQuadratic {

@@ -19,8 +19,8 @@
 //! that the energy is finite everywhere. Integrated through each layer by 4-point
 //! Gauss–Legendre quadrature (the integrand is not a polynomial in z).
 
-use super::face_quadratic::{metric_from_edges, EDGE_BASIS};
-use super::layer_law::{mat2_inverse_positive, mat2_mul, strain_parts, LayerLaw, Mat2};
+use super::face_quadratic::mixed_basis;
+use super::layer_law::{strain_parts, LayerLaw, Mat2};
 use super::midedge_face::DegenerateFace;
 
 /// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7).
@@ -70,13 +70,6 @@ fn log_det(det: f64) -> (f64, f64, f64) {
 #[inline]
 fn trace_of_product(a: &Mat2, b: &Mat2) -> f64 {
     a[0][0] * b[0][0] + a[0][1] * b[1][0] + a[1][0] * b[0][1] + a[1][1] * b[1][1]
-}
-
-/// The mixed edge-value basis `ā⁻¹Eₘ` (1/mm²) and `det ā` of a reference triangle with
-/// squared edge lengths `ref_l2`; `None` if it is degenerate.
-pub fn mixed_basis(ref_l2: [f64; 3]) -> Option<([Mat2; 3], f64)> {
-    let (inv, det) = mat2_inverse_positive(&metric_from_edges(ref_l2))?;
-    Some((EDGE_BASIS.map(|e| mat2_mul(&inv, &e)), det))
 }
 
 impl FaceNeoHookean {
