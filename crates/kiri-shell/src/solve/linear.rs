@@ -5,15 +5,16 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
 };
-use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::{amd, SupernodalThreshold};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
-use super::sparse_pattern::SparsePattern;
+use super::sparse_pattern::{NodePattern, SparsePattern};
 
 /// Inertia of a symmetric matrix: counts of negative, zero and positive pivots.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -64,8 +65,8 @@ enum FactorKind {
 }
 
 impl LdltSolver {
-    /// Symbolic analysis (AMD ordering, supernodal) of `pattern`. `threads` = 1 runs
-    /// sequentially (fastest on this problem size), more uses rayon.
+    /// Symbolic analysis (AMD ordering of the node graph, supernodal) of `pattern`.
+    /// `threads` = 1 runs sequentially (fastest on this problem size), more uses rayon.
     pub fn new(pattern: &SparsePattern, threads: usize) -> Result<LdltSolver, LinearError> {
         let n = pattern.n;
         let sym =
@@ -74,8 +75,10 @@ impl LdltSolver {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
         };
+        let (forward, inverse) = node_amd_ordering(&pattern.nodes)?;
+        let perm = PermRef::new_checked(&forward, &inverse, n);
         let symbolic =
-            factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, params)
+            factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Custom(perm), params)
                 .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
         let par = if threads <= 1 {
             Par::Seq
@@ -153,15 +156,15 @@ impl LdltSolver {
         floor: f64,
     ) -> Result<bool, LinearError> {
         self.factorized = None;
-        self.shifted.copy_from_slice(values);
         if rel != 0.0 {
+            self.shifted.copy_from_slice(values);
             for &p in &self.diag_pos {
                 self.shifted[p] += rel * values[p].abs().max(floor);
             }
         }
         let n = self.n();
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
-        let a = SparseColMatRef::new(sym, &self.shifted);
+        let a = SparseColMatRef::new(sym, if rel != 0.0 { &self.shifted } else { values });
         let stack = MemStack::new(&mut self.mem);
         let res = self.symbolic.factorize_numeric_llt(
             &mut self.l_values,
@@ -252,6 +255,37 @@ impl LdltSolver {
     }
 }
 
+/// Fill-reducing ordering of the free DOFs: approximate minimum degree on the node graph
+/// (vertices and edges; about a sixth of the DOF graph's entries, so the ordering costs a
+/// fraction of AMD on the DOFs, for the same fill), each node's DOFs kept together.
+/// Returns the permutation and its inverse (`forward[new] = old`).
+fn node_amd_ordering(nodes: &NodePattern) -> Result<(Vec<usize>, Vec<usize>), LinearError> {
+    let nn = nodes.n();
+    let n = nodes.dof_ptr[nn];
+    let graph = SymbolicSparseColMatRef::new_checked(nn, nn, &nodes.col_ptr, None, &nodes.row_idx);
+    let mut perm = vec![0usize; nn];
+    let mut perm_inv = vec![0usize; nn];
+    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(nn, nodes.row_idx.len()))
+        .map_err(|_| LinearError::Symbolic("out of memory".into()))?;
+    amd::order(
+        &mut perm,
+        &mut perm_inv,
+        graph,
+        amd::Control::default(),
+        MemStack::new(&mut mem),
+    )
+    .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
+    let mut forward = Vec::with_capacity(n);
+    for &k in &perm {
+        forward.extend(nodes.dof_ptr[k]..nodes.dof_ptr[k + 1]);
+    }
+    let mut inverse = vec![0usize; n];
+    for (new, &old) in forward.iter().enumerate() {
+        inverse[old] = new;
+    }
+    Ok((forward, inverse))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -275,6 +309,12 @@ mod tests {
             }
             col_ptr.push(row_idx.len());
         }
+        // One node per DOF: the ordering is AMD on the matrix itself.
+        let nodes = NodePattern {
+            dof_ptr: (0..=n).collect(),
+            col_ptr: col_ptr.clone(),
+            row_idx: row_idx.clone(),
+        };
         let pattern = SparsePattern {
             n,
             col_ptr,
@@ -282,6 +322,7 @@ mod tests {
             diag_pos,
             scatter_offsets: vec![0],
             scatter: vec![],
+            nodes,
         };
         let expected_neg = (0..n).filter(|c| c % 7 == 3).count();
         let mut solver = LdltSolver::new(&pattern, 1).unwrap();
@@ -322,5 +363,37 @@ mod tests {
         solver.factorize(&shifted, 0.0).unwrap();
         solver.solve_in_place(&mut b2).unwrap();
         assert!(r.iter().zip(&b2).all(|(x, y)| (x - y).abs() < 1e-12));
+    }
+
+    /// The node ordering is a permutation of the free DOFs that keeps each node's DOFs
+    /// consecutive and in order, on a shell pattern with rigid pins.
+    #[test]
+    fn node_ordering_is_a_blockwise_permutation() {
+        let design: crate::design::Design = serde_json::from_str(
+            r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.1,
+                "pattern":{"n_c":4,"gap_rad":0.4,"inner_ratio":0.4},"mesh":{"edge_mm":1.5}}"#,
+        )
+        .unwrap();
+        let scene = crate::scene::Scene::new(&design).unwrap();
+        let shell = scene.shell_at(1.1).unwrap();
+        let newton =
+            crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
+                .unwrap();
+        let nodes = &newton.pattern.nodes;
+        let (forward, inverse) = node_amd_ordering(nodes).unwrap();
+        let n = newton.pattern.n;
+        let mut seen = vec![false; n];
+        for (new, &old) in forward.iter().enumerate() {
+            assert!(!seen[old]);
+            seen[old] = true;
+            assert_eq!(inverse[old], new);
+        }
+        assert_eq!(forward.len(), n);
+        for k in 0..nodes.n() {
+            let first = inverse[nodes.dof_ptr[k]];
+            for (i, d) in (nodes.dof_ptr[k]..nodes.dof_ptr[k + 1]).enumerate() {
+                assert_eq!(inverse[d], first + i);
+            }
+        }
     }
 }

@@ -19,25 +19,74 @@ pub struct SparsePattern {
     /// `(local flat index r·21 + c, value position)` for every local entry that lands in
     /// the lower triangle.
     pub scatter: Vec<(u16, u32)>,
+    /// The same pattern one level up: one node per vertex or edge with a free DOF.
+    pub nodes: NodePattern,
 }
+
+/// The Hessian's pattern over nodes (vertices and edges that have free DOFs): the graph a
+/// fill-reducing ordering works on, about a sixth of the DOF-level pattern.
+#[derive(Clone, Debug)]
+pub struct NodePattern {
+    /// Free DOFs of node `k`: `dof_ptr[k]..dof_ptr[k + 1]` (contiguous; length `n + 1`).
+    pub dof_ptr: Vec<usize>,
+    /// CSC column pointers of the lower-triangular node pattern (length `n + 1`).
+    pub col_ptr: Vec<usize>,
+    /// Row nodes per column, sorted, the diagonal first.
+    pub row_idx: Vec<usize>,
+}
+
+impl NodePattern {
+    /// Number of nodes.
+    pub fn n(&self) -> usize {
+        self.dof_ptr.len() - 1
+    }
+}
+
+/// Stencil slot (0–5 vertices, 6–8 edges) of each of the 21 local DOFs.
+const SLOT: [usize; 21] = [
+    0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5, 6, 7, 8,
+];
 
 impl SparsePattern {
     /// Builds the pattern for `shell` with `free[g]` the reduced index of global DOF `g`
     /// (`NO_DOF` if pinned).
     ///
-    /// Two passes over the stencils into one flat array (count, then fill), then one sort
-    /// per column of `(row, entry)` keys, which both deduplicates the rows and tells every
-    /// stencil entry its value position (no searches, no per-column allocations).
+    /// Works on nodes (a vertex's three DOFs, an edge's one), whose DOFs are contiguous in
+    /// both numberings: the node pattern is built by two passes over the 9-node stencils
+    /// (count, then fill) and one sort per node column, which deduplicates and tells every
+    /// stencil node pair its position; the DOF pattern and each face's scatter positions then
+    /// follow by arithmetic (no searches, no per-column allocations).
     pub fn new(shell: &Shell, free: &[usize], n_free: usize) -> SparsePattern {
-        let reduced = |g: usize| if g == NO_DOF { NO_DOF } else { free[g] };
-        let red_of = |st: &[usize; 21]| st.map(reduced);
-        // Pass 1: entries per column, with repeats, plus one diagonal per column.
-        let mut start = vec![1usize; n_free + 1];
-        start[n_free] = 0;
+        let nv = shell.n_vertices();
+        let n_global_nodes = nv + shell.n_edges;
+        let node_of = |g: usize| if g < 3 * nv { g / 3 } else { g - 2 * nv };
+        // Active nodes (with a free DOF) in DOF order, and their free-DOF ranges.
+        let mut active = vec![NO_DOF; n_global_nodes];
+        let mut dof_ptr = Vec::new();
+        for (g, &r) in free.iter().enumerate() {
+            if r != NO_DOF && active[node_of(g)] == NO_DOF {
+                active[node_of(g)] = dof_ptr.len();
+                dof_ptr.push(r);
+            }
+        }
+        let n_nodes = dof_ptr.len();
+        dof_ptr.push(n_free);
+        let slot_nodes = |st: &[usize; 21]| -> [usize; 9] {
+            let mut nodes = [NO_DOF; 9];
+            for (l, &g) in st.iter().enumerate() {
+                if g != NO_DOF && free[g] != NO_DOF {
+                    nodes[SLOT[l]] = active[node_of(g)];
+                }
+            }
+            nodes
+        };
+        // Pass 1: node pairs per node column (with repeats) plus one diagonal each.
+        let mut start = vec![1usize; n_nodes + 1];
+        start[n_nodes] = 0;
         for st in &shell.stencils {
-            let red = red_of(st);
-            for &c in red.iter().filter(|&&c| c != NO_DOF) {
-                start[c] += red.iter().filter(|&&r| r != NO_DOF && r >= c).count();
+            let nodes = slot_nodes(st);
+            for &c in nodes.iter().filter(|&&c| c != NO_DOF) {
+                start[c] += nodes.iter().filter(|&&r| r != NO_DOF && r > c).count();
             }
         }
         let mut total = 0;
@@ -46,59 +95,96 @@ impl SparsePattern {
             *v = total;
             total += k;
         }
-        // Pass 2: keys `row << 32 | entry` (entry = index of the stencil entry in scatter
-        // order; u32::MAX for the diagonal placeholders).
+        // Pass 2: keys `row << 32 | pair` (pair = face·81 + 9·row slot + column slot;
+        // u32::MAX for the diagonal placeholders).
         const NONE: u64 = u32::MAX as u64;
         let mut keys = vec![0u64; total];
         let mut fill = start.clone();
-        for c in 0..n_free {
+        for c in 0..n_nodes {
             keys[fill[c]] = ((c as u64) << 32) | NONE;
             fill[c] += 1;
         }
-        let mut scatter = Vec::new();
-        let mut scatter_offsets = Vec::with_capacity(shell.stencils.len() + 1);
-        scatter_offsets.push(0);
-        for st in &shell.stencils {
-            let red = red_of(st);
-            for (lr, &r) in red.iter().enumerate() {
-                if r == NO_DOF {
-                    continue;
-                }
-                for (lc, &c) in red.iter().enumerate() {
-                    if c == NO_DOF || r < c {
-                        continue;
+        for (f, st) in shell.stencils.iter().enumerate() {
+            let nodes = slot_nodes(st);
+            for (i, &r) in nodes.iter().enumerate() {
+                for (j, &c) in nodes.iter().enumerate() {
+                    if r != NO_DOF && c != NO_DOF && r > c {
+                        keys[fill[c]] = ((r as u64) << 32) | (81 * f + 9 * i + j) as u64;
+                        fill[c] += 1;
                     }
-                    let entry = scatter.len() as u64;
-                    keys[fill[c]] = ((r as u64) << 32) | entry;
-                    fill[c] += 1;
-                    scatter.push(((lr * 21 + lc) as u16, 0u32));
                 }
             }
-            scatter_offsets.push(scatter.len());
         }
-        // Per column: sort, deduplicate rows, hand each entry its value position.
+        // Per node column: sort, deduplicate; each off-diagonal pair learns how many DOF
+        // rows of its column precede its row node (`pair_offset`).
+        let mut node_col_ptr = Vec::with_capacity(n_nodes + 1);
+        let mut node_row_idx = Vec::new();
+        let mut pair_offset = vec![0u32; 81 * shell.stencils.len()];
+        node_col_ptr.push(0);
+        for c in 0..n_nodes {
+            let seg = &mut keys[start[c]..start[c + 1]];
+            seg.sort_unstable();
+            let mut below = 0usize;
+            for &k in seg.iter() {
+                let row = (k >> 32) as usize;
+                if node_row_idx.len() == node_col_ptr[c] || *node_row_idx.last().unwrap() != row {
+                    if row != c {
+                        below += dof_ptr[row + 1] - dof_ptr[row];
+                    }
+                    node_row_idx.push(row);
+                }
+                let pair = k & NONE;
+                if pair != NONE {
+                    pair_offset[pair as usize] = (below - (dof_ptr[row + 1] - dof_ptr[row])) as u32;
+                }
+            }
+            debug_assert_eq!(node_row_idx[node_col_ptr[c]], c);
+            node_col_ptr.push(node_row_idx.len());
+        }
+        // DOF pattern: column `d` of node `c` holds the DOFs `d..` of `c`, then every DOF of
+        // the node's off-diagonal row nodes in order.
         let mut col_ptr = Vec::with_capacity(n_free + 1);
         let mut row_idx = Vec::new();
         let mut diag_pos = Vec::with_capacity(n_free);
         col_ptr.push(0);
-        for c in 0..n_free {
-            let seg = &mut keys[start[c]..start[c + 1]];
-            seg.sort_unstable();
-            for &k in seg.iter() {
-                let row = (k >> 32) as usize;
-                if row_idx.len() == col_ptr[c] || *row_idx.last().unwrap() != row {
-                    if row == c {
-                        diag_pos.push(row_idx.len());
-                    }
-                    row_idx.push(row);
+        for c in 0..n_nodes {
+            for d in dof_ptr[c]..dof_ptr[c + 1] {
+                diag_pos.push(row_idx.len());
+                row_idx.extend(d..dof_ptr[c + 1]);
+                for &r in &node_row_idx[node_col_ptr[c] + 1..node_col_ptr[c + 1]] {
+                    row_idx.extend(dof_ptr[r]..dof_ptr[r + 1]);
                 }
-                let entry = k & NONE;
-                if entry != NONE {
-                    scatter[entry as usize].1 = (row_idx.len() - 1) as u32;
+                col_ptr.push(row_idx.len());
+            }
+        }
+        // Scatter positions, in local (row, column) order.
+        let mut scatter = Vec::new();
+        let mut scatter_offsets = Vec::with_capacity(shell.stencils.len() + 1);
+        scatter_offsets.push(0);
+        for (f, st) in shell.stencils.iter().enumerate() {
+            let red = st.map(|g| if g == NO_DOF { NO_DOF } else { free[g] });
+            let nodes = slot_nodes(st);
+            for (lr, &r) in red.iter().enumerate() {
+                if r == NO_DOF {
+                    continue;
+                }
+                let nr = nodes[SLOT[lr]];
+                for (lc, &c) in red.iter().enumerate() {
+                    if c == NO_DOF || r < c {
+                        continue;
+                    }
+                    let nc = nodes[SLOT[lc]];
+                    let pos = if nr == nc {
+                        col_ptr[c] + (r - c)
+                    } else {
+                        let own = dof_ptr[nc + 1] - c;
+                        let off = pair_offset[81 * f + 9 * SLOT[lr] + SLOT[lc]] as usize;
+                        col_ptr[c] + own + off + (r - dof_ptr[nr])
+                    };
+                    scatter.push(((lr * 21 + lc) as u16, pos as u32));
                 }
             }
-            debug_assert_eq!(row_idx[col_ptr[c]], c);
-            col_ptr.push(row_idx.len());
+            scatter_offsets.push(scatter.len());
         }
         SparsePattern {
             n: n_free,
@@ -107,6 +193,11 @@ impl SparsePattern {
             diag_pos,
             scatter_offsets,
             scatter,
+            nodes: NodePattern {
+                dof_ptr,
+                col_ptr: node_col_ptr,
+                row_idx: node_row_idx,
+            },
         }
     }
 
@@ -158,6 +249,39 @@ mod tests {
             assert_eq!(p.diag_pos[c], p.col_ptr[c]);
             assert!(rows.windows(2).all(|w| w[0] < w[1]), "sorted, unique");
         }
+        // No entry beyond the stencil pairs (a node pair brings in exactly its DOF pairs).
+        let mut pairs = std::collections::BTreeSet::new();
+        for st in &shell.stencils {
+            for &gr in st.iter().filter(|&&g| g != NO_DOF && free[g] != NO_DOF) {
+                for &gc in st.iter().filter(|&&g| g != NO_DOF && free[g] != NO_DOF) {
+                    if free[gr] >= free[gc] {
+                        pairs.insert((free[gr], free[gc]));
+                    }
+                }
+            }
+        }
+        assert_eq!(
+            pairs.len(),
+            p.nnz(),
+            "pattern holds exactly the stencil pairs"
+        );
+        // Every node's free DOFs belong to one vertex or one edge.
+        let nv = shell.n_vertices();
+        let dofs: Vec<usize> = (0..n).filter(|&g| free[g] != NO_DOF).collect();
+        let nodes = &p.nodes;
+        for k in 0..nodes.n() {
+            let owner = |d: usize| {
+                if dofs[d] < 3 * nv {
+                    dofs[d] / 3
+                } else {
+                    dofs[d] - 2 * nv
+                }
+            };
+            let range = nodes.dof_ptr[k]..nodes.dof_ptr[k + 1];
+            assert!(!range.is_empty() && range.len() <= 3);
+            assert!(range.clone().all(|d| owner(d) == owner(nodes.dof_ptr[k])));
+        }
+        assert_eq!(nodes.dof_ptr[nodes.n()], p.n);
         for (f, st) in shell.stencils.iter().enumerate() {
             let entries = &p.scatter[p.scatter_offsets[f]..p.scatter_offsets[f + 1]];
             let mut expected = Vec::new();
