@@ -50,7 +50,8 @@ pub struct SimulateArgs {
     /// Relative Newton tolerance on the gradient norm (default 1e-8).
     #[arg(long, value_name = "TOL")]
     pub tol: Option<f64>,
-    /// Worker threads (default 1; results are identical for any count).
+    /// Worker threads for assembly (default 1; the factorization is sequential, so results
+    /// are bit-identical for any count).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
     /// Print nothing but errors.
@@ -97,7 +98,6 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         None => None,
     };
     let threads = a.threads.max(1);
-    design.solver_mut().newton.threads = threads;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

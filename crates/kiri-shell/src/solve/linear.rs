@@ -66,8 +66,12 @@ enum FactorKind {
 
 impl LdltSolver {
     /// Symbolic analysis (AMD ordering of the node graph, supernodal) of `pattern`.
-    /// `threads` = 1 runs sequentially (fastest on this problem size), more uses rayon.
-    pub fn new(pattern: &SparsePattern, threads: usize) -> Result<LdltSolver, LinearError> {
+    ///
+    /// The numeric factorizations run sequentially whatever the thread pool: faer's parallel
+    /// supernodal kernels split the dense updates by thread count, which changes the
+    /// rounding (the 8k-face disc's height moved in its last digit between 1 and 2 threads),
+    /// and gained nothing at these sizes (0.51 s vs 0.52 s of factorization for that solve).
+    pub fn new(pattern: &SparsePattern) -> Result<LdltSolver, LinearError> {
         let n = pattern.n;
         let sym =
             SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
@@ -80,11 +84,7 @@ impl LdltSolver {
         let symbolic =
             factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Custom(perm), params)
                 .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
-        let par = if threads <= 1 {
-            Par::Seq
-        } else {
-            Par::rayon(threads)
-        };
+        let par = Par::Seq;
         let req = symbolic
             .factorize_numeric_ldlt_scratch::<f64>(par, Default::default())
             .or(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
@@ -325,7 +325,7 @@ mod tests {
             nodes,
         };
         let expected_neg = (0..n).filter(|c| c % 7 == 3).count();
-        let mut solver = LdltSolver::new(&pattern, 1).unwrap();
+        let mut solver = LdltSolver::new(&pattern).unwrap();
         let inertia = solver.factorize(&vals, 0.0).unwrap();
         assert_eq!(inertia.negative, expected_neg);
         assert_eq!(inertia.positive, n - expected_neg);

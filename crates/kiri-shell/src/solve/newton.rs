@@ -33,8 +33,6 @@ pub struct NewtonSettings {
     pub max_backtracks: usize,
     /// Armijo sufficient-decrease constant [1e-4].
     pub armijo: f64,
-    /// Threads for the factorization; 1 = sequential [1].
-    pub threads: usize,
     /// Remove the rigid-motion part of every step (see
     /// [`super::rigid::remove_rigid_component`]) [true]. Applies only when the pinned DOFs
     /// are the six rigid pins.
@@ -48,7 +46,6 @@ impl Default for NewtonSettings {
             max_iterations: 60,
             max_backtracks: 40,
             armijo: 1e-4,
-            threads: 1,
             rigid_free_steps: true,
         }
     }
@@ -181,7 +178,7 @@ impl NewtonSolver {
         let t_pattern = Instant::now();
         let pattern = SparsePattern::new(shell, &free, free_dofs.len());
         let pattern_s = t_pattern.elapsed().as_secs_f64();
-        let ldlt = LdltSolver::new(&pattern, settings.threads)?;
+        let ldlt = LdltSolver::new(&pattern)?;
         if std::env::var_os("KIRI_DEBUG").is_some() {
             eprintln!(
                 "pattern {pattern_s:.3} s, symbolic analysis {:.3} s",
