@@ -462,9 +462,14 @@ impl NewtonSolver {
                 );
             }
             if full_step {
-                // Enter the chord phase after an unshifted unit step in the quadratic regime.
-                chord =
-                    alpha == 1.0 && self.last_shift == 0.0 && residual <= CHORD_ENTRY * previous;
+                // Enter the chord phase after an unshifted unit step in the quadratic regime,
+                // judged by the contraction into this iterate (none is measured at the first:
+                // chord steps after the first step from a guess contracted 0.54 on the 8k disc,
+                // and dropping them saves one chord step and one iteration there).
+                chord = iteration > 0
+                    && alpha == 1.0
+                    && self.last_shift == 0.0
+                    && residual <= CHORD_ENTRY * previous;
             }
             previous = residual;
             x.copy_from_slice(&trial);
