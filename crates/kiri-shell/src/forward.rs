@@ -161,6 +161,7 @@ pub fn simulate(
                 iterations: report.iterations,
                 energy: report.energy,
                 negative_eigenvalues: report.inertia.negative,
+                faces: shell.faces.len(),
             };
             progress(&step);
             x = trial;

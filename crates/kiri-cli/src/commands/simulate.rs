@@ -108,8 +108,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         simulate(&design, &mut |s| {
             if !quiet {
                 eprintln!(
-                    "  {name} = {:.6}: {} Newton iterations, energy {:.6e} kPa·mm³, {} negative eigenvalues",
-                    s.param, s.iterations, s.energy, s.negative_eigenvalues
+                    "  [{} faces] {name} = {:.6}: {} Newton iterations, energy {:.6e} kPa·mm³, {} negative eigenvalues",
+                    s.faces, s.param, s.iterations, s.energy, s.negative_eigenvalues
                 );
             }
         })

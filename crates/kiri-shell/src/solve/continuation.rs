@@ -52,6 +52,8 @@ pub struct ContinuationStep {
     pub energy: f64,
     /// Negative eigenvalues of the free-DOF Hessian there.
     pub negative_eigenvalues: usize,
+    /// Faces of the mesh solved (a coarser sequencing level reports its own).
+    pub faces: usize,
 }
 
 /// Result of a continuation run.
@@ -180,6 +182,7 @@ pub fn continue_to(
                     iterations: report.iterations,
                     energy: report.energy,
                     negative_eigenvalues: report.inertia.negative,
+                    faces: shell.faces.len(),
                 };
                 progress(&s);
                 steps.push(s);
