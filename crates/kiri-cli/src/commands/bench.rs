@@ -66,6 +66,9 @@ fn run_one(d: &Design, sequencing: bool) -> Result<Simulation> {
     Ok(pool.install(|| simulate(d, &mut |_| {}))?)
 }
 
+/// Runs per uniform-disc mesh; the table reports the fastest.
+const UNIFORM_RUNS: usize = 3;
+
 /// Runs the benchmark.
 pub fn run(a: BenchArgs) -> Result<()> {
     let mut md = String::new();
@@ -97,7 +100,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "Convergence: free-DOF gradient norm ≤ 1e-8 × that of the flat state at the target load (or the \
          round-off floor). \"Newton it.\" and the per-iteration times are on the finest mesh; meshes with \
          ≥ 3000 faces start from a coarser mesh's solution (mesh sequencing), whose levels and iterations \
-         are listed and included in the total time.\n"
+         are listed and included in the total time. Uniform-disc rows: the fastest of 3 runs \
+         (identical work; the spread is load). Kirigami rows: one run each.\n"
     )?;
     writeln!(
         md,
@@ -110,7 +114,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     for edge in [1.75, 0.87, 0.62] {
         eprintln!("uniform disc, edge {edge} mm ...");
-        let sim = run_one(&uniform(edge), !a.no_sequencing)?;
+        // Fastest of three runs (the work is deterministic; the spread is machine load).
+        let mut sim = run_one(&uniform(edge), !a.no_sequencing)?;
+        for _ in 1..UNIFORM_RUNS {
+            let again = run_one(&uniform(edge), !a.no_sequencing)?;
+            if again.wall_s < sim.wall_s {
+                sim = again;
+            }
+        }
         let s = sim.summary();
         let it = s.newton_iterations.max(1) as f64;
         let t = s.timings;
