@@ -17,11 +17,11 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-#[test]
-fn simulate_writes_shape_vtk_and_summary() {
-    let out = scratch_dir("simulate_ok");
+/// `kiri-design simulate` on the uncut paper disc (`targets/designs/paper-uncut.json`) at
+/// edge 2 mm, writing to `out`, with `extra` flags appended.
+fn simulate_uncut(out: &Path, extra: &[&str]) -> std::process::Output {
     let design = root().join("targets/designs/paper-uncut.json");
-    let o = run(&[
+    let mut args = vec![
         "simulate",
         "--design",
         design.to_str().unwrap(),
@@ -29,16 +29,26 @@ fn simulate_writes_shape_vtk_and_summary() {
         out.to_str().unwrap(),
         "--edge-mm",
         "2.0",
-        "--lambda",
-        "1.01",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
+/// The `summary.json` written to `out`.
+fn read_summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn simulate_writes_shape_vtk_and_summary() {
+    let out = scratch_dir("simulate_ok");
+    let o = simulate_uncut(&out, &["--lambda", "1.01"]);
     assert!(
         o.status.success(),
         "stderr: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = read_summary(&out);
     for key in [
         "converged",
         "energy",
@@ -148,28 +158,17 @@ fn missing_design_file_is_reported() {
 #[test]
 fn simulate_reports_target_distance_and_rejects_bad_obj() {
     let out = scratch_dir("target");
-    let design = root().join("targets/designs/paper-uncut.json");
     let target = root().join("targets/hemisphere.obj");
-    let o = run(&[
-        "simulate",
-        "--design",
-        design.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--edge-mm",
-        "2.0",
-        "--lambda",
-        "1.02",
-        "--target",
-        target.to_str().unwrap(),
-    ]);
+    let o = simulate_uncut(
+        &out,
+        &["--lambda", "1.02", "--target", target.to_str().unwrap()],
+    );
     assert!(
         o.status.success(),
         "stderr: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = read_summary(&out);
     let rms = s["target_distance"]["rms_mm"].as_f64().unwrap();
     let max = s["target_distance"]["max_mm"].as_f64().unwrap();
     // A shallow cap is far from the hemisphere, but within its size.
@@ -181,17 +180,7 @@ fn simulate_reports_target_distance_and_rejects_bad_obj() {
     let bad = out.join("bad.obj");
     std::fs::write(&bad, "v 1 2\nf 1 2 3\n").unwrap();
     let out2 = out.join("second");
-    let o = run(&[
-        "simulate",
-        "--design",
-        design.to_str().unwrap(),
-        "--out",
-        out2.to_str().unwrap(),
-        "--edge-mm",
-        "2.0",
-        "--target",
-        bad.to_str().unwrap(),
-    ]);
+    let o = simulate_uncut(&out2, &["--target", bad.to_str().unwrap()]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("OBJ") && !err.contains("panicked"), "{err}");
@@ -203,32 +192,19 @@ fn simulate_reports_target_distance_and_rejects_bad_obj() {
 /// the cups agree to within 2%; an unknown law is refused.
 #[test]
 fn material_law_override_is_applied_and_agrees_at_small_strain() {
-    let design = root().join("targets/designs/paper-uncut.json");
     let mut heights = Vec::new();
     for law in ["stvk", "neo_hookean"] {
         let out = scratch_dir(&format!("simulate_law_{law}"));
-        let o = run(&[
-            "simulate",
-            "--design",
-            design.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--edge-mm",
-            "2.0",
-            "--lambda",
-            "1.01",
-            "--material-law",
-            law,
-            "--quiet",
-        ]);
+        let o = simulate_uncut(
+            &out,
+            &["--lambda", "1.01", "--material-law", law, "--quiet"],
+        );
         assert!(
             o.status.success(),
             "stderr: {}",
             String::from_utf8_lossy(&o.stderr)
         );
-        let s: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
+        let s = read_summary(&out);
         let model = s["model"].as_str().unwrap().to_string();
         let named = if law == "stvk" {
             "St Venant–Kirchhoff"
@@ -240,14 +216,9 @@ fn material_law_override_is_applied_and_agrees_at_small_strain() {
     }
     let (a, b) = (heights[0], heights[1]);
     assert!((a - b).abs() <= 0.02 * a, "heights {a} vs {b} mm");
-    let bad = run(&[
-        "simulate",
-        "--design",
-        design.to_str().unwrap(),
-        "--out",
-        scratch_dir("simulate_law_bad").to_str().unwrap(),
-        "--material-law",
-        "rubber",
-    ]);
+    let bad = simulate_uncut(
+        &scratch_dir("simulate_law_bad"),
+        &["--material-law", "rubber"],
+    );
     assert!(!bad.status.success(), "an unknown law is refused");
 }

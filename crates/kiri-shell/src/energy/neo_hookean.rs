@@ -180,6 +180,16 @@ mod tests {
     const REF_L2: [f64; 3] = [2.0, 1.3, 1.1];
 
     /// A state near `s̄` displaced by `eps` along a fixed direction.
+    /// Both face laws for one unstretched layer on `REF_L2` (rest state = reference, no
+    /// prestress).
+    fn unstretched_pair() -> (FaceNeoHookean, FaceQuadratic) {
+        let layers = vec![(LayerLaw::new(300.0, 0.45, -0.5, 0.5, 1.0, 0.0, 0.0), 1.0)];
+        (
+            FaceNeoHookean::new(REF_L2, &layers).unwrap(),
+            FaceQuadratic::new(REF_L2, &layers).unwrap(),
+        )
+    }
+
     fn state(eps: f64) -> [f64; 6] {
         let dir = [0.3, -0.2, 0.25, 0.4, -0.1, 0.2];
         let mut s = [REF_L2[0], REF_L2[1], REF_L2[2], 0.0, 0.0, 0.0];
@@ -194,10 +204,7 @@ mod tests {
     /// about their ratio.
     #[test]
     fn small_strain_limit_is_st_venant_kirchhoff() {
-        // Unstretched layers so that the rest state is the reference (no prestress).
-        let layers = vec![(LayerLaw::new(300.0, 0.45, -0.5, 0.5, 1.0, 0.0, 0.0), 1.0)];
-        let nh = FaceNeoHookean::new(REF_L2, &layers).unwrap();
-        let sv = FaceQuadratic::new(REF_L2, &layers).unwrap();
+        let (nh, sv) = unstretched_pair();
         let rel = |eps: f64| {
             let s = state(eps);
             let (a, b) = (nh.energy(&s).unwrap(), sv.energy(&s));
@@ -254,9 +261,7 @@ mod tests {
     /// through the continuation below `DET_FLOOR` (stretch 1/√10).
     #[test]
     fn squashing_costs_more_and_more() {
-        let layers = vec![(LayerLaw::new(300.0, 0.45, -0.5, 0.5, 1.0, 0.0, 0.0), 1.0)];
-        let nh = FaceNeoHookean::new(REF_L2, &layers).unwrap();
-        let sv = FaceQuadratic::new(REF_L2, &layers).unwrap();
+        let (nh, sv) = unstretched_pair();
         let squash = |t: f64| {
             [
                 REF_L2[0] * t * t,

@@ -53,7 +53,6 @@ pub struct LdltSolver {
     shifted: Vec<f64>,
     l_values: Vec<f64>,
     mem: MemBuffer,
-    par: Par,
     factorized: Option<FactorKind>,
 }
 
@@ -84,11 +83,10 @@ impl LdltSolver {
         let symbolic =
             factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Custom(perm), params)
                 .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
-        let par = Par::Seq;
         let req = symbolic
-            .factorize_numeric_ldlt_scratch::<f64>(par, Default::default())
-            .or(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
-            .or(symbolic.solve_in_place_scratch::<f64>(1, par));
+            .factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()))
+            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
         let mem =
             MemBuffer::try_new(req).map_err(|_| LinearError::Symbolic("out of memory".into()))?;
         let l_values = vec![0.0; symbolic.len_val()];
@@ -107,7 +105,6 @@ impl LdltSolver {
             shifted: vec![0.0; pattern.nnz()],
             l_values,
             mem,
-            par,
             factorized: None,
         })
     }
@@ -171,7 +168,7 @@ impl LdltSolver {
             a,
             Side::Lower,
             LltRegularization::default(),
-            self.par,
+            Par::Seq,
             stack,
             Default::default(),
         );
@@ -196,7 +193,7 @@ impl LdltSolver {
             a,
             Side::Lower,
             LdltRegularization::default(),
-            self.par,
+            Par::Seq,
             stack,
             Default::default(),
         );
@@ -247,9 +244,9 @@ impl LdltSolver {
         match self.factorized {
             None => return Err(LinearError::NotFactorized),
             Some(FactorKind::Ldlt) => LdltRef::new(&self.symbolic, &self.l_values)
-                .solve_in_place_with_conj(Conj::No, mat, self.par, stack),
+                .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
             Some(FactorKind::Llt) => LltRef::new(&self.symbolic, &self.l_values)
-                .solve_in_place_with_conj(Conj::No, mat, self.par, stack),
+                .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
         }
         Ok(())
     }
@@ -369,13 +366,7 @@ mod tests {
     /// consecutive and in order, on a shell pattern with rigid pins.
     #[test]
     fn node_ordering_is_a_blockwise_permutation() {
-        let design: crate::design::Design = serde_json::from_str(
-            r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.1,
-                "pattern":{"n_c":4,"gap_rad":0.4,"inner_ratio":0.4},"mesh":{"edge_mm":1.5}}"#,
-        )
-        .unwrap();
-        let scene = crate::scene::Scene::new(&design).unwrap();
-        let shell = scene.shell_at(1.1).unwrap();
+        let (scene, shell) = crate::solve::sparse_pattern::tests::small_cut_scene();
         let newton =
             crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
                 .unwrap();

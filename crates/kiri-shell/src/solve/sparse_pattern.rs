@@ -71,20 +71,24 @@ impl SparsePattern {
         }
         let n_nodes = dof_ptr.len();
         dof_ptr.push(n_free);
-        let slot_nodes = |st: &[usize; 21]| -> [usize; 9] {
-            let mut nodes = [NO_DOF; 9];
-            for (l, &g) in st.iter().enumerate() {
-                if g != NO_DOF && free[g] != NO_DOF {
-                    nodes[SLOT[l]] = active[node_of(g)];
+        // Per face: the node of each stencil slot (`NO_DOF` where absent or fully pinned).
+        let face_nodes: Vec<[usize; 9]> = shell
+            .stencils
+            .iter()
+            .map(|st| {
+                let mut nodes = [NO_DOF; 9];
+                for (l, &g) in st.iter().enumerate() {
+                    if g != NO_DOF && free[g] != NO_DOF {
+                        nodes[SLOT[l]] = active[node_of(g)];
+                    }
                 }
-            }
-            nodes
-        };
+                nodes
+            })
+            .collect();
         // Pass 1: node pairs per node column (with repeats) plus one diagonal each.
         let mut start = vec![1usize; n_nodes + 1];
         start[n_nodes] = 0;
-        for st in &shell.stencils {
-            let nodes = slot_nodes(st);
+        for nodes in &face_nodes {
             for &c in nodes.iter().filter(|&&c| c != NO_DOF) {
                 start[c] += nodes.iter().filter(|&&r| r != NO_DOF && r > c).count();
             }
@@ -104,8 +108,7 @@ impl SparsePattern {
             keys[fill[c]] = ((c as u64) << 32) | NONE;
             fill[c] += 1;
         }
-        for (f, st) in shell.stencils.iter().enumerate() {
-            let nodes = slot_nodes(st);
+        for (f, nodes) in face_nodes.iter().enumerate() {
             for (i, &r) in nodes.iter().enumerate() {
                 for (j, &c) in nodes.iter().enumerate() {
                     if r != NO_DOF && c != NO_DOF && r > c {
@@ -163,7 +166,7 @@ impl SparsePattern {
         scatter_offsets.push(0);
         for (f, st) in shell.stencils.iter().enumerate() {
             let red = st.map(|g| if g == NO_DOF { NO_DOF } else { free[g] });
-            let nodes = slot_nodes(st);
+            let nodes = &face_nodes[f];
             for (lr, &r) in red.iter().enumerate() {
                 if r == NO_DOF {
                     continue;
@@ -216,13 +219,12 @@ impl SparsePattern {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    /// Every stencil entry lands at its own (row, column) in a lower-triangular CSC pattern
-    /// with sorted, unique rows and the diagonal first; pinned DOFs are left out.
-    #[test]
-    fn scatter_positions_are_the_stencil_pairs() {
+    /// A small cut bilayer disc (R = 6 mm, four gaps, edge 1.5 mm) with its rigid pins, and
+    /// its shell at λ = 1.1: the test scene of the pattern and ordering tests.
+    pub(crate) fn small_cut_scene() -> (crate::scene::Scene, Shell) {
         let design: crate::design::Design = serde_json::from_str(
             r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.1,
                 "pattern":{"n_c":4,"gap_rad":0.4,"inner_ratio":0.4},"mesh":{"edge_mm":1.5}}"#,
@@ -230,6 +232,14 @@ mod tests {
         .unwrap();
         let scene = crate::scene::Scene::new(&design).unwrap();
         let shell = scene.shell_at(1.1).unwrap();
+        (scene, shell)
+    }
+
+    /// Every stencil entry lands at its own (row, column) in a lower-triangular CSC pattern
+    /// with sorted, unique rows and the diagonal first; pinned DOFs are left out.
+    #[test]
+    fn scatter_positions_are_the_stencil_pairs() {
+        let (scene, shell) = small_cut_scene();
         let n = shell.n_dofs();
         let mut free = vec![0; n];
         let mut next = 0;
