@@ -1,10 +1,11 @@
-//! The solver path (mesh sequencing, director relaxation, rigid-free steps) changes how
-//! the equilibrium is reached, never which one: every path lands on the same state.
+//! The solver path (mesh sequencing, director relaxation, rigid-free steps, inexact PCG
+//! steps on a held factorization) changes how the equilibrium is reached, never which one:
+//! every path lands on the same state.
 
 use kiri_shell::design::Design;
 use kiri_shell::forward::simulate;
 
-fn uniform(relax: bool, rigid_free: bool, sequencing: bool) -> Design {
+fn uniform(relax: bool, rigid_free: bool, sequencing: bool, pcg: bool) -> Design {
     let mut d: Design = serde_json::from_str(
         r#"{"kind":"uniform","domain":{"disc":{"radius_mm":20}},
             "layer":{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45},
@@ -15,6 +16,9 @@ fn uniform(relax: bool, rigid_free: bool, sequencing: bool) -> Design {
     d.solver_mut().sequencing.enabled = sequencing;
     d.solver_mut().sequencing.relax_directors = relax;
     d.solver_mut().newton.rigid_free_steps = rigid_free;
+    if !pcg {
+        d.solver_mut().newton.max_pcg_iterations = 0;
+    }
     d
 }
 
@@ -23,16 +27,23 @@ fn uniform(relax: bool, rigid_free: bool, sequencing: bool) -> Design {
 /// conditioning), and rigid-free steps keep the pins at their values to round-off.
 #[test]
 fn every_solver_path_reaches_the_same_equilibrium() {
-    let reference = simulate(&uniform(false, false, false), &mut |_| {}).expect("converges");
+    let reference = simulate(&uniform(false, false, false, false), &mut |_| {}).expect("converges");
+    assert_eq!(
+        reference.continuation.last.pcg_steps, 0,
+        "PCG off means none"
+    );
     let h0 = reference.metrics.as_ref().unwrap().height_mm;
     let e0 = reference.continuation.last.energy;
-    for (relax, rigid_free, seq) in [
-        (true, true, true),
-        (false, true, true),
-        (true, false, true),
-        (false, true, false),
+    let mut pcg_steps = 0;
+    for (relax, rigid_free, seq, pcg) in [
+        (true, true, true, true),
+        (true, true, true, false),
+        (false, true, true, true),
+        (true, false, true, true),
+        (false, true, false, true),
     ] {
-        let sim = simulate(&uniform(relax, rigid_free, seq), &mut |_| {}).expect("converges");
+        let sim = simulate(&uniform(relax, rigid_free, seq, pcg), &mut |_| {}).expect("converges");
+        pcg_steps += sim.continuation.last.pcg_steps;
         assert!(
             seq == sim.sequencing.is_some(),
             "sequencing ran as asked ({seq})"
@@ -40,9 +51,11 @@ fn every_solver_path_reaches_the_same_equilibrium() {
         let h = sim.metrics.as_ref().unwrap().height_mm;
         let e = sim.continuation.last.energy;
         eprintln!(
-            "relax {relax}, rigid-free {rigid_free}, sequencing {seq}: H = {h:.10} mm, E = {e:.10}, \
-             fine iterations {}, factorizations {}",
-            sim.continuation.last.iterations, sim.continuation.last.factorizations
+            "relax {relax}, rigid-free {rigid_free}, sequencing {seq}, PCG {pcg}: H = {h:.10} mm, \
+             E = {e:.10}, fine iterations {}, factorizations {}, PCG steps {}",
+            sim.continuation.last.iterations,
+            sim.continuation.last.factorizations,
+            sim.continuation.last.pcg_steps
         );
         assert!((h - h0).abs() <= 1e-7 * h0, "height {h} vs {h0}");
         assert!((e - e0).abs() <= 1e-9 * e0, "energy {e} vs {e0}");
@@ -52,8 +65,10 @@ fn every_solver_path_reaches_the_same_equilibrium() {
         for &p in sim.scene.pins.iter().filter(|_| !seq) {
             assert!(
                 (sim.x[p] - reference.x[p]).abs() <= 1e-9,
-                "pinned DOF {p} moved on path ({relax}, {rigid_free}, {seq}): {} vs {} (pins {:?}, flat {:?})", sim.x[p], reference.x[p], sim.scene.pins, sim.scene.mesh.vertices[p / 3]
+                "pinned DOF {p} moved on path ({relax}, {rigid_free}, {seq}, {pcg}): {} vs {} (pins {:?}, flat {:?})", sim.x[p], reference.x[p], sim.scene.pins, sim.scene.mesh.vertices[p / 3]
             );
         }
     }
+    // The inexact steps were exercised, not just allowed.
+    assert!(pcg_steps > 0, "no PCG step was taken on any path");
 }

@@ -109,9 +109,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     )?;
     writeln!(
         md,
-        "| edge (mm) | faces | DOFs | Newton it. | factorizations | coarse levels (it.) | total (s) | assembly / it. (ms) | factorization / it. (ms) | solve / it. (ms) | line search (s) | H (mm) |"
+        "| edge (mm) | faces | DOFs | Newton it. | factorizations | PCG steps | coarse levels (it.) | total (s) | assembly / it. (ms) | factorization / it. (ms) | solve / it. (ms) | line search (s) | H (mm) |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|")?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     for edge in [1.75, 0.87, 0.62] {
         eprintln!("uniform disc, edge {edge} mm ...");
         // Fastest of three runs (the work is deterministic; the spread is machine load).
@@ -127,11 +127,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let t = s.timings;
         writeln!(
             md,
-            "| {edge} | {} | {} | {} | {} | {} | {:.3} | {:.1} | {:.1} | {:.1} | {:.3} | {:.4} |",
+            "| {edge} | {} | {} | {} | {} | {} | {} | {:.3} | {:.1} | {:.1} | {:.1} | {:.3} | {:.4} |",
             s.faces,
             s.dofs,
             s.newton_iterations,
             sim.continuation.last.factorizations,
+            sim.continuation.last.pcg_steps,
             seq(&s),
             s.wall_s,
             1e3 * t.assembly_s / it,
@@ -205,26 +206,42 @@ pub fn run(a: BenchArgs) -> Result<()> {
 /// figure.
 fn ablation_section(md: &mut String, sequencing: bool) -> Result<()> {
     let edge = 0.62;
-    let variants: [(&str, bool, bool); 4] = [
-        ("default", true, true),
-        ("no director relaxation", false, true),
-        ("no rigid-free steps", true, false),
-        ("neither", false, false),
+    // (name, director relaxation, rigid-free steps, PCG steps on held factorizations)
+    let variants: [(&str, bool, bool, bool); 5] = [
+        ("default", true, true, true),
+        (
+            "no PCG steps (a factorization per iteration)",
+            true,
+            true,
+            false,
+        ),
+        ("no director relaxation", false, true, true),
+        ("no rigid-free steps", true, false, true),
+        (
+            "neither relaxation nor rigid-free steps",
+            false,
+            false,
+            true,
+        ),
     ];
     let mut times = vec![Vec::new(); variants.len()];
-    let mut stats = vec![(0, 0); variants.len()];
+    let mut stats = vec![(0, 0, 0); variants.len()];
     let mut last = None;
     for round in 0..3 {
-        for (i, (name, relax, rigid_free)) in variants.iter().enumerate() {
+        for (i, (name, relax, rigid_free, pcg)) in variants.iter().enumerate() {
             eprintln!("ablation round {round}: {name} ...");
             let mut d = uniform(edge);
             d.solver_mut().sequencing.relax_directors = *relax;
             d.solver_mut().newton.rigid_free_steps = *rigid_free;
+            if !pcg {
+                d.solver_mut().newton.max_pcg_iterations = 0;
+            }
             let sim = run_one(&d, sequencing)?;
             times[i].push(sim.wall_s);
             stats[i] = (
                 sim.continuation.last.iterations,
                 sim.continuation.last.factorizations,
+                sim.continuation.last.pcg_steps,
             );
             if i == 0 {
                 last = Some(sim);
@@ -269,16 +286,17 @@ fn ablation_section(md: &mut String, sequencing: bool) -> Result<()> {
     )?;
     writeln!(
         md,
-        "| variant | fine Newton it. | fine factorizations | total (s) | total / default | total / one factorization |"
+        "| variant | fine Newton it. | fine factorizations | fine PCG steps | total (s) | total / default | total / one factorization |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|")?;
-    for (i, (name, _, _)) in variants.iter().enumerate() {
+    writeln!(md, "|---|---|---|---|---|---|---|")?;
+    for (i, (name, ..)) in variants.iter().enumerate() {
         let t = median(&mut times[i]);
         writeln!(
             md,
-            "| {name} | {} | {} | {t:.3} | {:.2} | {:.1} |",
+            "| {name} | {} | {} | {} | {t:.3} | {:.2} | {:.1} |",
             stats[i].0,
             stats[i].1,
+            stats[i].2,
             t / base,
             t / factor_s
         )?;

@@ -90,124 +90,112 @@ impl FaceState {
     }
 
     /// Face energy, local gradient and (if `hess` is given) local Hessian.
+    ///
+    /// The strains and the law are evaluated first (as in [`Self::energy`], so the energy is
+    /// the line search's to the last bit); then, edge by edge, the altitude and bending-angle
+    /// derivatives go into the strain Jacobian `J` (6 × 21) and, weighted by the law's
+    /// gradient `w`, straight into the Hessian: `H = JᵀKJ + Σ_s w_s ∂²s + (cross terms of
+    /// τ = hφ)`, the cross terms as one rank-6 product `U Vᵀ + V Uᵀ`.
     pub fn derivatives(
         &self,
         law: &FaceLaw,
         grad: &mut LocalGrad,
-        hess: Option<&mut LocalHess>,
+        mut hess: Option<&mut LocalHess>,
     ) -> Result<f64, DegenerateFace> {
+        let s = self.strains()?;
+        let (energy, w, k_mat) = law.evaluate(&s, hess.is_some())?;
         let q = &self.q;
-        let want_hess = hess.is_some();
-        // Jacobian of s (6 × 21) and the pieces needed for the Hessian of each τ.
         let mut jac = SMatrix::<f64, 6, 21>::zeros();
-        let mut s = [0.0; 6];
-        let mut tau = [0.0; 3];
-        // Per edge: 13-vector ordering [a, b, c, d, θ] → local index.
-        let mut tau_grad = [SVector::<f64, 13>::zeros(); 3];
-        let mut tau_hess = [SMatrix::<f64, 13, 13>::zeros(); 3];
-        let mut maps = [[0usize; 13]; 3];
+        // Columns j: `2(w_{B,j+1} + w_{B,j+2}) ∇h_j` and `∇φ_j` (local indices).
+        let mut u = SMatrix::<f64, 21, 3>::zeros();
+        let mut v = SMatrix::<f64, 21, 3>::zeros();
+        if let Some(h) = hess.as_deref_mut() {
+            h.as_mut_slice().fill(0.0);
+        }
         for j in 0..3 {
             let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
             let (a, b, c) = (&q[ja], &q[jb], &q[jc]);
             let e = b - a;
-            s[j] = e.norm_squared();
             for k in 0..3 {
                 jac[(j, 3 * jb + k)] = 2.0 * e[k];
                 jac[(j, 3 * ja + k)] = -2.0 * e[k];
             }
-            let map = &mut maps[j];
-            for k in 0..3 {
-                map[k] = 3 * ja + k;
-                map[3 + k] = 3 * jb + k;
-                map[6 + k] = 3 * jc + k;
-                map[9 + k] = 9 + 3 * j + k;
-            }
-            map[12] = 18 + j;
-            // Altitude of c over edge ab: ordering [c, a, b] → 13-ordering [6..9, 0..3, 3..6].
+            // Local offsets of the points a, b, c, d (the dihedral's ordering) and c, a, b
+            // (the altitude's).
+            let off = [3 * ja, 3 * jb, 3 * jc, 9 + 3 * j];
+            let alt_off = [3 * jc, 3 * ja, 3 * jb];
             let alt = altitude(c, a, b).ok_or(DegenerateFace)?;
-            let alt_map = [6usize, 7, 8, 0, 1, 2, 3, 4, 5];
-            let mut gh = SVector::<f64, 13>::zeros();
-            for r in 0..9 {
-                gh[alt_map[r]] = alt.grad[r];
-            }
-            // Bending angle and its derivatives, ordering [a, b, c, d] = 13-ordering 0..12.
-            let mut gphi = SVector::<f64, 13>::zeros();
-            let mut delta = 0.0;
             let dih = match &self.d[j] {
-                Some(d) => {
-                    let dh = dihedral(a, b, c, d).ok_or(DegenerateFace)?;
-                    delta = dh.value;
-                    for r in 0..12 {
-                        gphi[r] = 0.5 * dh.grad[r];
-                    }
-                    Some(dh)
-                }
+                Some(d) => Some(dihedral(a, b, c, d).ok_or(DegenerateFace)?),
                 None => None,
             };
-            gphi[12] = self.sign[j];
+            let mut gh = SVector::<f64, 21>::zeros();
+            for (blk, &o) in alt_off.iter().enumerate() {
+                gh.fixed_rows_mut::<3>(o)
+                    .copy_from(&alt.grad.fixed_rows::<3>(3 * blk));
+            }
+            let mut gphi = SVector::<f64, 21>::zeros();
+            let mut delta = 0.0;
+            if let Some(dh) = &dih {
+                delta = dh.value;
+                for (blk, &o) in off.iter().enumerate() {
+                    gphi.fixed_rows_mut::<3>(o)
+                        .copy_from(&(dh.grad.fixed_rows::<3>(3 * blk) * 0.5));
+                }
+            }
+            gphi[18 + j] = self.sign[j];
             let phi = 0.5 * delta + self.sign[j] * self.theta[j];
             let h = alt.value;
-            tau[j] = h * phi;
-            tau_grad[j] = gh * phi + gphi * h;
-            if want_hess {
-                let th = &mut tau_hess[j];
-                for r in 0..9 {
-                    for cidx in 0..9 {
-                        th[(alt_map[r], alt_map[cidx])] += phi * alt.hess[(r, cidx)];
+            // ∇τ_j; τ_j enters B_{j+1} and B_{j+2} with factor 2.
+            let tau_grad = gh * (2.0 * phi) + gphi * (2.0 * h);
+            for i in [(j + 1) % 3, (j + 2) % 3] {
+                let mut row = jac.row_mut(3 + i);
+                row += tau_grad.transpose();
+            }
+            if let Some(hm) = hess.as_deref_mut() {
+                let cj = 2.0 * (w[3 + (j + 1) % 3] + w[3 + (j + 2) % 3]);
+                let fa = cj * phi;
+                for (bi, &ri) in alt_off.iter().enumerate() {
+                    for (bj, &rj) in alt_off.iter().enumerate() {
+                        let mut blk = hm.fixed_view_mut::<3, 3>(ri, rj);
+                        blk += alt.hess.fixed_view::<3, 3>(3 * bi, 3 * bj) * fa;
                     }
                 }
                 if let Some(dh) = &dih {
-                    let f = 0.5 * h;
-                    for r in 0..12 {
-                        for cidx in 0..12 {
-                            th[(r, cidx)] += f * dh.hess[(r, cidx)];
+                    let fd = cj * 0.5 * h;
+                    for (bi, &ri) in off.iter().enumerate() {
+                        for (bj, &rj) in off.iter().enumerate() {
+                            // The (c, d) blocks of the bending angle's Hessian are zero.
+                            if bi + bj == 5 && bi.min(bj) == 2 {
+                                continue;
+                            }
+                            let mut blk = hm.fixed_view_mut::<3, 3>(ri, rj);
+                            blk += dh.hess.fixed_view::<3, 3>(3 * bi, 3 * bj) * fd;
                         }
                     }
                 }
-                let cross = gh * gphi.transpose();
-                *th += cross + cross.transpose();
+                u.set_column(j, &(gh * cj));
+                v.set_column(j, &gphi);
             }
         }
-        for i in 0..3 {
-            let (j1, j2) = ((i + 1) % 3, (i + 2) % 3);
-            s[3 + i] = 2.0 * (tau[j1] + tau[j2]);
-            for jj in [j1, j2] {
-                for r in 0..13 {
-                    jac[(3 + i, maps[jj][r])] += 2.0 * tau_grad[jj][r];
-                }
-            }
-        }
-        if !s.iter().all(|v| v.is_finite()) {
-            return Err(DegenerateFace);
-        }
-        let (energy, w, k_mat) = law.evaluate(&s, want_hess)?;
         let wv = SVector::<f64, 6>::from_column_slice(&w);
         *grad = jac.transpose() * wv;
-        if let (Some(hess), Some(k_mat)) = (hess, k_mat) {
+        if let (Some(hm), Some(k_mat)) = (hess, k_mat) {
             let kmat = SMatrix::<f64, 6, 6>::from_fn(|r, c| k_mat[r][c]);
             let kj = kmat * jac;
-            *hess = jac.transpose() * kj;
+            hm.gemm_tr(1.0, &jac, &kj, 1.0);
+            hm.gemm_tr(1.0, &u.transpose(), &v.transpose(), 1.0);
+            hm.gemm_tr(1.0, &v.transpose(), &u.transpose(), 1.0);
             // Edge-length terms: ∂²|E_j|² = 2 [[I, −I], [−I, I]] on (a, b).
             for j in 0..3 {
                 let (ja, jb) = ((j + 1) % 3, (j + 2) % 3);
                 let f = 2.0 * w[j];
                 for k in 0..3 {
                     let (ia, ib) = (3 * ja + k, 3 * jb + k);
-                    hess[(ia, ia)] += f;
-                    hess[(ib, ib)] += f;
-                    hess[(ia, ib)] -= f;
-                    hess[(ib, ia)] -= f;
-                }
-            }
-            // τ terms: τ_j enters B_{j+1} and B_{j+2} with factor 2.
-            for j in 0..3 {
-                let cj = 2.0 * (w[3 + (j + 1) % 3] + w[3 + (j + 2) % 3]);
-                let map = &maps[j];
-                let th = &tau_hess[j];
-                for r in 0..13 {
-                    for c in 0..13 {
-                        hess[(map[r], map[c])] += cj * th[(r, c)];
-                    }
+                    hm[(ia, ia)] += f;
+                    hm[(ib, ib)] += f;
+                    hm[(ia, ib)] -= f;
+                    hm[(ib, ia)] -= f;
                 }
             }
         }

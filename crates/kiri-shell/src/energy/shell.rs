@@ -247,3 +247,41 @@ impl Default for FaceEval {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// Time per face of the gradient + Hessian evaluation (one thread), on the small cut
+    /// scene bent into a bowl: `cargo test --release -p kiri-shell bench_face_derivatives --
+    /// --ignored --nocapture`.
+    #[test]
+    #[ignore = "micro-benchmark; run in release with --ignored --nocapture"]
+    fn bench_face_derivatives() {
+        use std::time::Instant;
+        let (_, shell) = crate::solve::sparse_pattern::tests::small_cut_scene();
+        let mut x = shell.flat_state();
+        for v in 0..shell.n_vertices() {
+            let (px, py) = (x[3 * v], x[3 * v + 1]);
+            x[3 * v + 2] = 0.03 * (px * px + 0.5 * py * py) + 0.01 * (px * py).sin();
+        }
+        let mut grad = vec![0.0; shell.n_dofs()];
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let mut acc = 0.0;
+        let reps = 4000;
+        let t = Instant::now();
+        pool.install(|| {
+            for _ in 0..reps {
+                let mut sink = |_: usize, h: &super::LocalHess| acc += h[(3, 5)];
+                shell.evaluate(&x, &mut grad, Some(&mut sink)).unwrap();
+            }
+        });
+        let per_face = t.elapsed().as_secs_f64() / (reps * shell.faces.len()) as f64;
+        println!(
+            "face energy + gradient + Hessian: {:.2} µs/face ({} faces, checksum {acc:.6e})",
+            per_face * 1e6,
+            shell.faces.len()
+        );
+    }
+}

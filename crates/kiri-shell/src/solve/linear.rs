@@ -78,7 +78,9 @@ impl LdltSolver {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
         };
+        let t_amd = std::time::Instant::now();
         let (forward, inverse) = node_amd_ordering(&pattern.nodes)?;
+        let amd_s = t_amd.elapsed().as_secs_f64();
         let perm = PermRef::new_checked(&forward, &inverse, n);
         let symbolic =
             factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Custom(perm), params)
@@ -92,7 +94,7 @@ impl LdltSolver {
         let l_values = vec![0.0; symbolic.len_val()];
         if std::env::var_os("KIRI_DEBUG").is_some() {
             eprintln!(
-                "LDLT: n = {n}, nnz(A) = {}, factor values = {}",
+                "LDLT: n = {n}, nnz(A) = {}, factor values = {}, node AMD {amd_s:.3} s",
                 pattern.nnz(),
                 symbolic.len_val()
             );

@@ -5,5 +5,6 @@ pub mod continuation;
 pub mod eigen;
 pub mod linear;
 pub mod newton;
+pub mod pcg;
 pub mod rigid;
 pub mod sparse_pattern;

@@ -9,6 +9,7 @@
 use std::time::Instant;
 
 use super::linear::{Inertia, LdltSolver, LinearError};
+use super::pcg::{pcg, PcgOutcome};
 use super::sparse_pattern::SparsePattern;
 use crate::energy::shell::{Shell, ShellError, NO_DOF};
 
@@ -16,10 +17,14 @@ use crate::energy::shell::{Shell, ShellError, NO_DOF};
 /// magnitude of the per-face gradient contributions (the round-off level of the gradient).
 pub const ROUNDOFF_FACTOR: f64 = 1000.0;
 
-/// A full Newton step that reduced the residual by at least this factor starts chord steps.
-pub const CHORD_ENTRY: f64 = 0.1;
-/// A chord step must reduce the residual by at least this factor to be kept up.
-pub const CHORD_CONTRACTION: f64 = 0.25;
+/// Relative residual to which PCG solves an inexact Newton step.
+pub const PCG_FORCING: f64 = 1e-3;
+/// A full Newton step must have reduced the residual by this factor for its factorization
+/// to precondition the next step.
+pub const PCG_ENTRY: f64 = 0.1;
+/// A PCG step must reduce the residual by at least this factor for the next step to reuse
+/// the same preconditioner.
+pub const PCG_CONTRACTION: f64 = 0.25;
 
 /// Settings of the Newton solver (defaults in brackets).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -37,6 +42,9 @@ pub struct NewtonSettings {
     /// [`super::rigid::remove_rigid_component`]) [true]. Applies only when the pinned DOFs
     /// are the six rigid pins.
     pub rigid_free_steps: bool,
+    /// Most PCG iterations of an inexact Newton step preconditioned by the last
+    /// factorization (see [`NewtonSolver::solve`]); 0 refactorizes at every iteration [8].
+    pub max_pcg_iterations: usize,
 }
 
 impl Default for NewtonSettings {
@@ -47,6 +55,7 @@ impl Default for NewtonSettings {
             max_backtracks: 40,
             armijo: 1e-4,
             rigid_free_steps: true,
+            max_pcg_iterations: 8,
         }
     }
 }
@@ -58,7 +67,7 @@ pub struct NewtonTimings {
     pub assembly_s: f64,
     /// Numeric factorizations (including shifted retries).
     pub factorization_s: f64,
-    /// Triangular solves.
+    /// Triangular solves, including the PCG iterations (a solve and a product each).
     pub solve_s: f64,
     /// Energy evaluations in the line search.
     pub line_search_s: f64,
@@ -79,8 +88,10 @@ impl NewtonTimings {
 pub struct NewtonReport {
     /// Newton iterations taken.
     pub iterations: usize,
-    /// Factorizations performed (≥ iterations + 1 with shifted retries).
+    /// Factorizations performed (shifted retries included; the final, certifying one too).
     pub factorizations: usize,
+    /// Iterations whose step came from PCG on a held factorization (no new factorization).
+    pub pcg_steps: usize,
     /// Final free-DOF gradient norm.
     pub residual: f64,
     /// Reference gradient norm the tolerance is relative to.
@@ -351,11 +362,13 @@ impl NewtonSolver {
     /// Minimizes the energy from `x` (updated in place) to `|g| ≤ rel_tol·g_ref`
     /// (`g_ref = None`: the initial residual).
     ///
-    /// Once a full, unshifted Newton step has contracted the residual by `CHORD_ENTRY`, the
-    /// following iterations reuse that factorization (chord steps: gradient only, one
-    /// triangular solve) as long as each contracts the residual by `CHORD_CONTRACTION`; a
-    /// chord step that does not is replaced by a full Newton step from the same point. The
-    /// inertia reported is always that of the Hessian assembled at the solution.
+    /// After a full Newton step (a new factorization, shifted until positive definite), the
+    /// following iterations solve the Newton system inexactly by PCG preconditioned with that
+    /// factorization (at most `max_pcg_iterations`, to a relative residual `PCG_FORCING`, or
+    /// the tenth of what the tolerance needs when that is looser), as long as PCG converges
+    /// and the residual contracts by `PCG_CONTRACTION` per step; otherwise the Hessian at the
+    /// current point is factorized. The inertia reported is always that of a factorization
+    /// of the Hessian assembled at the solution.
     pub fn solve(
         &mut self,
         shell: &Shell,
@@ -369,16 +382,16 @@ impl NewtonSolver {
         let mut step = vec![0.0; self.n_free()];
         let mut reference = g_ref;
         let mut iteration = 0;
-        let mut chord = false;
+        // The held factorization may precondition the next step.
+        let mut preconditioner = false;
+        let mut last_was_pcg = false;
+        let mut last_alpha = 0.0;
+        let mut pcg_steps = 0;
         let mut previous = f64::INFINITY;
+        let debug = std::env::var_os("KIRI_DEBUG").is_some();
         loop {
             let t0 = Instant::now();
-            let mut have_hessian = !chord;
-            let mut energy = if chord {
-                shell.evaluate_with_magnitude(x, &mut self.grad, Some(&mut self.grad_abs), None)?
-            } else {
-                self.assemble(shell, x)?
-            };
+            let energy = self.assemble(shell, x)?;
             timings.assembly_s += t0.elapsed().as_secs_f64();
             let residual = self.free_norm();
             if !residual.is_finite() {
@@ -386,20 +399,15 @@ impl NewtonSolver {
             }
             let g_ref = *reference.get_or_insert(residual);
             let target = (s.rel_tol * g_ref).max(self.residual_floor());
-            if chord && residual > CHORD_CONTRACTION * previous && residual > target {
-                chord = false;
-            }
             if residual <= target {
                 let t1 = Instant::now();
-                if !have_hessian {
-                    energy = self.assemble(shell, x)?;
-                }
                 let inertia = self.inertia_of_current();
                 timings.factorization_s += t1.elapsed().as_secs_f64();
                 factorizations += 1;
                 return Ok(NewtonReport {
                     iterations: iteration,
                     factorizations,
+                    pcg_steps,
                     residual,
                     residual_reference: g_ref,
                     energy,
@@ -414,27 +422,44 @@ impl NewtonSolver {
                     target,
                 });
             }
-            let mut accepted = None;
-            if chord {
-                accepted = self.direction_and_search(
-                    shell,
-                    x,
-                    energy,
-                    &mut step,
-                    &mut trial,
-                    &mut timings,
-                    1,
-                )?;
+            // Reuse the last factorization only while the steps are in the regime where the
+            // model is accurate: the full step that made it, taken whole and unshifted,
+            // contracted the residual by `PCG_ENTRY`; a PCG step by `PCG_CONTRACTION`.
+            if preconditioner {
+                preconditioner = if last_was_pcg {
+                    residual <= PCG_CONTRACTION * previous
+                } else {
+                    last_alpha == 1.0 && self.last_shift == 0.0 && residual <= PCG_ENTRY * previous
+                };
             }
-            let mut full_step = false;
-            if accepted.is_none() {
-                if !have_hessian {
-                    let t = Instant::now();
-                    self.assemble(shell, x)?;
-                    have_hessian = true;
-                    timings.assembly_s += t.elapsed().as_secs_f64();
+            let mut accepted = None;
+            let mut pcg_iterations = None;
+            if preconditioner && s.max_pcg_iterations > 0 {
+                let tol = PCG_FORCING.max(0.1 * target / residual);
+                let t2 = Instant::now();
+                let outcome = self.pcg_direction(&mut step, tol, s.max_pcg_iterations);
+                timings.solve_s += t2.elapsed().as_secs_f64();
+                if let PcgOutcome::Converged { iterations } = outcome {
+                    pcg_iterations = Some(iterations);
+                    accepted = self.search_along(
+                        shell,
+                        x,
+                        energy,
+                        &mut step,
+                        &mut trial,
+                        &mut timings,
+                        s.max_backtracks,
+                    )?;
                 }
-                debug_assert!(have_hessian);
+                if debug {
+                    eprintln!(
+                        "newton {iteration}: PCG {outcome:?} in {:.3} s",
+                        t2.elapsed().as_secs_f64()
+                    );
+                }
+            }
+            let full_step = accepted.is_none();
+            if full_step {
                 accepted = self.full_newton_step(
                     shell,
                     x,
@@ -445,36 +470,50 @@ impl NewtonSolver {
                     &mut factorizations,
                     &s,
                 )?;
-                full_step = true;
                 if accepted.is_none() {
                     return Err(NewtonError::LineSearch {
                         iteration,
                         residual,
                     });
                 }
+                preconditioner = true;
+            } else if pcg_iterations.is_some_and(|k| 2 * k > s.max_pcg_iterations) {
+                // The preconditioner is wearing out: factorize at the next iteration.
+                preconditioner = false;
             }
+            last_was_pcg = !full_step;
+            pcg_steps += usize::from(last_was_pcg);
             let alpha = accepted.unwrap_or(0.0);
-            if std::env::var_os("KIRI_DEBUG").is_some() {
+            last_alpha = alpha;
+            if debug {
+                let kind = match pcg_iterations.filter(|_| !full_step) {
+                    Some(k) => format!("PCG ({k} it.)"),
+                    None => "full".to_string(),
+                };
                 eprintln!(
-                    "newton {iteration}: E = {energy:.12e}, |g| = {residual:.3e}, {} step, α = {alpha}, shift = {:.2e}",
-                    if full_step { "full" } else { "chord" },
+                    "newton {iteration}: E = {energy:.12e}, |g| = {residual:.3e} (target {target:.1e}), {kind} step, α = {alpha}, shift = {:.2e}",
                     self.last_shift
                 );
-            }
-            if full_step {
-                // Enter the chord phase after an unshifted unit step in the quadratic regime,
-                // judged by the contraction into this iterate (none is measured at the first:
-                // chord steps after the first step from a guess contracted 0.54 on the 8k disc,
-                // and dropping them saves one chord step and one iteration there).
-                chord = iteration > 0
-                    && alpha == 1.0
-                    && self.last_shift == 0.0
-                    && residual <= CHORD_ENTRY * previous;
             }
             previous = residual;
             x.copy_from_slice(&trial);
             iteration += 1;
         }
+    }
+
+    /// The inexact Newton direction `step ≈ −H⁻¹g` by PCG on the assembled Hessian,
+    /// preconditioned by the held factorization.
+    fn pcg_direction(&mut self, step: &mut [f64], tol: f64, max_iterations: usize) -> PcgOutcome {
+        let rhs: Vec<f64> = self.free_dofs.iter().map(|&g| -self.grad[g]).collect();
+        let (pattern, values, ldlt) = (&self.pattern, &self.values, &mut self.ldlt);
+        pcg(
+            &rhs,
+            step,
+            tol,
+            max_iterations,
+            |v, out| super::eigen::sym_matvec(pattern, values, v, out),
+            |v| ldlt.solve_in_place(v).is_ok(),
+        )
     }
 
     /// Factorizes the assembled Hessian (shifted until positive definite), then
@@ -514,6 +553,9 @@ impl NewtonSolver {
             }
             self.last_shift = shift;
             timings.factorization_s += t1.elapsed().as_secs_f64();
+            if std::env::var_os("KIRI_DEBUG").is_some() {
+                eprintln!("factorization(s) {:.3} s", t1.elapsed().as_secs_f64());
+            }
             min_shift = (shift * 16.0).max(1e-3);
             if let Some(alpha) =
                 self.direction_and_search(shell, x, energy, step, trial, timings, s.max_backtracks)?
@@ -544,6 +586,23 @@ impl NewtonSolver {
         }
         self.ldlt.solve_in_place(step)?;
         timings.solve_s += t2.elapsed().as_secs_f64();
+        self.search_along(shell, x, energy, step, trial, timings, max_backtracks)
+    }
+
+    /// Backtracks along the free-DOF `step` (at most `max_backtracks` halvings) until the
+    /// Armijo condition holds; `trial` receives the accepted point. `None` if the step is
+    /// not a descent direction or no length is accepted.
+    #[allow(clippy::too_many_arguments)]
+    fn search_along(
+        &mut self,
+        shell: &Shell,
+        x: &[f64],
+        energy: f64,
+        step: &mut [f64],
+        trial: &mut [f64],
+        timings: &mut NewtonTimings,
+        max_backtracks: usize,
+    ) -> Result<Option<f64>, NewtonError> {
         let t3 = Instant::now();
         let nv = shell.n_vertices();
         let mut accepted = None;
@@ -666,6 +725,7 @@ impl NewtonSolver {
                 return Ok(NewtonReport {
                     iterations: iteration,
                     factorizations: iteration + 1,
+                    pcg_steps: 0,
                     residual,
                     residual_reference: g_ref,
                     energy,
