@@ -213,3 +213,63 @@ fn flat_reference_is_stress_free_at_rest() {
         );
     }
 }
+
+/// The director-only assembly (relaxing the angles with the positions held) is the full
+/// assembly's restriction to the angles: same energy, the same gradient entries at the
+/// angles, and per face the same 3×3 angle block of the local Hessian, on random curved
+/// states of every layer-law variant (to round-off: both come from the same strains).
+#[test]
+fn director_assembly_is_the_angle_block_of_the_full_one() {
+    let mut rng = Rng::new(0xd1ec_7025);
+    for (scene, t) in scenes() {
+        let shell = scene.shell_at(t).unwrap();
+        let x = random_state(&shell, &mut rng, 0.05, 0.05);
+        let n = shell.n_dofs();
+        let nv3 = 3 * shell.n_vertices();
+        let mut full_blocks = Vec::new();
+        let mut g_full = vec![0.0; n];
+        let mut sink = |_: usize, h: &LocalHess| {
+            full_blocks.push(std::array::from_fn::<_, 3, _>(|a| {
+                std::array::from_fn::<_, 3, _>(|b| h[(18 + a, 18 + b)])
+            }))
+        };
+        let e_full = shell.evaluate(&x, &mut g_full, Some(&mut sink)).unwrap();
+        let (mut g_dir, mut g_abs) = (vec![0.0; n], vec![0.0; n]);
+        let mut dir_blocks = Vec::new();
+        let e_dir = shell
+            .evaluate_directors(&x, &mut g_dir, &mut g_abs, &mut |_, h| dir_blocks.push(*h))
+            .unwrap();
+        assert!(
+            (e_full - e_dir).abs() <= 1e-12 * e_full.abs(),
+            "{e_full} vs {e_dir}"
+        );
+        let g_scale = g_full.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for k in nv3..n {
+            assert!(
+                (g_full[k] - g_dir[k]).abs() <= 1e-10 * g_scale,
+                "angle gradient {k}: {} vs {}",
+                g_full[k],
+                g_dir[k]
+            );
+        }
+        assert!(g_dir[..nv3].iter().all(|&v| v == 0.0));
+        assert_eq!(full_blocks.len(), dir_blocks.len());
+        for (f, (a, b)) in full_blocks.iter().zip(&dir_blocks).enumerate() {
+            let scale = a
+                .iter()
+                .flatten()
+                .fold(0.0f64, |m, v| m.max(v.abs()))
+                .max(1e-300);
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!(
+                        (a[i][j] - b[i][j]).abs() <= 1e-10 * scale,
+                        "face {f} block ({i}, {j}): {} vs {}",
+                        a[i][j],
+                        b[i][j]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -35,6 +35,9 @@ use crate::geometry::{altitude, dihedral, dihedral_angle};
 pub type LocalGrad = SVector<f64, 21>;
 /// Local Hessian (21×21) of a face energy.
 pub type LocalHess = SMatrix<f64, 21, 21>;
+/// A face's energy (kPa·mm³) with its gradient (kPa·mm³/rad) and Hessian (kPa·mm³/rad²)
+/// in its three director angles.
+pub type DirectorDerivatives = (f64, [f64; 3], [[f64; 3]; 3]);
 
 /// Geometry of one face's stencil at the current state.
 #[derive(Clone, Copy, Debug)]
@@ -87,6 +90,41 @@ impl FaceState {
     /// Face energy (kPa·mm³).
     pub fn energy(&self, law: &FaceLaw) -> Result<f64, DegenerateFace> {
         law.energy(&self.strains()?)
+    }
+
+    /// Face energy with its gradient and Hessian in the face's three director angles only
+    /// (positions held). The bending strains are linear in the angles,
+    /// `∂B_i/∂θ_j = 2 h_j σ_j` for `j ≠ i`, so the Hessian is exactly `J_θᵀ K J_θ`: no
+    /// geometric derivatives are needed.
+    pub fn director_derivatives(
+        &self,
+        law: &FaceLaw,
+    ) -> Result<DirectorDerivatives, DegenerateFace> {
+        let s = self.strains()?;
+        let (energy, w, k_mat) = law.evaluate(&s, true)?;
+        let k_mat = k_mat.ok_or(DegenerateFace)?;
+        let q = &self.q;
+        let twice_area = (q[1] - q[0]).cross(&(q[2] - q[0])).norm();
+        // d[j] = ∂τ_j/∂θ_j; J[i][j] = ∂B_i/∂θ_j.
+        let d: [f64; 3] = std::array::from_fn(|j| {
+            let l = (q[(j + 2) % 3] - q[(j + 1) % 3]).norm();
+            twice_area / l * self.sign[j]
+        });
+        let jac: [[f64; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 0.0 } else { 2.0 * d[j] }));
+        let grad = std::array::from_fn(|j| (0..3).map(|i| w[3 + i] * jac[i][j]).sum());
+        let hess = std::array::from_fn(|a| {
+            std::array::from_fn(|b| {
+                let mut v = 0.0;
+                for i in 0..3 {
+                    for m in 0..3 {
+                        v += jac[i][a] * k_mat[3 + i][3 + m] * jac[m][b];
+                    }
+                }
+                v
+            })
+        });
+        Ok((energy, grad, hess))
     }
 
     /// Face energy, local gradient and (if `hess` is given) local Hessian.

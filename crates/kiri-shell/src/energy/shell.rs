@@ -229,6 +229,39 @@ impl Shell {
         }
         Ok(energy)
     }
+
+    /// Energy with its gradient in the director angles only (`grad` has length `n_dofs`;
+    /// position entries are set to zero) and every face's 3×3 director Hessian handed to
+    /// `hess_sink(face, &local)` in face order; `grad_abs` as in
+    /// [`Shell::evaluate_with_magnitude`]. For relaxing the angles with the positions held.
+    pub fn evaluate_directors(
+        &self,
+        x: &[f64],
+        grad: &mut [f64],
+        grad_abs: &mut [f64],
+        hess_sink: &mut dyn FnMut(usize, &[[f64; 3]; 3]),
+    ) -> Result<f64, ShellError> {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        grad_abs.iter_mut().for_each(|g| *g = 0.0);
+        let per_face: Vec<_> = (0..self.faces.len())
+            .into_par_iter()
+            .with_min_len(BLOCK)
+            .map(|f| self.face_state(x, f).director_derivatives(&self.quads[f]))
+            .collect();
+        let nv3 = 3 * self.n_vertices();
+        let mut energy = 0.0;
+        for (f, r) in per_face.into_iter().enumerate() {
+            let (e, g, h) = r.map_err(|_| ShellError::Degenerate { face: f })?;
+            energy += e;
+            for j in 0..3 {
+                let dof = nv3 + self.face_edges[f][j];
+                grad[dof] += g[j];
+                grad_abs[dof] += g[j].abs();
+            }
+            hess_sink(f, &h);
+        }
+        Ok(energy)
+    }
 }
 
 /// Reusable buffer for one face's evaluation.

@@ -160,6 +160,8 @@ pub struct NewtonSolver {
     /// The rigid pins and their DOFs when steps are made rigid-free (six rigid pins and
     /// the setting on), else `None`.
     regauge: Option<(super::rigid::PinSet, [usize; 6])>,
+    /// Every position is pinned: assemble the director-angle derivatives only.
+    directors_only: bool,
 }
 
 impl NewtonSolver {
@@ -197,6 +199,8 @@ impl NewtonSolver {
             );
         }
         let settings_regauge = settings.rigid_free_steps;
+        let nv3 = 3 * shell.n_vertices();
+        let directors_only = free_dofs.iter().all(|&g| g >= nv3);
         let values = vec![0.0; pattern.nnz()];
         Ok(NewtonSolver {
             settings,
@@ -209,6 +213,7 @@ impl NewtonSolver {
             grad_abs: vec![0.0; n],
             last_shift: 0.0,
             full_step: vec![0.0; n],
+            directors_only,
             regauge: super::rigid::PinSet::from_pins(pinned)
                 .filter(|_| settings_regauge)
                 .map(|p| {
@@ -246,6 +251,14 @@ impl NewtonSolver {
         self.values.iter_mut().for_each(|v| *v = 0.0);
         let pattern = &self.pattern;
         let values = &mut self.values;
+        if self.directors_only {
+            // The director block needs no geometric derivatives (see
+            // `FaceState::director_derivatives`).
+            let mut sink = |f: usize, h: &[[f64; 3]; 3]| {
+                pattern.scatter_face_directors(f, h, values);
+            };
+            return shell.evaluate_directors(x, &mut self.grad, &mut self.grad_abs, &mut sink);
+        }
         let mut sink = |f: usize, h: &crate::energy::midedge_face::LocalHess| {
             pattern.scatter_face(f, h.as_slice(), values);
         };
