@@ -3,8 +3,11 @@
 //! Each iteration: assemble the gradient and the Hessian (sparse, pattern fixed), factorize
 //! with LDLᵀ reusing the symbolic analysis, read the inertia; if the Hessian is not positive
 //! definite, shift it (`H + μI`, μ grown until the inertia is positive) so the step is a
-//! descent direction; backtracking (Armijo) line search on the energy. Converged when
-//! `|g| ≤ rel_tol · g_ref` on the free DOFs.
+//! descent direction; backtracking (Armijo) line search on the energy. Near the solution the
+//! factorization is reused: the Newton system is solved by PCG (see [`super::pcg`]) with the
+//! held factorization as preconditioner, which costs a few triangular solves instead of a new
+//! factorization. Converged when `|g| ≤ rel_tol · g_ref` on the free DOFs; the inertia
+//! reported is always from a factorization at the solution.
 
 use std::time::Instant;
 
@@ -530,7 +533,7 @@ impl NewtonSolver {
     }
 
     /// Factorizes the assembled Hessian (shifted until positive definite), then
-    /// [`Self::direction_and_search`]; on a failed line search retries with a larger shift
+    /// [`Self::search_along`] along the Newton step `−H⁻¹g`; on a failed line search retries with a larger shift
     /// (a shorter, more gradient-like step). Returns the accepted step length.
     #[allow(clippy::too_many_arguments)]
     fn full_newton_step(
@@ -570,36 +573,19 @@ impl NewtonSolver {
                 eprintln!("factorization(s) {:.3} s", t1.elapsed().as_secs_f64());
             }
             min_shift = (shift * 16.0).max(1e-3);
+            let t2 = Instant::now();
+            for (k, &g) in self.free_dofs.iter().enumerate() {
+                step[k] = -self.grad[g];
+            }
+            self.ldlt.solve_in_place(step)?;
+            timings.solve_s += t2.elapsed().as_secs_f64();
             if let Some(alpha) =
-                self.direction_and_search(shell, x, energy, step, trial, timings, s.max_backtracks)?
+                self.search_along(shell, x, energy, step, trial, timings, s.max_backtracks)?
             {
                 return Ok(Some(alpha));
             }
         }
         Ok(None)
-    }
-
-    /// Solves for the step `−H⁻¹g` with the held factorization and backtracks (at most
-    /// `max_backtracks` halvings) until the Armijo condition holds; `trial` receives the
-    /// accepted point. `None` if the step is not a descent direction or no length is accepted.
-    #[allow(clippy::too_many_arguments)]
-    fn direction_and_search(
-        &mut self,
-        shell: &Shell,
-        x: &[f64],
-        energy: f64,
-        step: &mut [f64],
-        trial: &mut [f64],
-        timings: &mut NewtonTimings,
-        max_backtracks: usize,
-    ) -> Result<Option<f64>, NewtonError> {
-        let t2 = Instant::now();
-        for (k, &g) in self.free_dofs.iter().enumerate() {
-            step[k] = -self.grad[g];
-        }
-        self.ldlt.solve_in_place(step)?;
-        timings.solve_s += t2.elapsed().as_secs_f64();
-        self.search_along(shell, x, energy, step, trial, timings, max_backtracks)
     }
 
     /// Backtracks along the free-DOF `step` (at most `max_backtracks` halvings) until the
