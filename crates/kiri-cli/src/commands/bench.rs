@@ -100,7 +100,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "Convergence: free-DOF gradient norm ≤ 1e-8 × that of the flat state at the target load (or the \
          round-off floor). \"Newton it.\" and the per-iteration times are on the finest mesh; meshes with \
          ≥ 3000 faces start from a coarser mesh's solution (mesh sequencing), whose levels and iterations \
-         are listed and included in the total time. Uniform-disc rows: the fastest of 3 runs \
+         are listed and included in the total time. \"PCG steps\": Newton iterations solved by \
+         conjugate gradients preconditioned with a held factorization (no new factorization); \
+         their iterations (one triangular solve and one sparse product each) count in \
+         \"solve / it.\". Uniform-disc rows: the fastest of 3 runs \
          (identical work; the spread is load). Kirigami rows: one run each.\n"
     )?;
     writeln!(
