@@ -59,9 +59,16 @@ pub struct DegenerateFace;
 impl FaceState {
     /// The six strain measures `s = (|E₀|², |E₁|², |E₂|², B₀, B₁, B₂)` (mm², mm).
     pub fn strains(&self) -> Result<[f64; 6], DegenerateFace> {
+        self.strains_and_altitudes().map(|(s, _)| s)
+    }
+
+    /// The strain measures and the altitudes `hⱼ` (mm) of each vertex `qⱼ` over its opposite
+    /// edge, which scale the bending strains: `∂τⱼ/∂θⱼ = σⱼ hⱼ`.
+    fn strains_and_altitudes(&self) -> Result<([f64; 6], [f64; 3]), DegenerateFace> {
         let q = &self.q;
         let mut s = [0.0; 6];
         let mut tau = [0.0; 3];
+        let mut altitudes = [0.0; 3];
         let twice_area = (q[1] - q[0]).cross(&(q[2] - q[0])).norm();
         for j in 0..3 {
             let (a, b, c) = (&q[(j + 1) % 3], &q[(j + 2) % 3], &q[j]);
@@ -71,6 +78,7 @@ impl FaceState {
             }
             s[j] = l * l;
             let h = twice_area / l;
+            altitudes[j] = h;
             let delta = match &self.d[j] {
                 Some(d) => dihedral_angle(a, b, c, d).ok_or(DegenerateFace)?,
                 None => 0.0,
@@ -81,7 +89,7 @@ impl FaceState {
             s[3 + i] = 2.0 * (tau[(i + 1) % 3] + tau[(i + 2) % 3]);
         }
         if s.iter().all(|v| v.is_finite()) {
-            Ok(s)
+            Ok((s, altitudes))
         } else {
             Err(DegenerateFace)
         }
@@ -100,16 +108,11 @@ impl FaceState {
         &self,
         law: &FaceLaw,
     ) -> Result<DirectorDerivatives, DegenerateFace> {
-        let s = self.strains()?;
+        let (s, altitudes) = self.strains_and_altitudes()?;
         let (energy, w, k_mat) = law.evaluate(&s, true)?;
         let k_mat = k_mat.ok_or(DegenerateFace)?;
-        let q = &self.q;
-        let twice_area = (q[1] - q[0]).cross(&(q[2] - q[0])).norm();
         // d[j] = ∂τ_j/∂θ_j; J[i][j] = ∂B_i/∂θ_j.
-        let d: [f64; 3] = std::array::from_fn(|j| {
-            let l = (q[(j + 2) % 3] - q[(j + 1) % 3]).norm();
-            twice_area / l * self.sign[j]
-        });
+        let d: [f64; 3] = std::array::from_fn(|j| altitudes[j] * self.sign[j]);
         let jac: [[f64; 3]; 3] =
             std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 0.0 } else { 2.0 * d[j] }));
         let grad = std::array::from_fn(|j| (0..3).map(|i| w[3 + i] * jac[i][j]).sum());

@@ -520,7 +520,8 @@ impl NewtonSolver {
     /// The inexact Newton direction `step ≈ −H⁻¹g` by PCG on the assembled Hessian,
     /// preconditioned by the held factorization.
     fn pcg_direction(&mut self, step: &mut [f64], tol: f64, max_iterations: usize) -> PcgOutcome {
-        let rhs: Vec<f64> = self.free_dofs.iter().map(|&g| -self.grad[g]).collect();
+        let mut rhs = vec![0.0; step.len()];
+        self.negative_free_gradient(&mut rhs);
         let (pattern, values, ldlt) = (&self.pattern, &self.values, &mut self.ldlt);
         pcg(
             &rhs,
@@ -532,9 +533,16 @@ impl NewtonSolver {
         )
     }
 
+    /// `−g` on the free DOFs (the right-hand side of the Newton system) into `out`.
+    fn negative_free_gradient(&self, out: &mut [f64]) {
+        for (o, &g) in out.iter_mut().zip(&self.free_dofs) {
+            *o = -self.grad[g];
+        }
+    }
+
     /// Factorizes the assembled Hessian (shifted until positive definite), then
-    /// [`Self::search_along`] along the Newton step `−H⁻¹g`; on a failed line search retries with a larger shift
-    /// (a shorter, more gradient-like step). Returns the accepted step length.
+    /// [`Self::search_along`] the Newton step `−H⁻¹g`; on a failed line search retries with a
+    /// larger shift (a shorter, more gradient-like step). Returns the accepted step length.
     #[allow(clippy::too_many_arguments)]
     fn full_newton_step(
         &mut self,
@@ -574,9 +582,7 @@ impl NewtonSolver {
             }
             min_shift = (shift * 16.0).max(1e-3);
             let t2 = Instant::now();
-            for (k, &g) in self.free_dofs.iter().enumerate() {
-                step[k] = -self.grad[g];
-            }
+            self.negative_free_gradient(step);
             self.ldlt.solve_in_place(step)?;
             timings.solve_s += t2.elapsed().as_secs_f64();
             if let Some(alpha) =
