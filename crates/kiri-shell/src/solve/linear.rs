@@ -238,6 +238,23 @@ impl LdltSolver {
         out
     }
 
+    /// Multiply-adds of one numeric factorization (Σ over columns of the squared column
+    /// length, diagonal included) and the widest supernode (columns), from the symbolic
+    /// structure: a machine-independent measure of the factorization's cost.
+    pub fn multiply_adds(&self) -> (f64, usize) {
+        let mut flops = 0.0;
+        let mut widest = 0;
+        if let SymbolicCholeskyRaw::Supernodal(sn) = self.symbolic.raw() {
+            for s in 0..sn.n_supernodes() {
+                let cols = sn.supernode_end()[s] - sn.supernode_begin()[s];
+                let rows = cols + sn.col_ptr_for_row_idx()[s + 1] - sn.col_ptr_for_row_idx()[s];
+                widest = widest.max(cols);
+                flops += (0..cols).map(|k| ((rows - k) as f64).powi(2)).sum::<f64>();
+            }
+        }
+        (flops, widest)
+    }
+
     /// Solves `(A + shift·I) x = rhs` in place with the last factorization.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
         let n = rhs.len();
@@ -388,5 +405,65 @@ mod tests {
                 assert_eq!(inverse[d], first + i);
             }
         }
+    }
+
+    /// Time of one numeric factorization (fastest of 5, LDLᵀ and LLᵀ) of the uniform
+    /// disc's Hessian at ~8k faces (edge 0.62 mm) on a bowl near its equilibrium, one
+    /// thread, with its multiply-add count: `cargo test --release -p kiri-shell --lib
+    /// bench_factorization -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "micro-benchmark; run in release with --ignored --nocapture"]
+    fn bench_factorization() {
+        use std::time::Instant;
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../targets/designs/uniform-disc.json"
+        );
+        let mut design: crate::design::Design =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        design.mesh_mut().edge_mm = 0.62;
+        let scene = crate::scene::Scene::new(&design).unwrap();
+        let shell = scene.shell_at(0.025).unwrap();
+        let mut newton =
+            crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
+                .unwrap();
+        let mut x = shell.flat_state();
+        for v in 0..shell.n_vertices() {
+            let (px, py) = (x[3 * v], x[3 * v + 1]);
+            x[3 * v + 2] = 0.008 * (px * px + py * py);
+        }
+        let values = newton.hessian_values(&shell, &x).unwrap().to_vec();
+        let t = Instant::now();
+        let mut solver = LdltSolver::new(&newton.pattern).unwrap();
+        let analysis = t.elapsed().as_secs_f64();
+        let time = |f: &mut dyn FnMut()| {
+            (0..5)
+                .map(|_| {
+                    let t = Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64()
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let ldlt = time(&mut || {
+            solver.factorize(&values, 0.0).unwrap();
+        });
+        let inertia = solver.factorize(&values, 0.0).unwrap();
+        let llt = time(&mut || {
+            solver.try_llt_relative(&values, 0.0, 0.0).unwrap();
+        });
+        let (flops, widest) = solver.multiply_adds();
+        println!(
+            "n = {}, factor values = {}, {:.3} G multiply-adds, widest supernode {widest}, \
+             analysis {:.1} ms: LDLT {:.1} ms, LLT {:.1} ms ({:.1} G multiply-adds/s), \
+             inertia {inertia:?}",
+            solver.n(),
+            solver.symbolic.len_val(),
+            flops * 1e-9,
+            analysis * 1e3,
+            ldlt * 1e3,
+            llt * 1e3,
+            flops * 1e-9 / llt
+        );
     }
 }
