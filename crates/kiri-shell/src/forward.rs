@@ -59,8 +59,9 @@ pub struct SequencingReport {
     pub coarse_faces: usize,
 }
 
-/// Solves the design on a mesh `ratio` times coarser when sequencing is on and this mesh
-/// is big enough for it to pay; `None` otherwise or if the coarse solve fails.
+/// Solves the design on a mesh `ratio` times coarser when sequencing is on, this mesh is
+/// big enough for it to pay and the coarser mesh still resolves the gaps; `None` otherwise
+/// or if the coarse solve fails.
 fn coarse_level(
     design: &Design,
     scene: &Scene,
@@ -70,8 +71,14 @@ fn coarse_level(
     if !seq.enabled || scene.mesh.faces.len() < seq.min_faces || !(seq.ratio > 1.0) {
         return None;
     }
+    let coarse_edge = design.mesh().edge_mm * seq.ratio;
+    if let Some(gap) = design.narrowest_gap_mm() {
+        if coarse_edge > seq.max_edge_per_gap * gap {
+            return None;
+        }
+    }
     let mut coarse = design.clone();
-    coarse.mesh_mut().edge_mm *= seq.ratio;
+    coarse.mesh_mut().edge_mm = coarse_edge;
     let tol = &mut coarse.solver_mut().newton.rel_tol;
     *tol = tol.max(seq.coarse_rel_tol);
     simulate(&coarse, progress).ok()

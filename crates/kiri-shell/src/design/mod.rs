@@ -131,7 +131,8 @@ pub struct SolverSpec {
 pub struct SequencingSettings {
     /// On or off [true].
     pub enabled: bool,
-    /// Only meshes with at least this many faces are sequenced [3000].
+    /// Only meshes with at least this many faces are sequenced [1500]: the coarsest level
+    /// then has about 400 faces or more.
     pub min_faces: usize,
     /// Edge-length ratio between levels [2].
     pub ratio: f64,
@@ -141,16 +142,23 @@ pub struct SequencingSettings {
     /// Relative gradient tolerance of the coarser levels' solves [1e-5]: they only supply a
     /// starting point; the finest level is always solved to the Newton tolerance.
     pub coarse_rel_tol: f64,
+    /// A cut design's coarser level is solved only if its edge length is at most this many
+    /// times the narrowest gap width r̄·R·dθ [2]: coarser, the soft bare strips along the
+    /// gaps are under-resolved and the coarse equilibrium can lie on another branch (paper
+    /// disc on a 0.62 mm mesh: a third level at 2.48 mm, 3.1 gap widths, led the
+    /// neo-Hookean solves at λ = 1.15 and 1.25 to other equilibria).
+    pub max_edge_per_gap: f64,
 }
 
 impl Default for SequencingSettings {
     fn default() -> Self {
         SequencingSettings {
             enabled: true,
-            min_faces: 3000,
+            min_faces: 1500,
             ratio: 2.0,
             relax_directors: true,
             coarse_rel_tol: 1e-5,
+            max_edge_per_gap: 2.0,
         }
     }
 }
@@ -333,6 +341,18 @@ impl Design {
         match self {
             Design::Bilayer(b) => b.material_law = law,
             Design::Uniform(u) => u.material_law = law,
+        }
+    }
+
+    /// Narrowest gap width of the kirigami pattern, r̄·R·dθ (mm, at the gaps' inner ends);
+    /// `None` for uncut and uniform designs.
+    pub fn narrowest_gap_mm(&self) -> Option<f64> {
+        match self {
+            Design::Bilayer(b) => {
+                let dtheta = b.pattern.gap().ok()??;
+                Some(b.pattern.inner_ratio * b.radius_mm * dtheta)
+            }
+            Design::Uniform(_) => None,
         }
     }
 
