@@ -95,16 +95,19 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "Regenerate: `cargo run --release -p kiri-cli -- bench --out results/forward_benchmark.md` \
          (one thread, this machine; numbers vary with load — compare ratios within one run).\n"
     )?;
+    let defaults = kiri_shell::design::SequencingSettings::default();
     writeln!(
         md,
         "Convergence: free-DOF gradient norm ≤ 1e-8 × that of the flat state at the target load (or the \
          round-off floor). \"Newton it.\" and the per-iteration times are on the finest mesh; meshes with \
-         ≥ 3000 faces start from a coarser mesh's solution (mesh sequencing), whose levels and iterations \
-         are listed and included in the total time. \"PCG steps\": Newton iterations solved by \
+         ≥ {} faces start from a coarser mesh's solution (mesh sequencing: recursively, each level {}× \
+         coarser; a cut design's level only while its edge is ≤ {} narrowest gap widths), whose levels \
+         and iterations are listed and included in the total time. \"PCG steps\": Newton iterations solved by \
          conjugate gradients preconditioned with a held factorization (no new factorization); \
          their iterations (one triangular solve and one sparse product each) count in \
          \"solve / it.\". Uniform-disc rows: the fastest of 3 runs \
-         (identical work; the spread is load). Kirigami rows: one run each.\n"
+         (identical work; the spread is load). Kirigami rows: one run each.\n",
+        defaults.min_faces, defaults.ratio, defaults.max_edge_per_gap
     )?;
     writeln!(
         md,
