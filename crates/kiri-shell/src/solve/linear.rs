@@ -452,6 +452,31 @@ mod tests {
         let llt = time(&mut || {
             solver.try_llt_relative(&values, 0.0, 0.0).unwrap();
         });
+        // Single precision, same symbolic structure.
+        let values32: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+        let mut l32 = vec![0f32; solver.symbolic.len_val()];
+        let req = solver
+            .symbolic
+            .factorize_numeric_llt_scratch::<f32>(Par::Seq, Default::default());
+        let mut mem32 = MemBuffer::new(req);
+        let n = solver.n();
+        let sym =
+            SymbolicSparseColMatRef::new_checked(n, n, &solver.col_ptr, None, &solver.row_idx);
+        let llt32 = time(&mut || {
+            solver
+                .symbolic
+                .factorize_numeric_llt(
+                    &mut l32,
+                    SparseColMatRef::new(sym, &values32),
+                    Side::Lower,
+                    LltRegularization::default(),
+                    Par::Seq,
+                    MemStack::new(&mut mem32),
+                    Default::default(),
+                )
+                .unwrap();
+        });
+        println!("LLT in f32: {:.1} ms", llt32 * 1e3);
         let (flops, widest) = solver.multiply_adds();
         println!(
             "n = {}, factor values = {}, {:.3} G multiply-adds, widest supernode {widest}, \
