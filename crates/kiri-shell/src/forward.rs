@@ -410,3 +410,30 @@ pub struct Summary {
     /// Units of every field.
     pub units: &'static str,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cut design is sequenced only while the coarser mesh's edge is at most
+    /// `max_edge_per_gap` narrowest gap widths (here r̄·R·dθ = 0.4 · 6 · 0.4 = 0.96 mm and a
+    /// 1 mm coarse edge), and the rule applies at every level of the recursion.
+    #[test]
+    fn coarse_levels_stop_where_the_gaps_are_unresolved() {
+        let mut design: Design = serde_json::from_str(
+            r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.1,
+                "pattern":{"n_c":4,"gap_rad":0.4,"inner_ratio":0.4},"mesh":{"edge_mm":0.5},
+                "solver":{"sequencing":{"min_faces":0}}}"#,
+        )
+        .unwrap();
+        assert!((design.narrowest_gap_mm().unwrap() - 0.96).abs() < 1e-12);
+        let scene = Scene::new(&design).unwrap();
+        design.solver_mut().sequencing.max_edge_per_gap = 1.0;
+        assert!(coarse_level(&design, &scene, &mut |_| {}).is_none());
+        design.solver_mut().sequencing.max_edge_per_gap = 2.0;
+        let coarse = coarse_level(&design, &scene, &mut |_| {}).expect("1 mm ≤ 1.92 mm");
+        assert!((coarse.scene.design.mesh().edge_mm - 1.0).abs() < 1e-12);
+        // One level only: the next (2 mm) exceeds two gap widths.
+        assert!(coarse.sequencing.is_none());
+    }
+}

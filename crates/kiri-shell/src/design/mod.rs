@@ -425,6 +425,32 @@ impl Design {
 mod tests {
     use super::*;
 
+    /// r̄·R·dθ for a cut disc, from dθ or from α; none for uncut or uniform designs.
+    #[test]
+    fn narrowest_gap_is_the_inner_arc_of_a_gap() {
+        let cut = |pattern: &str| -> Design {
+            serde_json::from_str(&format!(
+                r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1,
+                    "pattern":{pattern}}}"#
+            ))
+            .unwrap()
+        };
+        let d = cut(r#"{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}"#);
+        assert!((d.narrowest_gap_mm().unwrap() - 0.8).abs() < 1e-12);
+        let alpha = pattern::removed_fraction(10, 0.1, 0.4);
+        let d = cut(&format!(
+            r#"{{"n_c":10,"alpha":{alpha},"inner_ratio":0.4}}"#
+        ));
+        assert!((d.narrowest_gap_mm().unwrap() - 0.8).abs() < 1e-12);
+        assert!(cut(r#"{"n_c":0}"#).narrowest_gap_mm().is_none());
+        let u: Design = serde_json::from_str(
+            r#"{"kind":"uniform","domain":{"disc":{"radius_mm":20}},
+                "layer":{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45},"kappa0_per_mm":0.025}"#,
+        )
+        .unwrap();
+        assert!(u.narrowest_gap_mm().is_none());
+    }
+
     #[test]
     fn parses_both_kinds_and_rejects_bad_values() {
         let d: Design = serde_json::from_str(
