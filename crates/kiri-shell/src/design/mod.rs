@@ -131,8 +131,8 @@ pub struct SolverSpec {
 pub struct SequencingSettings {
     /// On or off [true].
     pub enabled: bool,
-    /// Only meshes with at least this many faces are sequenced [1500]: the coarsest level
-    /// then has about 400 faces or more.
+    /// Only meshes with at least this many faces are sequenced [1500]: with `ratio` 2 the
+    /// coarsest level then has at least about 375 faces.
     pub min_faces: usize,
     /// Edge-length ratio between levels [2].
     pub ratio: f64,
