@@ -165,6 +165,8 @@ pub struct NewtonSolver {
     regauge: Option<(super::rigid::PinSet, [usize; 6])>,
     /// Every position is pinned: assemble the director-angle derivatives only.
     directors_only: bool,
+    /// `KIRI_DEBUG` is set: print per-iteration diagnostics to stderr.
+    debug: bool,
 }
 
 impl NewtonSolver {
@@ -195,7 +197,8 @@ impl NewtonSolver {
         let pattern = SparsePattern::new(shell, &free, free_dofs.len());
         let pattern_s = t_pattern.elapsed().as_secs_f64();
         let ldlt = LdltSolver::new(&pattern)?;
-        if std::env::var_os("KIRI_DEBUG").is_some() {
+        let debug = std::env::var_os("KIRI_DEBUG").is_some();
+        if debug {
             eprintln!(
                 "pattern {pattern_s:.3} s, symbolic analysis {:.3} s",
                 t_pattern.elapsed().as_secs_f64() - pattern_s
@@ -217,6 +220,7 @@ impl NewtonSolver {
             last_shift: 0.0,
             full_step: vec![0.0; n],
             directors_only,
+            debug,
             regauge: super::rigid::PinSet::from_pins(pinned)
                 .filter(|_| settings_regauge)
                 .map(|p| {
@@ -404,7 +408,7 @@ impl NewtonSolver {
         let mut last_alpha = 0.0;
         let mut pcg_steps = 0;
         let mut previous = f64::INFINITY;
-        let debug = std::env::var_os("KIRI_DEBUG").is_some();
+        let debug = self.debug;
         loop {
             let t0 = Instant::now();
             let energy = self.assemble(shell, x)?;
@@ -577,7 +581,7 @@ impl NewtonSolver {
             }
             self.last_shift = shift;
             timings.factorization_s += t1.elapsed().as_secs_f64();
-            if std::env::var_os("KIRI_DEBUG").is_some() {
+            if self.debug {
                 eprintln!("factorization(s) {:.3} s", t1.elapsed().as_secs_f64());
             }
             min_shift = (shift * 16.0).max(1e-3);
@@ -800,7 +804,7 @@ impl NewtonSolver {
                 alpha *= 0.5;
             }
             timings.line_search_s += t3.elapsed().as_secs_f64();
-            if std::env::var_os("KIRI_DEBUG").is_some() {
+            if self.debug {
                 eprintln!(
                     "constrained {iteration}: |Pg| = {residual:.3e}, target {target:.3e}, μ = {:?}, α = {alpha}, negative = {}, max fold {:.3}",
                     mu.as_slice(),
