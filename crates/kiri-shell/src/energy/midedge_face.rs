@@ -29,7 +29,7 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::face_law::FaceLaw;
-use crate::geometry::{altitude, dihedral, dihedral_angle};
+use crate::geometry::{dihedral, dihedral_angle, FaceAltitudes};
 
 /// Local gradient (21) of a face energy.
 pub type LocalGrad = SVector<f64, 21>;
@@ -133,10 +133,13 @@ impl FaceState {
     /// Face energy, local gradient and (if `hess` is given) local Hessian.
     ///
     /// The strains and the law are evaluated first (as in [`Self::energy`], so the energy is
-    /// the line search's to the last bit); then, edge by edge, the altitude and bending-angle
-    /// derivatives go into the strain Jacobian `J` (6 × 21) and, weighted by the law's
-    /// gradient `w`, straight into the Hessian: `H = JᵀKJ + Σ_s w_s ∂²s + (cross terms of
-    /// τ = hφ)`, the cross terms as one rank-6 product `U Vᵀ + V Uᵀ`.
+    /// the line search's to the last bit); then the three altitudes come from one shared area
+    /// derivative ([`FaceAltitudes`]) and, edge by edge, the bending-angle derivatives go into
+    /// the strain Jacobian `J` (6 × 21) and, weighted by the law's gradient `w`, into the
+    /// Hessian: `H = JᵀKJ + Σ_s w_s ∂²s + (cross terms of τ = hφ)`, the cross terms as the
+    /// rank-6 product `U Vᵀ + V Uᵀ`. The second-derivative terms are added on the lower
+    /// triangle only, `JᵀKJ + UVᵀ + VUᵀ` as one rank-12 product on it, and the lower
+    /// triangle is mirrored, so the returned Hessian is exactly symmetric.
     pub fn derivatives(
         &self,
         law: &FaceLaw,
@@ -146,10 +149,13 @@ impl FaceState {
         let s = self.strains()?;
         let (energy, w, k_mat) = law.evaluate(&s, hess.is_some())?;
         let q = &self.q;
+        let alts = FaceAltitudes::new(q).ok_or(DegenerateFace)?;
         let mut jac = SMatrix::<f64, 6, 21>::zeros();
         // Columns j: `2(w_{B,j+1} + w_{B,j+2}) ∇h_j` and `∇φ_j` (local indices).
         let mut u = SMatrix::<f64, 21, 3>::zeros();
         let mut v = SMatrix::<f64, 21, 3>::zeros();
+        // Weights of the altitudes' Hessians: `2(w_{B,j+1} + w_{B,j+2}) φ_j`.
+        let mut alt_weights = [0.0; 3];
         if let Some(h) = hess.as_deref_mut() {
             h.as_mut_slice().fill(0.0);
         }
@@ -161,20 +167,14 @@ impl FaceState {
                 jac[(j, 3 * jb + k)] = 2.0 * e[k];
                 jac[(j, 3 * ja + k)] = -2.0 * e[k];
             }
-            // Local offsets of the points a, b, c, d (the dihedral's ordering) and c, a, b
-            // (the altitude's).
+            // Local offsets of the points a, b, c, d (the dihedral's ordering).
             let off = [3 * ja, 3 * jb, 3 * jc, 9 + 3 * j];
-            let alt_off = [3 * jc, 3 * ja, 3 * jb];
-            let alt = altitude(c, a, b).ok_or(DegenerateFace)?;
             let dih = match &self.d[j] {
                 Some(d) => Some(dihedral(a, b, c, d).ok_or(DegenerateFace)?),
                 None => None,
             };
             let mut gh = SVector::<f64, 21>::zeros();
-            for (blk, &o) in alt_off.iter().enumerate() {
-                gh.fixed_rows_mut::<3>(o)
-                    .copy_from(&alt.grad.fixed_rows::<3>(3 * blk));
-            }
+            gh.fixed_rows_mut::<9>(0).copy_from(&alts.grad[j]);
             let mut gphi = SVector::<f64, 21>::zeros();
             let mut delta = 0.0;
             if let Some(dh) = &dih {
@@ -186,7 +186,7 @@ impl FaceState {
             }
             gphi[18 + j] = self.sign[j];
             let phi = 0.5 * delta + self.sign[j] * self.theta[j];
-            let h = alt.value;
+            let h = alts.value[j];
             // ∇τ_j; τ_j enters B_{j+1} and B_{j+2} with factor 2.
             let tau_grad = gh * (2.0 * phi) + gphi * (2.0 * h);
             for i in [(j + 1) % 3, (j + 2) % 3] {
@@ -195,19 +195,14 @@ impl FaceState {
             }
             if let Some(hm) = hess.as_deref_mut() {
                 let cj = 2.0 * (w[3 + (j + 1) % 3] + w[3 + (j + 2) % 3]);
-                let fa = cj * phi;
-                for (bi, &ri) in alt_off.iter().enumerate() {
-                    for (bj, &rj) in alt_off.iter().enumerate() {
-                        let mut blk = hm.fixed_view_mut::<3, 3>(ri, rj);
-                        blk += alt.hess.fixed_view::<3, 3>(3 * bi, 3 * bj) * fa;
-                    }
-                }
+                alt_weights[j] = cj * phi;
                 if let Some(dh) = &dih {
                     let fd = cj * 0.5 * h;
                     for (bi, &ri) in off.iter().enumerate() {
                         for (bj, &rj) in off.iter().enumerate() {
-                            // The (c, d) blocks of the bending angle's Hessian are zero.
-                            if bi + bj == 5 && bi.min(bj) == 2 {
+                            // Lower block triangle only (mirrored below); the (c, d) blocks
+                            // of the bending angle's Hessian are zero.
+                            if ri < rj || (bi + bj == 5 && bi.min(bj) == 2) {
                                 continue;
                             }
                             let mut blk = hm.fixed_view_mut::<3, 3>(ri, rj);
@@ -219,14 +214,38 @@ impl FaceState {
                 v.set_column(j, &gphi);
             }
         }
+        if let Some(hm) = hess.as_deref_mut() {
+            let h9 = alts.weighted_hessian(alt_weights);
+            for c in 0..9 {
+                for r in c..9 {
+                    hm[(r, c)] += h9[(r, c)];
+                }
+            }
+        }
         let wv = SVector::<f64, 6>::from_column_slice(&w);
         *grad = jac.transpose() * wv;
         if let (Some(hm), Some(k_mat)) = (hess, k_mat) {
             let kmat = SMatrix::<f64, 6, 6>::from_fn(|r, c| k_mat[r][c]);
             let kj = kmat * jac;
-            hm.gemm_tr(1.0, &jac, &kj, 1.0);
-            hm.gemm_tr(1.0, &u.transpose(), &v.transpose(), 1.0);
-            hm.gemm_tr(1.0, &v.transpose(), &u.transpose(), 1.0);
+            // H += JᵀKJ + UVᵀ + VUᵀ = A Bᵀ with A = [(KJ)ᵀ V U], B = [Jᵀ U V] (21 × 12),
+            // on the lower triangle, which is then mirrored. B is the sparse factor (the
+            // edge-length rows of J and the altitude gradients in U vanish off the face's
+            // own vertices), so its zeros skip work.
+            let mut a = [[0.0; 21]; 12];
+            let mut b = [[0.0; 21]; 12];
+            for r in 0..21 {
+                for k in 0..6 {
+                    a[k][r] = kj[(k, r)];
+                    b[k][r] = jac[(k, r)];
+                }
+                for j in 0..3 {
+                    a[6 + j][r] = v[(r, j)];
+                    a[9 + j][r] = u[(r, j)];
+                    b[6 + j][r] = u[(r, j)];
+                    b[9 + j][r] = v[(r, j)];
+                }
+            }
+            add_lower_product(hm, &a, &b);
             // Edge-length terms: ∂²|E_j|² = 2 [[I, −I], [−I, I]] on (a, b).
             for j in 0..3 {
                 let (ja, jb) = ((j + 1) % 3, (j + 2) % 3);
@@ -241,6 +260,33 @@ impl FaceState {
             }
         }
         Ok(energy)
+    }
+}
+
+/// `H ← sym(H_lower + A Bᵀ)`: adds `Σ_k a[k] b[k]ᵀ` (columns of the 21 × 12 factors) to the
+/// lower triangle of `h` and mirrors the lower triangle onto the upper. The product is
+/// symmetric by construction (`A Bᵀ = JᵀKJ + UVᵀ + VUᵀ`), so half of it is enough, and the
+/// result is exactly symmetric; whatever `h`'s upper triangle held is overwritten. Zero
+/// entries of `b` are skipped.
+#[inline]
+fn add_lower_product(h: &mut LocalHess, a: &[[f64; 21]; 12], b: &[[f64; 21]; 12]) {
+    let hs = h.as_mut_slice();
+    for c in 0..21 {
+        let col = &mut hs[21 * c + c..21 * c + 21];
+        for k in 0..12 {
+            let bk = b[k][c];
+            if bk == 0.0 {
+                continue;
+            }
+            for (hr, ar) in col.iter_mut().zip(&a[k][c..]) {
+                *hr += ar * bk;
+            }
+        }
+    }
+    for c in 0..21 {
+        for r in c + 1..21 {
+            hs[21 * r + c] = hs[21 * c + r];
+        }
     }
 }
 

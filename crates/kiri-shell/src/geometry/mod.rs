@@ -12,6 +12,8 @@
 //!   through `±π`; only the value wraps there). [`dihedral_angle`] gives the value alone.
 //! - [`altitude()`]: distance of a vertex `c` from the line through `a`, `b`, its gradient and
 //!   Hessian with respect to `[c, a, b]`. [`altitude_value`] gives the value alone.
+//! - [`FaceAltitudes`]: the three altitudes of one triangle with their gradients and a
+//!   weighted sum of their Hessians from one shared area Hessian (what the face energy needs).
 //!
 //! The formulas, derivations, variable orderings and units are in the docs of the
 //! [`dihedral`](mod@dihedral) and [`altitude`](mod@altitude) submodules; their items are
@@ -23,11 +25,13 @@
 
 pub mod altitude;
 pub mod dihedral;
+pub mod face_altitudes;
 #[cfg(test)]
 mod test_util;
 
 pub use altitude::{altitude, altitude_value, Altitude};
 pub use dihedral::{dihedral, dihedral_angle, Dihedral};
+pub use face_altitudes::FaceAltitudes;
 
 use nalgebra::{Matrix3, Vector3};
 
