@@ -54,6 +54,15 @@ pub struct LdltSolver {
     l_values: Vec<f64>,
     mem: MemBuffer,
     factorized: Option<FactorKind>,
+    /// The held factor rounded to single precision, for preconditioning (made on first use).
+    single: Option<SingleFactor>,
+}
+
+/// A factor's values in `f32` with the scratch its solves need.
+struct SingleFactor {
+    values: Vec<f32>,
+    rhs: Vec<f32>,
+    mem: MemBuffer,
 }
 
 /// Which factorization the value buffer currently holds.
@@ -108,6 +117,7 @@ impl LdltSolver {
             l_values,
             mem,
             factorized: None,
+            single: None,
         })
     }
 
@@ -155,6 +165,7 @@ impl LdltSolver {
         floor: f64,
     ) -> Result<bool, LinearError> {
         self.factorized = None;
+        self.single = None;
         if rel != 0.0 {
             self.shifted.copy_from_slice(values);
             for &p in &self.diag_pos {
@@ -186,6 +197,7 @@ impl LdltSolver {
 
     fn factorize_shifted(&mut self) -> Result<Inertia, LinearError> {
         self.factorized = None;
+        self.single = None;
         let n = self.n();
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
         let a = SparseColMatRef::new(sym, &self.shifted);
@@ -266,6 +278,47 @@ impl LdltSolver {
                 .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
             Some(FactorKind::Llt) => LltRef::new(&self.symbolic, &self.l_values)
                 .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
+        }
+        Ok(())
+    }
+}
+
+impl LdltSolver {
+    /// Applies the inverse of the held factorization rounded to single precision to `rhs`
+    /// (in place): a preconditioner for conjugate gradients, whose iterations it makes
+    /// cheaper (half the factor's bytes to stream: 13 ms instead of 21 ms per solve on the
+    /// 8k-face disc, `bench_factorization`). The rounding perturbs the preconditioner by
+    /// ~1e-7 relative, far below how much the Hessian moves between the factorization and
+    /// the iterations it preconditions; Newton directions that are used as they are still
+    /// come from [`Self::solve_in_place`]. The `f32` copy is made on first use after each
+    /// factorization.
+    pub fn solve_single_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
+        let kind = self.factorized.ok_or(LinearError::NotFactorized)?;
+        let n = rhs.len();
+        if self.single.is_none() {
+            let req = self.symbolic.solve_in_place_scratch::<f32>(1, Par::Seq);
+            let mem = MemBuffer::try_new(req)
+                .map_err(|_| LinearError::Symbolic("out of memory".into()))?;
+            self.single = Some(SingleFactor {
+                values: self.l_values.iter().map(|&v| v as f32).collect(),
+                rhs: vec![0.0; n],
+                mem,
+            });
+        }
+        let single = self.single.as_mut().expect("made above");
+        for (w, &r) in single.rhs.iter_mut().zip(rhs.iter()) {
+            *w = r as f32;
+        }
+        let mat = MatMut::from_column_major_slice_mut(&mut single.rhs, n, 1);
+        let stack = MemStack::new(&mut single.mem);
+        match kind {
+            FactorKind::Ldlt => LdltRef::new(&self.symbolic, &single.values)
+                .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
+            FactorKind::Llt => LltRef::new(&self.symbolic, &single.values)
+                .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
+        }
+        for (r, &w) in rhs.iter_mut().zip(single.rhs.iter()) {
+            *r = f64::from(w);
         }
         Ok(())
     }
@@ -379,6 +432,38 @@ mod tests {
         solver.factorize(&shifted, 0.0).unwrap();
         solver.solve_in_place(&mut b2).unwrap();
         assert!(r.iter().zip(&b2).all(|(x, y)| (x - y).abs() < 1e-12));
+        // The single-precision solve of the same factorization: the matrix's condition
+        // number is below 3.3/1.8 ≈ 2 (Gershgorin), so its solution is within a few f32
+        // roundings (6e-8) of the exact one; it is not the f64 solve (so it is the f32 path),
+        // and a new factorization replaces the f32 copy.
+        let mut s = b.clone();
+        for (c, v) in s.iter_mut().enumerate() {
+            *v = if c % 3 == 0 { 1.0 } else { -0.5 };
+        }
+        let mut exact = s.clone();
+        solver.solve_in_place(&mut exact).unwrap();
+        let mut single = s.clone();
+        solver.solve_single_in_place(&mut single).unwrap();
+        let err = exact
+            .iter()
+            .zip(&single)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(err > 0.0 && err < 1e-6, "f32 solve error {err:e}");
+        solver.factorize(&vals, 0.0).unwrap();
+        let mut again = s.clone();
+        solver.solve_single_in_place(&mut again).unwrap();
+        let mut exact = s;
+        solver.solve_in_place(&mut exact).unwrap();
+        let err = exact
+            .iter()
+            .zip(&again)
+            .map(|(x, y)| (x - y).abs() / x.abs().max(1.0))
+            .fold(0.0, f64::max);
+        assert!(
+            err < 1e-6,
+            "f32 solve of the new factorization: error {err:e}"
+        );
     }
 
     /// The node ordering is a permutation of the free DOFs that keeps each node's DOFs
@@ -433,6 +518,21 @@ mod tests {
             x[3 * v + 2] = 0.008 * (px * px + py * py);
         }
         let values = newton.hessian_values(&shell, &x).unwrap().to_vec();
+        let assembly = (0..10)
+            .map(|_| {
+                let t = Instant::now();
+                newton.hessian_values(&shell, &x).unwrap();
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "assembly (energy, gradient, Hessian into the pattern): {:.1} ms, {:.2} µs/face",
+            assembly * 1e3,
+            assembly * 1e6 / shell.faces.len() as f64
+        );
+        if std::env::var_os("KIRI_BENCH_ASSEMBLY_ONLY").is_some() {
+            return;
+        }
         let t = Instant::now();
         let mut solver = LdltSolver::new(&newton.pattern).unwrap();
         let analysis = t.elapsed().as_secs_f64();
@@ -477,6 +577,39 @@ mod tests {
                 .unwrap();
         });
         println!("LLT in f32: {:.1} ms", llt32 * 1e3);
+        // One triangular solve pair (what a PCG iteration applies) in f64 and f32, and the
+        // sparse Hessian product of a PCG iteration.
+        solver.factorize(&values, 0.0).unwrap();
+        let rhs: Vec<f64> = (0..n).map(|i| ((i % 7) as f64 - 3.0) * 0.1).collect();
+        let mut work = rhs.clone();
+        let solve64 = time(&mut || {
+            work.copy_from_slice(&rhs);
+            solver.solve_in_place(&mut work).unwrap();
+        });
+        let mut work32: Vec<f32> = rhs.iter().map(|&v| v as f32).collect();
+        let req = solver.symbolic.solve_in_place_scratch::<f32>(1, Par::Seq);
+        let mut mem_solve32 = MemBuffer::new(req);
+        let solve32 = time(&mut || {
+            for (w, &r) in work32.iter_mut().zip(&rhs) {
+                *w = r as f32;
+            }
+            LltRef::new(&solver.symbolic, &l32).solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut work32, n, 1),
+                Par::Seq,
+                MemStack::new(&mut mem_solve32),
+            );
+        });
+        let mut out = vec![0.0; n];
+        let matvec = time(&mut || {
+            crate::solve::eigen::sym_matvec(&newton.pattern, &values, &rhs, &mut out);
+        });
+        println!(
+            "solve f64 {:.2} ms, solve f32 {:.2} ms, Hessian product {:.2} ms",
+            solve64 * 1e3,
+            solve32 * 1e3,
+            matvec * 1e3
+        );
         let (flops, widest) = solver.multiply_adds();
         println!(
             "n = {}, factor values = {}, {:.3} G multiply-adds, widest supernode {widest}, \

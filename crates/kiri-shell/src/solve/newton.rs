@@ -533,7 +533,7 @@ impl NewtonSolver {
             tol,
             max_iterations,
             |v, out| super::eigen::sym_matvec(pattern, values, v, out),
-            |v| ldlt.solve_in_place(v).is_ok(),
+            |v| ldlt.solve_single_in_place(v).is_ok(),
         )
     }
 
