@@ -46,8 +46,10 @@
 //!
 //! # Cost
 //!
-//! ≈ 150 ns per [`altitude`] call (value, gradient, 9×9 Hessian) in release on the 2-core
-//! development machine; ignored test `bench_altitude_hessian`.
+//! 0.45–0.74 µs per [`altitude`] call (value, gradient, 9×9 Hessian; three runs on the
+//! shared 2-core development machine, release): ignored test `bench_altitude_hessian`. The
+//! face energy does not call it: [`FaceAltitudes`](super::FaceAltitudes) gets a face's three
+//! altitudes from one area Hessian.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 

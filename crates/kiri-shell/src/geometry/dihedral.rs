@@ -50,9 +50,9 @@
 //!
 //! # Cost
 //!
-//! Measured in release on the 2-core development machine (single thread): one [`dihedral`]
-//! call (value, gradient and full 12×12 Hessian) ≈ 125 ns, i.e. ≈ 1.5 ms for 12k edges per
-//! Newton iteration; [`dihedral_angle`] alone ≈ 25 ns. Re-measure with the ignored test
+//! Measured in release on the shared 2-core development machine (single thread, three
+//! runs): one [`dihedral`] call (value, gradient and full 12×12 Hessian) 0.42–0.58 µs, i.e.
+//! 5–7 ms for 12k edges; [`dihedral_angle`] alone 78–105 ns. Re-measure with the ignored test
 //! `bench_dihedral_hessian`:
 //! `cargo test --release -p kiri-shell bench_ -- --ignored --nocapture --test-threads=1`.
 
