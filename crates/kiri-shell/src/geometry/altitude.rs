@@ -161,7 +161,7 @@ pub fn altitude(c: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> Option<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::test_util::{cross, dot, point, rel_err, sub, Rng};
+    use crate::geometry::test_util::{cross, dot, point, random_triangle, rel_err, sub, Rng};
     use num_dual::{hessian, DualNum};
 
     /// The definition, literally, generic over dual numbers; ordering [c, a, b].
@@ -185,20 +185,8 @@ mod tests {
         altitude(&p(0), &p(1), &p(2)).unwrap()
     }
 
-    /// Random triangle [c, a, b]: edge length, foot position (also outside the edge) and
-    /// altitude drawn in a local frame, then a random rigid motion. Returns the exact altitude.
     fn config(rng: &mut Rng) -> ([Vector3<f64>; 3], f64) {
-        let l = rng.uniform(0.3, 3.0);
-        let s = rng.uniform(-0.7, 1.7) * l;
-        let h = l * 10f64.powf(rng.uniform(-3.0, 1.0));
-        let p = [
-            Vector3::new(s, h, 0.0),
-            Vector3::zeros(),
-            Vector3::new(l, 0.0, 0.0),
-        ];
-        let rot = rng.rotation();
-        let t = rng.vector(-10.0, 10.0);
-        (p.map(|v| rot * v + t), h)
+        random_triangle(rng)
     }
 
     #[test]

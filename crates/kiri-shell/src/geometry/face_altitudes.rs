@@ -174,23 +174,7 @@ impl FaceAltitudes {
 mod tests {
     use super::*;
     use crate::geometry::altitude;
-    use crate::geometry::test_util::{rel_err, Rng};
-
-    /// A random triangle: side lengths 0.3–3 mm, sharp angles down to about 1e-3 rad, in a
-    /// random rigid position.
-    fn triangle(rng: &mut Rng) -> [Vector3<f64>; 3] {
-        let l = rng.uniform(0.3, 3.0);
-        let s = rng.uniform(-0.7, 1.7) * l;
-        let h = l * 10f64.powf(rng.uniform(-3.0, 1.0));
-        let p = [
-            Vector3::new(s, h, 0.0),
-            Vector3::zeros(),
-            Vector3::new(l, 0.0, 0.0),
-        ];
-        let rot = rng.rotation();
-        let t = rng.vector(-10.0, 10.0);
-        p.map(|v| rot * v + t)
-    }
+    use crate::geometry::test_util::{random_triangle, rel_err, Rng};
 
     /// Against three separate [`altitude()`] calls (themselves checked against num-dual
     /// and finite differences), permuted from their `[c, a, b]` ordering: values,
@@ -202,7 +186,7 @@ mod tests {
         let mut rng = Rng::new(0xfa3);
         let mut worst = 0.0f64;
         for _ in 0..200 {
-            let q = triangle(&mut rng);
+            let q = random_triangle(&mut rng).0;
             let fa = FaceAltitudes::new(&q).unwrap();
             let w = [
                 rng.uniform(-2.0, 2.0),

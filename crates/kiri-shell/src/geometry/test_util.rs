@@ -46,6 +46,23 @@ impl Rng {
     }
 }
 
+/// A random triangle `[c, a, b]`: edge `ab` of length 0.3–3 mm, the foot of `c` anywhere from
+/// −0.7 to 1.7 edge lengths along it (also outside the edge), altitude 1e-3 to 10 edge
+/// lengths, then a random rigid motion. Returns the triangle and the exact altitude of `c`.
+pub fn random_triangle(rng: &mut Rng) -> ([Vector3<f64>; 3], f64) {
+    let l = rng.uniform(0.3, 3.0);
+    let s = rng.uniform(-0.7, 1.7) * l;
+    let h = l * 10f64.powf(rng.uniform(-3.0, 1.0));
+    let p = [
+        Vector3::new(s, h, 0.0),
+        Vector3::zeros(),
+        Vector3::new(l, 0.0, 0.0),
+    ];
+    let rot = rng.rotation();
+    let t = rng.vector(-10.0, 10.0);
+    (p.map(|v| rot * v + t), h)
+}
+
 /// Generic 3-vector over a dual number type.
 pub type V3<D> = [D; 3];
 
