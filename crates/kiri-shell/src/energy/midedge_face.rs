@@ -224,7 +224,10 @@ impl FaceState {
         }
         let wv = SVector::<f64, 6>::from_column_slice(&w);
         *grad = jac.transpose() * wv;
-        if let (Some(hm), Some(k_mat)) = (hess, k_mat) {
+        if let Some(hm) = hess {
+            // A law asked for its Hessian always gives one; without it the half-built local
+            // Hessian would not be mirrored.
+            let k_mat = k_mat.ok_or(DegenerateFace)?;
             let kmat = SMatrix::<f64, 6, 6>::from_fn(|r, c| k_mat[r][c]);
             let kj = kmat * jac;
             // H += JᵀKJ + UVᵀ + VUᵀ = A Bᵀ with A = [(KJ)ᵀ V U], B = [Jᵀ U V] (21 × 12),

@@ -54,7 +54,8 @@ pub struct LdltSolver {
     l_values: Vec<f64>,
     mem: MemBuffer,
     factorized: Option<FactorKind>,
-    /// The held factor rounded to single precision, for preconditioning (made on first use).
+    /// The held factor rounded to single precision, for preconditioning (made on first use;
+    /// its buffers are kept across factorizations).
     single: Option<SingleFactor>,
 }
 
@@ -63,6 +64,8 @@ struct SingleFactor {
     values: Vec<f32>,
     rhs: Vec<f32>,
     mem: MemBuffer,
+    /// Whether `values` holds the current factorization.
+    current: bool,
 }
 
 /// Which factorization the value buffer currently holds.
@@ -165,7 +168,9 @@ impl LdltSolver {
         floor: f64,
     ) -> Result<bool, LinearError> {
         self.factorized = None;
-        self.single = None;
+        if let Some(single) = self.single.as_mut() {
+            single.current = false;
+        }
         if rel != 0.0 {
             self.shifted.copy_from_slice(values);
             for &p in &self.diag_pos {
@@ -197,7 +202,9 @@ impl LdltSolver {
 
     fn factorize_shifted(&mut self) -> Result<Inertia, LinearError> {
         self.factorized = None;
-        self.single = None;
+        if let Some(single) = self.single.as_mut() {
+            single.current = false;
+        }
         let n = self.n();
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
         let a = SparseColMatRef::new(sym, &self.shifted);
@@ -295,17 +302,25 @@ impl LdltSolver {
     pub fn solve_single_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
         let kind = self.factorized.ok_or(LinearError::NotFactorized)?;
         let n = rhs.len();
+        debug_assert_eq!(n, self.n(), "right-hand side of the factorized dimension");
         if self.single.is_none() {
             let req = self.symbolic.solve_in_place_scratch::<f32>(1, Par::Seq);
             let mem = MemBuffer::try_new(req)
                 .map_err(|_| LinearError::Symbolic("out of memory".into()))?;
             self.single = Some(SingleFactor {
-                values: self.l_values.iter().map(|&v| v as f32).collect(),
+                values: vec![0.0; self.l_values.len()],
                 rhs: vec![0.0; n],
                 mem,
+                current: false,
             });
         }
         let single = self.single.as_mut().expect("made above");
+        if !single.current {
+            for (s, &v) in single.values.iter_mut().zip(&self.l_values) {
+                *s = v as f32;
+            }
+            single.current = true;
+        }
         for (w, &r) in single.rhs.iter_mut().zip(rhs.iter()) {
             *w = r as f32;
         }
