@@ -293,7 +293,7 @@ impl LdltSolver {
 impl LdltSolver {
     /// Applies the inverse of the held factorization rounded to single precision to `rhs`
     /// (in place): a preconditioner for conjugate gradients, whose iterations it makes
-    /// cheaper (half the factor's bytes to stream: 13 ms instead of 21 ms per solve on the
+    /// cheaper (half the factor's bytes to stream: 12 ms instead of 21–24 ms per solve on the
     /// 8k-face disc, `bench_factorization`). The rounding perturbs the preconditioner by
     /// ~1e-7 relative, far below how much the Hessian moves between the factorization and
     /// the iterations it preconditions; Newton directions that are used as they are still
@@ -601,19 +601,11 @@ mod tests {
             work.copy_from_slice(&rhs);
             solver.solve_in_place(&mut work).unwrap();
         });
-        let mut work32: Vec<f32> = rhs.iter().map(|&v| v as f32).collect();
-        let req = solver.symbolic.solve_in_place_scratch::<f32>(1, Par::Seq);
-        let mut mem_solve32 = MemBuffer::new(req);
+        // The path PCG uses: the held factor rounded to f32 (rounded on the first call, so
+        // the fastest of 5 is the solve alone).
         let solve32 = time(&mut || {
-            for (w, &r) in work32.iter_mut().zip(&rhs) {
-                *w = r as f32;
-            }
-            LltRef::new(&solver.symbolic, &l32).solve_in_place_with_conj(
-                Conj::No,
-                MatMut::from_column_major_slice_mut(&mut work32, n, 1),
-                Par::Seq,
-                MemStack::new(&mut mem_solve32),
-            );
+            work.copy_from_slice(&rhs);
+            solver.solve_single_in_place(&mut work).unwrap();
         });
         let mut out = vec![0.0; n];
         let matvec = time(&mut || {
