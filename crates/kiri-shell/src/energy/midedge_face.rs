@@ -29,12 +29,17 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::face_law::FaceLaw;
-use crate::geometry::{dihedral, dihedral_angle, FaceAltitudes};
+use crate::geometry::{dihedral, dihedral_angle, normal_angle, FaceAltitudes, NormalAngle};
 
 /// Local gradient (21) of a face energy.
 pub type LocalGrad = SVector<f64, 21>;
 /// Local Hessian (21×21) of a face energy.
 pub type LocalHess = SMatrix<f64, 21, 21>;
+/// Local gradient (12: the face's vertices, then its edges' absolute director angles) of a
+/// face energy in the one-ring chart (kPa·mm³/mm, kPa·mm³/rad).
+pub type LiftedGrad = SVector<f64, 12>;
+/// Local Hessian (12×12) of a face energy in the one-ring chart.
+pub type LiftedHess = SMatrix<f64, 12, 12>;
 /// A face's energy (kPa·mm³) with its gradient (kPa·mm³/rad) and Hessian (kPa·mm³/rad²)
 /// in its three director angles.
 pub type DirectorDerivatives = (f64, [f64; 3], [[f64; 3]; 3]);
@@ -144,48 +149,126 @@ impl FaceState {
         &self,
         law: &FaceLaw,
         grad: &mut LocalGrad,
-        mut hess: Option<&mut LocalHess>,
+        hess: Option<&mut LocalHess>,
+    ) -> Result<f64, DegenerateFace> {
+        let q = &self.q;
+        let mut dihedrals: [Option<crate::geometry::Dihedral>; 3] = [None, None, None];
+        let mut angles = [EdgeAngle::<21>::default(); 3];
+        for j in 0..3 {
+            let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
+            let angle = &mut angles[j];
+            if let Some(d) = &self.d[j] {
+                let dh = dihedral(&q[ja], &q[jb], &q[jc], d).ok_or(DegenerateFace)?;
+                for (blk, o) in [3 * ja, 3 * jb, 3 * jc, 9 + 3 * j].into_iter().enumerate() {
+                    angle
+                        .grad
+                        .fixed_rows_mut::<3>(o)
+                        .copy_from(&(dh.grad.fixed_rows::<3>(3 * blk) * 0.5));
+                }
+                angle.value = 0.5 * dh.value;
+                dihedrals[j] = Some(dh);
+            }
+            angle.grad[18 + j] = self.sign[j];
+            angle.value += self.sign[j] * self.theta[j];
+        }
+        self.chain_rule(law, &angles, grad, hess, |j, weight, hm| {
+            let Some(dh) = &dihedrals[j] else {
+                return;
+            };
+            // ∇²φ_j = ∇²δ_j / 2 on the points (a, b, c, d).
+            let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
+            let off = [3 * ja, 3 * jb, 3 * jc, 9 + 3 * j];
+            for (bi, &ri) in off.iter().enumerate() {
+                for (bj, &rj) in off.iter().enumerate() {
+                    // Lower block triangle only (mirrored later); the (c, d) blocks of the
+                    // bending angle's Hessian are zero.
+                    if ri < rj || (bi + bj == 5 && bi.min(bj) == 2) {
+                        continue;
+                    }
+                    let mut blk = hm.fixed_view_mut::<3, 3>(ri, rj);
+                    blk += dh.hess.fixed_view::<3, 3>(3 * bi, 3 * bj) * (0.5 * weight);
+                }
+            }
+        })
+    }
+
+    /// The face energy's gradient and Hessian in the one-ring chart (see
+    /// [`crate::energy::lifted`]): over the face's own vertices (`0..9`) and its three
+    /// edges' absolute director angles `θ̂ⱼ` (`9..12`), where `φⱼ = αⱼ − σⱼ θ̂ⱼ` and `αⱼ`
+    /// ([`normal_angle`]) is the angle of the face normal about the face's traversal of edge
+    /// `j` from the edge's reference vector `refs[j]`. Same energy as [`Self::derivatives`]
+    /// (the values of `φⱼ` are computed as there). The three normal angles, whose Hessians
+    /// the Newton system also needs, are returned in `normal_angles`.
+    pub fn lifted_derivatives(
+        &self,
+        law: &FaceLaw,
+        refs: &[Vector3<f64>; 3],
+        grad: &mut LiftedGrad,
+        hess: Option<&mut LiftedHess>,
+        normal_angles: &mut [Option<NormalAngle>; 3],
+    ) -> Result<f64, DegenerateFace> {
+        let q = &self.q;
+        let mut angles = [EdgeAngle::<12>::default(); 3];
+        for j in 0..3 {
+            let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
+            let na = normal_angle(&q[ja], &q[jb], &q[jc], &refs[j]).ok_or(DegenerateFace)?;
+            let angle = &mut angles[j];
+            for (blk, o) in [3 * ja, 3 * jb, 3 * jc].into_iter().enumerate() {
+                angle
+                    .grad
+                    .fixed_rows_mut::<3>(o)
+                    .copy_from(&na.grad.fixed_rows::<3>(3 * blk));
+            }
+            angle.grad[9 + j] = -self.sign[j];
+            angle.value = self.sign[j] * self.theta[j]
+                + match &self.d[j] {
+                    Some(d) => 0.5 * dihedral_angle(&q[ja], &q[jb], &q[jc], d).ok_or(DegenerateFace)?,
+                    None => 0.0,
+                };
+            normal_angles[j] = Some(na);
+        }
+        self.chain_rule(law, &angles, grad, hess, |j, weight, hm| {
+            let Some(na) = &normal_angles[j] else {
+                return;
+            };
+            add_normal_angle_hessian(j, &na.hess, weight, hm);
+        })
+    }
+
+    /// The energy with its gradient and Hessian over an `N`-DOF stencil whose first nine
+    /// DOFs are the face's vertices, given the mid-edge angles `φⱼ` with their gradients;
+    /// `add_angle_hessian(j, w, H)` adds `w ∇²φⱼ` to the lower triangle of `H`.
+    fn chain_rule<const N: usize>(
+        &self,
+        law: &FaceLaw,
+        angles: &[EdgeAngle<N>; 3],
+        grad: &mut SVector<f64, N>,
+        mut hess: Option<&mut SMatrix<f64, N, N>>,
+        mut add_angle_hessian: impl FnMut(usize, f64, &mut SMatrix<f64, N, N>),
     ) -> Result<f64, DegenerateFace> {
         let s = self.strains()?;
         let (energy, w, k_mat) = law.evaluate(&s, hess.is_some())?;
         let q = &self.q;
         let alts = FaceAltitudes::new(q).ok_or(DegenerateFace)?;
-        let mut jac = SMatrix::<f64, 6, 21>::zeros();
+        let mut jac = SMatrix::<f64, 6, N>::zeros();
         // Columns j: `2(w_{B,j+1} + w_{B,j+2}) ∇h_j` and `∇φ_j` (local indices).
-        let mut u = SMatrix::<f64, 21, 3>::zeros();
-        let mut v = SMatrix::<f64, 21, 3>::zeros();
+        let mut u = SMatrix::<f64, N, 3>::zeros();
+        let mut v = SMatrix::<f64, N, 3>::zeros();
         // Weights of the altitudes' Hessians: `2(w_{B,j+1} + w_{B,j+2}) φ_j`.
         let mut alt_weights = [0.0; 3];
         if let Some(h) = hess.as_deref_mut() {
             h.as_mut_slice().fill(0.0);
         }
         for j in 0..3 {
-            let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
-            let (a, b, c) = (&q[ja], &q[jb], &q[jc]);
-            let e = b - a;
+            let (ja, jb) = ((j + 1) % 3, (j + 2) % 3);
+            let e = q[jb] - q[ja];
             for k in 0..3 {
                 jac[(j, 3 * jb + k)] = 2.0 * e[k];
                 jac[(j, 3 * ja + k)] = -2.0 * e[k];
             }
-            // Local offsets of the points a, b, c, d (the dihedral's ordering).
-            let off = [3 * ja, 3 * jb, 3 * jc, 9 + 3 * j];
-            let dih = match &self.d[j] {
-                Some(d) => Some(dihedral(a, b, c, d).ok_or(DegenerateFace)?),
-                None => None,
-            };
-            let mut gh = SVector::<f64, 21>::zeros();
+            let mut gh = SVector::<f64, N>::zeros();
             gh.fixed_rows_mut::<9>(0).copy_from(&alts.grad[j]);
-            let mut gphi = SVector::<f64, 21>::zeros();
-            let mut delta = 0.0;
-            if let Some(dh) = &dih {
-                delta = dh.value;
-                for (blk, &o) in off.iter().enumerate() {
-                    gphi.fixed_rows_mut::<3>(o)
-                        .copy_from(&(dh.grad.fixed_rows::<3>(3 * blk) * 0.5));
-                }
-            }
-            gphi[18 + j] = self.sign[j];
-            let phi = 0.5 * delta + self.sign[j] * self.theta[j];
+            let (phi, gphi) = (angles[j].value, &angles[j].grad);
             let h = alts.value[j];
             // ∇τ_j; τ_j enters B_{j+1} and B_{j+2} with factor 2.
             let tau_grad = gh * (2.0 * phi) + gphi * (2.0 * h);
@@ -196,22 +279,9 @@ impl FaceState {
             if let Some(hm) = hess.as_deref_mut() {
                 let cj = 2.0 * (w[3 + (j + 1) % 3] + w[3 + (j + 2) % 3]);
                 alt_weights[j] = cj * phi;
-                if let Some(dh) = &dih {
-                    let fd = cj * 0.5 * h;
-                    for (bi, &ri) in off.iter().enumerate() {
-                        for (bj, &rj) in off.iter().enumerate() {
-                            // Lower block triangle only (mirrored below); the (c, d) blocks
-                            // of the bending angle's Hessian are zero.
-                            if ri < rj || (bi + bj == 5 && bi.min(bj) == 2) {
-                                continue;
-                            }
-                            let mut blk = hm.fixed_view_mut::<3, 3>(ri, rj);
-                            blk += dh.hess.fixed_view::<3, 3>(3 * bi, 3 * bj) * fd;
-                        }
-                    }
-                }
+                add_angle_hessian(j, cj * h, hm);
                 u.set_column(j, &(gh * cj));
-                v.set_column(j, &gphi);
+                v.set_column(j, gphi);
             }
         }
         if let Some(hm) = hess.as_deref_mut() {
@@ -230,13 +300,13 @@ impl FaceState {
             let k_mat = k_mat.ok_or(DegenerateFace)?;
             let kmat = SMatrix::<f64, 6, 6>::from_fn(|r, c| k_mat[r][c]);
             let kj = kmat * jac;
-            // H += JᵀKJ + UVᵀ + VUᵀ = A Bᵀ with A = [(KJ)ᵀ V U], B = [Jᵀ U V] (21 × 12),
+            // H += JᵀKJ + UVᵀ + VUᵀ = A Bᵀ with A = [(KJ)ᵀ V U], B = [Jᵀ U V] (N × 12),
             // on the lower triangle, which is then mirrored. B is the sparse factor (the
             // edge-length rows of J and the altitude gradients in U vanish off the face's
             // own vertices), so its zeros skip work.
-            let mut a = [[0.0; 21]; 12];
-            let mut b = [[0.0; 21]; 12];
-            for r in 0..21 {
+            let mut a = [[0.0; N]; 12];
+            let mut b = [[0.0; N]; 12];
+            for r in 0..N {
                 for k in 0..6 {
                     a[k][r] = kj[(k, r)];
                     b[k][r] = jac[(k, r)];
@@ -266,16 +336,57 @@ impl FaceState {
     }
 }
 
-/// `H ← sym(H_lower + A Bᵀ)`: adds `Σ_k a[k] b[k]ᵀ` (columns of the 21 × 12 factors) to the
+/// One edge's mid-edge angle `φⱼ` (rad) with its gradient over an `N`-DOF stencil.
+#[derive(Clone, Copy)]
+struct EdgeAngle<const N: usize> {
+    value: f64,
+    grad: SVector<f64, N>,
+}
+
+impl<const N: usize> Default for EdgeAngle<N> {
+    fn default() -> Self {
+        EdgeAngle {
+            value: 0.0,
+            grad: SVector::zeros(),
+        }
+    }
+}
+
+/// Adds `weight · ∇²αⱼ` (the normal angle of local edge `j`, ordering `[a, b, c]` =
+/// vertices `j + 1, j + 2, j`) to the lower triangle of the face-vertex block `0..9` of `h`.
+#[inline]
+pub fn add_normal_angle_hessian<const N: usize>(
+    j: usize,
+    hess: &SMatrix<f64, 9, 9>,
+    weight: f64,
+    h: &mut SMatrix<f64, N, N>,
+) {
+    let off = [3 * ((j + 1) % 3), 3 * ((j + 2) % 3), 3 * j];
+    for (bi, &ri) in off.iter().enumerate() {
+        for (bj, &rj) in off.iter().enumerate() {
+            if ri < rj {
+                continue;
+            }
+            let mut blk = h.fixed_view_mut::<3, 3>(ri, rj);
+            blk += hess.fixed_view::<3, 3>(3 * bi, 3 * bj) * weight;
+        }
+    }
+}
+
+/// `H ← sym(H_lower + A Bᵀ)`: adds `Σ_k a[k] b[k]ᵀ` (columns of the N × 12 factors) to the
 /// lower triangle of `h` and mirrors the lower triangle onto the upper. The product is
 /// symmetric by construction (`A Bᵀ = JᵀKJ + UVᵀ + VUᵀ`), so half of it is enough, and the
 /// result is exactly symmetric; whatever `h`'s upper triangle held is overwritten. Zero
 /// entries of `b` are skipped.
 #[inline]
-fn add_lower_product(h: &mut LocalHess, a: &[[f64; 21]; 12], b: &[[f64; 21]; 12]) {
+fn add_lower_product<const N: usize>(
+    h: &mut SMatrix<f64, N, N>,
+    a: &[[f64; N]; 12],
+    b: &[[f64; N]; 12],
+) {
     let hs = h.as_mut_slice();
-    for c in 0..21 {
-        let col = &mut hs[21 * c + c..21 * c + 21];
+    for c in 0..N {
+        let col = &mut hs[N * c + c..N * c + N];
         for k in 0..12 {
             let bk = b[k][c];
             if bk == 0.0 {
@@ -286,9 +397,9 @@ fn add_lower_product(h: &mut LocalHess, a: &[[f64; 21]; 12], b: &[[f64; 21]; 12]
             }
         }
     }
-    for c in 0..21 {
-        for r in c + 1..21 {
-            hs[21 * r + c] = hs[21 * c + r];
+    for c in 0..N {
+        for r in c + 1..N {
+            hs[N * r + c] = hs[N * c + r];
         }
     }
 }

@@ -5,6 +5,7 @@
 pub mod face_law;
 pub mod face_quadratic;
 pub mod layer_law;
+pub mod lifted;
 pub mod midedge_face;
 pub mod neo_hookean;
 pub mod shell;

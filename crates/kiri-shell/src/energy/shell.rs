@@ -19,7 +19,7 @@ pub const NO_DOF: usize = usize::MAX;
 
 /// Faces processed per parallel block; the scatter into global arrays is sequential in
 /// face order, so results do not depend on the thread count.
-const BLOCK: usize = 256;
+pub(crate) const BLOCK: usize = 256;
 
 /// A discrete shell: topology, rest state per face, and DOF bookkeeping.
 #[derive(Clone, Debug)]

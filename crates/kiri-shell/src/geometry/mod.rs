@@ -14,6 +14,9 @@
 //!   Hessian with respect to `[c, a, b]`. [`altitude_value`] gives the value alone.
 //! - [`FaceAltitudes`]: the three altitudes of one triangle with their gradients and a
 //!   weighted sum of their Hessians from one shared area Hessian (what the face energy needs).
+//! - [`normal_angle()`]: angle of a face normal about one of its edges from a fixed
+//!   reference vector, with gradient and Hessian over the face's `[a, b, c]`: the bending
+//!   angle split into two one-face terms.
 //!
 //! The formulas, derivations, variable orderings and units are in the docs of the
 //! [`dihedral`](mod@dihedral) and [`altitude`](mod@altitude) submodules; their items are
@@ -26,12 +29,14 @@
 pub mod altitude;
 pub mod dihedral;
 pub mod face_altitudes;
+pub mod normal_angle;
 #[cfg(test)]
-mod test_util;
+pub(crate) mod test_util;
 
 pub use altitude::{altitude, altitude_value, Altitude};
 pub use dihedral::{dihedral, dihedral_angle, Dihedral};
 pub use face_altitudes::FaceAltitudes;
+pub use normal_angle::{normal_angle, NormalAngle};
 
 use nalgebra::{Matrix3, Vector3};
 
