@@ -16,8 +16,8 @@ pub struct SparsePattern {
     pub diag_pos: Vec<usize>,
     /// Offsets into `scatter` per face (length `n_faces + 1`).
     pub scatter_offsets: Vec<usize>,
-    /// `(local flat index r·21 + c, value position)` for every local entry that lands in
-    /// the lower triangle.
+    /// `(local flat index r·L + c, value position)` for every local entry that lands in
+    /// the lower triangle (`L` the stencil size: 21, or 12 in the one-ring chart).
     pub scatter: Vec<(u16, u32)>,
     /// The same pattern one level up: one node per vertex or edge with a free DOF.
     pub nodes: NodePattern,
@@ -42,21 +42,48 @@ impl NodePattern {
     }
 }
 
-/// Stencil slot (0–5 vertices, 6–8 edges) of each of the 21 local DOFs.
+/// Stencil slot (0–5 vertices, 6–8 edges) of each of the 21 local DOFs of the shell's own
+/// chart.
 const SLOT: [usize; 21] = [
     0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5, 5, 5, 6, 7, 8,
 ];
 
+/// Stencil slot (0–2 vertices, 3–5 edges) of each of the 12 local DOFs of the one-ring
+/// chart ([`crate::energy::lifted`]).
+const SLOT_ONE_RING: [usize; 12] = [0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 4, 5];
+
 impl SparsePattern {
-    /// Builds the pattern for `shell` with `free[g]` the reduced index of global DOF `g`
-    /// (`NO_DOF` if pinned).
-    ///
-    /// Works on nodes (a vertex's three DOFs, an edge's one), whose DOFs are contiguous in
-    /// both numberings: the node pattern is built by two passes over the 9-node stencils
-    /// (count, then fill) and one sort per node column, which deduplicates and tells every
-    /// stencil node pair its position; the DOF pattern and each face's scatter positions then
-    /// follow by arithmetic (no searches, no per-column allocations).
+    /// Builds the pattern of the Hessian of `shell` (21-DOF stencils) with `free[g]` the
+    /// reduced index of global DOF `g` (`NO_DOF` if pinned).
     pub fn new(shell: &Shell, free: &[usize], n_free: usize) -> SparsePattern {
+        Self::from_stencils::<21, 9>(shell, &shell.stencils, &SLOT, free, n_free)
+    }
+
+    /// The pattern of the one-ring chart's Newton matrix (12-DOF stencils `stencils`).
+    pub fn one_ring(
+        shell: &Shell,
+        stencils: &[[usize; 12]],
+        free: &[usize],
+        n_free: usize,
+    ) -> SparsePattern {
+        Self::from_stencils::<12, 6>(shell, stencils, &SLOT_ONE_RING, free, n_free)
+    }
+
+    /// The pattern of per-face stencils of `L` DOFs on `S` nodes (`slot[l]`: the node of
+    /// local DOF `l`; a vertex's three DOFs, an edge's one).
+    ///
+    /// Works on nodes, whose DOFs are contiguous in both numberings: the node pattern is
+    /// built by two passes over the stencils (count, then fill) and one sort per node
+    /// column, which deduplicates and tells every stencil node pair its position; the DOF
+    /// pattern and each face's scatter positions then follow by arithmetic (no searches, no
+    /// per-column allocations).
+    fn from_stencils<const L: usize, const S: usize>(
+        shell: &Shell,
+        stencils: &[[usize; L]],
+        slot: &[usize; L],
+        free: &[usize],
+        n_free: usize,
+    ) -> SparsePattern {
         let nv = shell.n_vertices();
         let n_global_nodes = nv + shell.n_edges;
         let node_of = |g: usize| if g < 3 * nv { g / 3 } else { g - 2 * nv };
@@ -72,14 +99,13 @@ impl SparsePattern {
         let n_nodes = dof_ptr.len();
         dof_ptr.push(n_free);
         // Per face: the node of each stencil slot (`NO_DOF` where absent or fully pinned).
-        let face_nodes: Vec<[usize; 9]> = shell
-            .stencils
+        let face_nodes: Vec<[usize; S]> = stencils
             .iter()
             .map(|st| {
-                let mut nodes = [NO_DOF; 9];
+                let mut nodes = [NO_DOF; S];
                 for (l, &g) in st.iter().enumerate() {
                     if g != NO_DOF && free[g] != NO_DOF {
-                        nodes[SLOT[l]] = active[node_of(g)];
+                        nodes[slot[l]] = active[node_of(g)];
                     }
                 }
                 nodes
@@ -99,7 +125,7 @@ impl SparsePattern {
             *v = total;
             total += k;
         }
-        // Pass 2: keys `row << 32 | pair` (pair = face·81 + 9·row slot + column slot;
+        // Pass 2: keys `row << 32 | pair` (pair = face·S² + S·row slot + column slot;
         // u32::MAX for the diagonal placeholders).
         const NONE: u64 = u32::MAX as u64;
         let mut keys = vec![0u64; total];
@@ -112,7 +138,7 @@ impl SparsePattern {
             for (i, &r) in nodes.iter().enumerate() {
                 for (j, &c) in nodes.iter().enumerate() {
                     if r != NO_DOF && c != NO_DOF && r > c {
-                        keys[fill[c]] = ((r as u64) << 32) | (81 * f + 9 * i + j) as u64;
+                        keys[fill[c]] = ((r as u64) << 32) | (S * S * f + S * i + j) as u64;
                         fill[c] += 1;
                     }
                 }
@@ -122,7 +148,7 @@ impl SparsePattern {
         // rows of its column precede its row node (`pair_offset`).
         let mut node_col_ptr = Vec::with_capacity(n_nodes + 1);
         let mut node_row_idx = Vec::new();
-        let mut pair_offset = vec![0u32; 81 * shell.stencils.len()];
+        let mut pair_offset = vec![0u32; S * S * stencils.len()];
         node_col_ptr.push(0);
         for c in 0..n_nodes {
             let seg = &mut keys[start[c]..start[c + 1]];
@@ -162,29 +188,29 @@ impl SparsePattern {
         }
         // Scatter positions, in local (row, column) order.
         let mut scatter = Vec::new();
-        let mut scatter_offsets = Vec::with_capacity(shell.stencils.len() + 1);
+        let mut scatter_offsets = Vec::with_capacity(stencils.len() + 1);
         scatter_offsets.push(0);
-        for (f, st) in shell.stencils.iter().enumerate() {
+        for (f, st) in stencils.iter().enumerate() {
             let red = st.map(|g| if g == NO_DOF { NO_DOF } else { free[g] });
             let nodes = &face_nodes[f];
             for (lr, &r) in red.iter().enumerate() {
                 if r == NO_DOF {
                     continue;
                 }
-                let nr = nodes[SLOT[lr]];
+                let nr = nodes[slot[lr]];
                 for (lc, &c) in red.iter().enumerate() {
                     if c == NO_DOF || r < c {
                         continue;
                     }
-                    let nc = nodes[SLOT[lc]];
+                    let nc = nodes[slot[lc]];
                     let pos = if nr == nc {
                         col_ptr[c] + (r - c)
                     } else {
                         let own = dof_ptr[nc + 1] - c;
-                        let off = pair_offset[81 * f + 9 * SLOT[lr] + SLOT[lc]] as usize;
+                        let off = pair_offset[S * S * f + S * slot[lr] + slot[lc]] as usize;
                         col_ptr[c] + own + off + (r - dof_ptr[nr])
                     };
-                    scatter.push(((lr * 21 + lc) as u16, pos as u32));
+                    scatter.push(((lr * L + lc) as u16, pos as u32));
                 }
             }
             scatter_offsets.push(scatter.len());
@@ -248,10 +274,21 @@ pub(crate) mod tests {
     }
 
     /// Every stencil entry lands at its own (row, column) in a lower-triangular CSC pattern
-    /// with sorted, unique rows and the diagonal first; pinned DOFs are left out.
+    /// with sorted, unique rows and the diagonal first; pinned DOFs are left out. Both
+    /// layouts: the shell's 21-DOF stencils and the one-ring chart's 12-DOF ones.
     #[test]
     fn scatter_positions_are_the_stencil_pairs() {
         let (scene, shell) = small_cut_scene();
+        let chart = crate::energy::lifted::OneRingChart::new(&shell);
+        let free = free_map(&scene, &shell);
+        let n_free = free.iter().filter(|&&f| f != NO_DOF).count();
+        check_pattern(&shell, &shell.stencils, &free, &SparsePattern::new(&shell, &free, n_free));
+        let one_ring = SparsePattern::one_ring(&shell, &chart.stencils, &free, n_free);
+        check_pattern(&shell, &chart.stencils, &free, &one_ring);
+        assert!(one_ring.nnz() < SparsePattern::new(&shell, &free, n_free).nnz());
+    }
+
+    fn free_map(scene: &crate::scene::Scene, shell: &Shell) -> Vec<usize> {
         let n = shell.n_dofs();
         let mut free = vec![0; n];
         let mut next = 0;
@@ -263,7 +300,16 @@ pub(crate) mod tests {
                 next += 1;
             }
         }
-        let p = SparsePattern::new(&shell, &free, next);
+        free
+    }
+
+    fn check_pattern<const L: usize>(
+        shell: &Shell,
+        stencils: &[[usize; L]],
+        free: &[usize],
+        p: &SparsePattern,
+    ) {
+        let n = shell.n_dofs();
         let col_of = |pos: usize| p.col_ptr.partition_point(|&s| s <= pos) - 1;
         for c in 0..p.n {
             let rows = &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]];
@@ -273,7 +319,7 @@ pub(crate) mod tests {
         }
         // No entry beyond the stencil pairs (a node pair brings in exactly its DOF pairs).
         let mut pairs = std::collections::BTreeSet::new();
-        for st in &shell.stencils {
+        for st in stencils {
             for &gr in st.iter().filter(|&&g| g != NO_DOF && free[g] != NO_DOF) {
                 for &gc in st.iter().filter(|&&g| g != NO_DOF && free[g] != NO_DOF) {
                     if free[gr] >= free[gc] {
@@ -304,7 +350,7 @@ pub(crate) mod tests {
             assert!(range.clone().all(|d| owner(d) == owner(nodes.dof_ptr[k])));
         }
         assert_eq!(nodes.dof_ptr[nodes.n()], p.n);
-        for (f, st) in shell.stencils.iter().enumerate() {
+        for (f, st) in stencils.iter().enumerate() {
             let entries = &p.scatter[p.scatter_offsets[f]..p.scatter_offsets[f + 1]];
             let mut expected = Vec::new();
             for (lr, &gr) in st.iter().enumerate() {
@@ -313,7 +359,7 @@ pub(crate) mod tests {
                         continue;
                     }
                     if free[gr] >= free[gc] {
-                        expected.push((lr * 21 + lc, free[gr], free[gc]));
+                        expected.push((lr * L + lc, free[gr], free[gc]));
                     }
                 }
             }
