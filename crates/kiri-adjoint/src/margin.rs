@@ -95,13 +95,14 @@ pub fn margin_sensitivity(
     let (mu, v) = (pairs.values[0], pairs.vectors[0].clone());
     let next = pairs.values.get(1).copied().unwrap_or(f64::INFINITY);
     let quad = |newton: &mut NewtonSolver, shell: &Shell, y: &[f64]| -> f64 {
-        let pattern = newton.pattern.clone();
-        let values = newton
-            .hessian_values(shell, y)
-            .map(|v| v.to_vec())
-            .unwrap_or_default();
+        let Ok(values) = newton.hessian_values(shell, y).map(|v| v.to_vec()) else {
+            return f64::NAN;
+        };
+        let Ok(pattern) = newton.hessian_pattern(shell) else {
+            return f64::NAN;
+        };
         let mut hv = vec![0.0; v.len()];
-        sym_matvec(&pattern, &values, &v, &mut hv);
+        sym_matvec(pattern, &values, &v, &mut hv);
         hv.iter().zip(&v).map(|(a, b)| a * b).sum()
     };
     let total = |newton: &mut NewtonSolver,

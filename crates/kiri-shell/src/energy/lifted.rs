@@ -38,8 +38,11 @@ pub struct OneRingChart {
     pub refs: Vec<Vector3<f64>>,
     /// Per face: global DOFs of its vertices (`0..9`) and its edges' angles (`9..12`).
     pub stencils: Vec<[usize; 12]>,
-    /// Per edge: `wₑ` (½ interior, 1 boundary).
-    pub weights: Vec<f64>,
+    /// Per face and local edge: `wₑ σ_fe`, the coefficient of `α_fe` in `ψₑ`
+    /// (`wₑ` = ½ on an interior edge, 1 on a boundary edge).
+    pub coefficients: Vec<[f64; 3]>,
+    /// Number of position DOFs (`3 · n_vertices`).
+    pub n_position_dofs: usize,
 }
 
 /// The one-ring chart's derivatives at one state: what the Newton system and the maps
@@ -105,10 +108,17 @@ impl OneRingChart {
         for w in weights.iter_mut() {
             *w = 1.0 / *w;
         }
+        let coefficients = shell
+            .face_edges
+            .iter()
+            .zip(&shell.face_edge_sign)
+            .map(|(edges, signs)| std::array::from_fn(|j| weights[edges[j]] * signs[j]))
+            .collect();
         OneRingChart {
             refs,
             stencils,
-            weights,
+            coefficients,
+            n_position_dofs: 3 * nv,
         }
     }
 
@@ -182,11 +192,10 @@ impl OneRingChart {
 
     /// Face `f`'s block of `D = Σₑ ĝₑ ∇²ψₑ` as a full 12×12 local matrix (zero outside the
     /// vertex block).
-    pub fn curvature_term(&self, shell: &Shell, state: &OneRingState, f: usize) -> LiftedHess {
+    pub fn curvature_term(&self, state: &OneRingState, f: usize) -> LiftedHess {
         let mut h = LiftedHess::zeros();
         for j in 0..3 {
-            let e = shell.face_edges[f][j];
-            let c = self.weights[e] * shell.face_edge_sign[f][j] * state.grad[self.stencils[f][9 + j]];
+            let c = self.coefficients[f][j] * state.grad[self.stencils[f][9 + j]];
             add_normal_angle_hessian(j, &state.angle_hessians[f][j], c, &mut h);
         }
         for c in 0..9 {
@@ -199,8 +208,8 @@ impl OneRingChart {
 
     /// `out = J p` (= `J⁻¹ p`) for full-length DOF vectors: positions copied, angles
     /// `∇ψₑ·p_x − p_θₑ`. Maps a step between the charts either way.
-    pub fn apply_j(&self, shell: &Shell, state: &OneRingState, p: &[f64], out: &mut [f64]) {
-        let nv3 = 3 * shell.n_vertices();
+    pub fn apply_j(&self, state: &OneRingState, p: &[f64], out: &mut [f64]) {
+        let nv3 = self.n_position_dofs;
         out[..nv3].copy_from_slice(&p[..nv3]);
         for (o, pi) in out[nv3..].iter_mut().zip(&p[nv3..]) {
             *o = -pi;
@@ -208,24 +217,15 @@ impl OneRingChart {
         for (f, st) in self.stencils.iter().enumerate() {
             let pf = SVector::<f64, 9>::from_fn(|r, _| p[st[r]]);
             for j in 0..3 {
-                let e = shell.face_edges[f][j];
-                let c = self.weights[e] * shell.face_edge_sign[f][j];
-                out[st[9 + j]] += c * state.angle_grads[f][j].dot(&pf);
+                out[st[9 + j]] += self.coefficients[f][j] * state.angle_grads[f][j].dot(&pf);
             }
         }
     }
 
     /// `out = Jᵀ y` for full-length DOF vectors: positions `y_x + Σₑ y_θₑ ∇ψₑ`, angles
     /// `−y_θ`. With `abs`, the same with `|J|` and `|y|` (a magnitude bound).
-    pub fn apply_jt(
-        &self,
-        shell: &Shell,
-        state: &OneRingState,
-        y: &[f64],
-        out: &mut [f64],
-        abs: bool,
-    ) {
-        let nv3 = 3 * shell.n_vertices();
+    pub fn apply_jt(&self, state: &OneRingState, y: &[f64], out: &mut [f64], abs: bool) {
+        let nv3 = self.n_position_dofs;
         let m = |v: f64| if abs { v.abs() } else { v };
         for (o, &yi) in out[..nv3].iter_mut().zip(&y[..nv3]) {
             *o = m(yi);
@@ -235,8 +235,7 @@ impl OneRingChart {
         }
         for (f, st) in self.stencils.iter().enumerate() {
             for j in 0..3 {
-                let e = shell.face_edges[f][j];
-                let c = self.weights[e] * shell.face_edge_sign[f][j] * y[st[9 + j]];
+                let c = self.coefficients[f][j] * y[st[9 + j]];
                 let g = &state.angle_grads[f][j];
                 for r in 0..9 {
                     out[st[r]] += m(c * g[r]);
@@ -312,7 +311,7 @@ mod tests {
             let e = chart.evaluate(&shell, &x, &mut state, &mut abs, &mut sink).unwrap();
             assert_eq!(e, shell.energy(&x).unwrap(), "same energy, same bits");
             for f in 0..shell.faces.len() {
-                let d = chart.curvature_term(&shell, &state, f);
+                let d = chart.curvature_term(&state, f);
                 let st = &chart.stencils[f];
                 for r in 0..12 {
                     for c in 0..12 {
@@ -321,7 +320,7 @@ mod tests {
                 }
             }
             let mut gt = vec![0.0; n];
-            chart.apply_jt(&shell, &state, &state.grad, &mut gt, false);
+            chart.apply_jt(&state, &state.grad, &mut gt, false);
             let gscale = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let gerr = g.iter().zip(&gt).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
             assert!(gerr <= 1e-12 * gscale, "g vs Jᵀĝ: {gerr:e} of {gscale:e}");
@@ -331,15 +330,15 @@ mod tests {
                 let v: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
                 let hv = &h * nalgebra::DVector::from_column_slice(&v);
                 let mut jv = vec![0.0; n];
-                chart.apply_j(&shell, &state, &v, &mut jv);
+                chart.apply_j(&state, &v, &mut jv);
                 let mut jjv = vec![0.0; n];
-                chart.apply_j(&shell, &state, &jv, &mut jjv);
+                chart.apply_j(&state, &jv, &mut jjv);
                 let back = v.iter().zip(&jjv).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
                 assert!(back <= 1e-13, "J J v − v: {back:e}");
                 let mjv: Vec<f64> =
                     (&m * nalgebra::DVector::from_column_slice(&jv)).iter().copied().collect();
                 let mut out = vec![0.0; n];
-                chart.apply_jt(&shell, &state, &mjv, &mut out, false);
+                chart.apply_jt(&state, &mjv, &mut out, false);
                 let vnorm = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
                 let err = hv.iter().zip(&out).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
                 assert!(

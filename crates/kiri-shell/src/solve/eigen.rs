@@ -277,7 +277,7 @@ mod tests {
         for (indefinite, state) in [(false, &x), (true, &y)] {
             let pairs = newton.lowest_eigenpairs(&shell, state, &settings).unwrap();
             let values = newton.hessian_values(&shell, state).unwrap().to_vec();
-            let dense = dense_lowest(&newton.pattern, &values);
+            let dense = dense_lowest(newton.hessian_pattern(&shell).unwrap(), &values);
             let scale = dense.iter().map(|v| v.abs()).fold(0.0, f64::max);
             assert_eq!(
                 dense[0] < 0.0,

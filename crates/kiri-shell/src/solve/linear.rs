@@ -482,16 +482,22 @@ mod tests {
     }
 
     /// The node ordering is a permutation of the free DOFs that keeps each node's DOFs
-    /// consecutive and in order, on a shell pattern with rigid pins.
+    /// consecutive and in order, on both shell patterns (the Hessian's and the one-ring
+    /// Newton matrix's) with rigid pins.
     #[test]
     fn node_ordering_is_a_blockwise_permutation() {
         let (scene, shell) = crate::solve::sparse_pattern::tests::small_cut_scene();
-        let newton =
+        let mut newton =
             crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
                 .unwrap();
-        let nodes = &newton.pattern.nodes;
+        check_node_ordering(newton.newton_pattern());
+        check_node_ordering(newton.hessian_pattern(&shell).unwrap());
+    }
+
+    fn check_node_ordering(pattern: &SparsePattern) {
+        let nodes = &pattern.nodes;
         let (forward, inverse) = node_amd_ordering(nodes).unwrap();
-        let n = newton.pattern.n;
+        let n = pattern.n;
         let mut seen = vec![false; n];
         for (new, &old) in forward.iter().enumerate() {
             assert!(!seen[old]);
@@ -508,9 +514,10 @@ mod tests {
     }
 
     /// Time of one numeric factorization (fastest of 5, LDLᵀ and LLᵀ) of the uniform
-    /// disc's Hessian at ~8k faces (edge 0.62 mm) on a bowl near its equilibrium, one
-    /// thread, with its multiply-add count: `cargo test --release -p kiri-shell --lib
-    /// bench_factorization -- --ignored --nocapture`.
+    /// disc's Newton matrix (the one-ring chart's `M`) at ~8k faces (edge 0.62 mm) on a bowl
+    /// near its equilibrium, one thread, with its multiply-add count, and the size and one
+    /// factorization of the Hessian in the state's own chart for comparison: `cargo test
+    /// --release -p kiri-shell --lib bench_factorization -- --ignored --nocapture`.
     #[test]
     #[ignore = "micro-benchmark; run in release with --ignored --nocapture"]
     fn bench_factorization() {
@@ -532,16 +539,33 @@ mod tests {
             let (px, py) = (x[3 * v], x[3 * v + 1]);
             x[3 * v + 2] = 0.008 * (px * px + py * py);
         }
-        let values = newton.hessian_values(&shell, &x).unwrap().to_vec();
+        // The matrix the Newton steps factorize (the one-ring chart's); the Hessian in the
+        // state's own chart for comparison.
+        let values = newton.newton_values(&shell, &x).unwrap().to_vec();
+        {
+            let hessian = newton.hessian_values(&shell, &x).unwrap().to_vec();
+            let mut solver = LdltSolver::new(newton.hessian_pattern(&shell).unwrap()).unwrap();
+            let t = Instant::now();
+            solver.try_llt_relative(&hessian, 0.0, 0.0).unwrap();
+            let (flops, _) = solver.multiply_adds();
+            println!(
+                "Hessian in the state's chart (21-DOF stencils): {} stored entries, {} factor \
+                 values, {:.3} G multiply-adds, one LLT {:.1} ms",
+                hessian.len(),
+                solver.symbolic.len_val(),
+                flops * 1e-9,
+                t.elapsed().as_secs_f64() * 1e3
+            );
+        }
         let assembly = (0..10)
             .map(|_| {
                 let t = Instant::now();
-                newton.hessian_values(&shell, &x).unwrap();
+                newton.newton_values(&shell, &x).unwrap();
                 t.elapsed().as_secs_f64()
             })
             .fold(f64::INFINITY, f64::min);
         println!(
-            "assembly (energy, gradient, Hessian into the pattern): {:.1} ms, {:.2} µs/face",
+            "assembly (energy, gradient, Newton matrix into the pattern): {:.1} ms, {:.2} µs/face",
             assembly * 1e3,
             assembly * 1e6 / shell.faces.len() as f64
         );
@@ -549,7 +573,7 @@ mod tests {
             return;
         }
         let t = Instant::now();
-        let mut solver = LdltSolver::new(&newton.pattern).unwrap();
+        let mut solver = LdltSolver::new(newton.newton_pattern()).unwrap();
         let analysis = t.elapsed().as_secs_f64();
         let time = |f: &mut dyn FnMut()| {
             (0..5)
@@ -609,7 +633,7 @@ mod tests {
         });
         let mut out = vec![0.0; n];
         let matvec = time(&mut || {
-            crate::solve::eigen::sym_matvec(&newton.pattern, &values, &rhs, &mut out);
+            crate::solve::eigen::sym_matvec(newton.newton_pattern(), &values, &rhs, &mut out);
         });
         println!(
             "solve f64 {:.2} ms, solve f32 {:.2} ms, Hessian product {:.2} ms",

@@ -14,6 +14,7 @@ use std::time::Instant;
 use super::linear::{Inertia, LdltSolver, LinearError};
 use super::pcg::{pcg, PcgOutcome};
 use super::sparse_pattern::SparsePattern;
+use crate::energy::lifted::{OneRingChart, OneRingState};
 use crate::energy::shell::{Shell, ShellError, NO_DOF};
 
 /// The tolerance never asks for less than this many machine epsilons times the summed
@@ -142,8 +143,46 @@ pub enum NewtonError {
     },
 }
 
+/// A sparse symmetric matrix on the free DOFs with its reusable factorization.
+pub struct LinearSystem {
+    /// Lower-triangular pattern.
+    pub pattern: SparsePattern,
+    ldlt: LdltSolver,
+    values: Vec<f64>,
+}
+
+impl LinearSystem {
+    fn new(pattern: SparsePattern) -> Result<LinearSystem, LinearError> {
+        let ldlt = LdltSolver::new(&pattern)?;
+        let values = vec![0.0; pattern.nnz()];
+        Ok(LinearSystem {
+            pattern,
+            ldlt,
+            values,
+        })
+    }
+}
+
+/// The one-ring chart of the Newton system (see [`crate::energy::lifted`]): the chart, its
+/// derivatives at the last assembly, and full-length buffers for the maps between charts.
+struct OneRing {
+    chart: OneRingChart,
+    state: OneRingState,
+    abs: Vec<f64>,
+    full: Vec<f64>,
+    mapped: Vec<f64>,
+}
+
 /// Newton solver bound to one mesh: the free-DOF map, sparsity pattern and symbolic
 /// factorization are built once and reused for every solve on that mesh.
+///
+/// The Newton steps are solved in the one-ring chart ([`crate::energy::lifted`]): the
+/// matrix factorized is `M = Ĥ + D`, with the inertia of the Hessian and a sixth of its
+/// factor, and the step is mapped back, `p = J p̂` — the same step as `H p = −g`. The
+/// Hessian in the state's own chart is assembled only for what needs it as such
+/// ([`Self::hessian_values`], [`Self::lowest_eigenpairs`], [`Self::solve_constrained`]),
+/// its pattern and symbolic analysis built on first use. A solver whose free DOFs are
+/// director angles only solves with the Hessian itself (its stencil is one face).
 pub struct NewtonSolver {
     /// Settings.
     pub settings: NewtonSettings,
@@ -151,10 +190,14 @@ pub struct NewtonSolver {
     pub free: Vec<usize>,
     /// Free index → global DOF.
     pub free_dofs: Vec<usize>,
-    /// Pattern of the free-DOF Hessian.
-    pub pattern: SparsePattern,
-    ldlt: LdltSolver,
-    values: Vec<f64>,
+    /// The matrix of the Newton steps: `M` of the one-ring chart, or the Hessian for a
+    /// director-only solver.
+    system: LinearSystem,
+    /// The one-ring chart (`None` for a director-only solver).
+    one_ring: Option<OneRing>,
+    /// The free-DOF Hessian in the state's chart, built on first use (`None` until then,
+    /// and always for a director-only solver, whose `system` is the Hessian).
+    hessian: Option<LinearSystem>,
     grad: Vec<f64>,
     grad_abs: Vec<f64>,
     last_shift: f64,
@@ -193,10 +236,26 @@ impl NewtonSolver {
                 free_dofs.push(g);
             }
         }
+        let settings_regauge = settings.rigid_free_steps;
+        let nv3 = 3 * shell.n_vertices();
+        let directors_only = free_dofs.iter().all(|&g| g >= nv3);
         let t_pattern = Instant::now();
-        let pattern = SparsePattern::new(shell, &free, free_dofs.len());
+        let (pattern, one_ring) = if directors_only {
+            (SparsePattern::new(shell, &free, free_dofs.len()), None)
+        } else {
+            let chart = OneRingChart::new(shell);
+            let pattern = SparsePattern::one_ring(shell, &chart.stencils, &free, free_dofs.len());
+            let one_ring = OneRing {
+                chart,
+                state: OneRingState::default(),
+                abs: vec![0.0; n],
+                full: vec![0.0; n],
+                mapped: vec![0.0; n],
+            };
+            (pattern, Some(one_ring))
+        };
         let pattern_s = t_pattern.elapsed().as_secs_f64();
-        let ldlt = LdltSolver::new(&pattern)?;
+        let system = LinearSystem::new(pattern)?;
         let debug = std::env::var_os("KIRI_DEBUG").is_some();
         if debug {
             eprintln!(
@@ -204,17 +263,13 @@ impl NewtonSolver {
                 t_pattern.elapsed().as_secs_f64() - pattern_s
             );
         }
-        let settings_regauge = settings.rigid_free_steps;
-        let nv3 = 3 * shell.n_vertices();
-        let directors_only = free_dofs.iter().all(|&g| g >= nv3);
-        let values = vec![0.0; pattern.nnz()];
         Ok(NewtonSolver {
             settings,
             free,
             free_dofs,
-            pattern,
-            ldlt,
-            values,
+            system,
+            one_ring,
+            hessian: None,
             grad: vec![0.0; n],
             grad_abs: vec![0.0; n],
             last_shift: 0.0,
@@ -254,22 +309,134 @@ impl NewtonSolver {
     }
 
     /// Assembles gradient (into `self.grad`) and the free-DOF Hessian (into `self.values`).
-    fn assemble(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, ShellError> {
-        self.values.iter_mut().for_each(|v| *v = 0.0);
-        let pattern = &self.pattern;
-        let values = &mut self.values;
-        if self.directors_only {
+    /// The pattern of the free-DOF Hessian in the state's chart (built on first use).
+    pub fn hessian_pattern(&mut self, shell: &Shell) -> Result<&SparsePattern, LinearError> {
+        Ok(&self.hessian_system(shell)?.pattern)
+    }
+
+    /// The pattern of the matrix the Newton steps factorize (the one-ring chart's `M`).
+    pub fn newton_pattern(&self) -> &SparsePattern {
+        &self.system.pattern
+    }
+
+    /// The system holding the Hessian in the state's chart: built on first use, or the
+    /// Newton system itself for a director-only solver.
+    fn hessian_system(&mut self, shell: &Shell) -> Result<&mut LinearSystem, LinearError> {
+        if self.one_ring.is_none() {
+            return Ok(&mut self.system);
+        }
+        if self.hessian.is_none() {
+            let pattern = SparsePattern::new(shell, &self.free, self.free_dofs.len());
+            self.hessian = Some(LinearSystem::new(pattern)?);
+        }
+        Ok(self.hessian.as_mut().expect("just built"))
+    }
+
+    /// Assembles the energy, the gradient and the Hessian in the state's own chart (into
+    /// [`Self::hessian_system`]).
+    fn assemble(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, NewtonError> {
+        let directors_only = self.directors_only;
+        self.hessian_system(shell)?;
+        // Disjoint from `grad`: the field itself, not through `&mut self`.
+        let sys = match self.hessian.as_mut() {
+            Some(h) => h,
+            None => &mut self.system,
+        };
+        sys.values.iter_mut().for_each(|v| *v = 0.0);
+        let pattern = &sys.pattern;
+        let values = &mut sys.values;
+        if directors_only {
             // The director block needs no geometric derivatives (see
             // `FaceState::director_derivatives`).
             let mut sink = |f: usize, h: &[[f64; 3]; 3]| {
                 pattern.scatter_face_directors(f, h, values);
             };
-            return shell.evaluate_directors(x, &mut self.grad, &mut self.grad_abs, &mut sink);
+            return Ok(shell.evaluate_directors(
+                x,
+                &mut self.grad,
+                &mut self.grad_abs,
+                &mut sink,
+            )?);
         }
         let mut sink = |f: usize, h: &crate::energy::midedge_face::LocalHess| {
             pattern.scatter_face(f, h.as_slice(), values);
         };
-        shell.evaluate_with_magnitude(x, &mut self.grad, Some(&mut self.grad_abs), Some(&mut sink))
+        Ok(shell.evaluate_with_magnitude(
+            x,
+            &mut self.grad,
+            Some(&mut self.grad_abs),
+            Some(&mut sink),
+        )?)
+    }
+
+    /// Assembles the energy, the gradient (state's chart, into `grad`) and the Newton
+    /// system's matrix: `M = Ĥ + D` of the one-ring chart, with `g = Jᵀĝ`; for a
+    /// director-only solver, the Hessian.
+    fn assemble_newton(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, NewtonError> {
+        let Some(or) = self.one_ring.as_mut() else {
+            return self.assemble(shell, x);
+        };
+        let sys = &mut self.system;
+        sys.values.iter_mut().for_each(|v| *v = 0.0);
+        let (pattern, values) = (&sys.pattern, &mut sys.values);
+        let mut sink = |f: usize, h: &crate::energy::midedge_face::LiftedHess| {
+            pattern.scatter_face(f, h.as_slice(), values);
+        };
+        let energy = or
+            .chart
+            .evaluate(shell, x, &mut or.state, &mut or.abs, &mut sink)?;
+        for f in 0..shell.faces.len() {
+            let d = or.chart.curvature_term(&or.state, f);
+            pattern.scatter_face(f, d.as_slice(), values);
+        }
+        or.chart
+            .apply_jt(&or.state, &or.state.grad, &mut self.grad, false);
+        or.chart
+            .apply_jt(&or.state, &or.abs, &mut self.grad_abs, true);
+        Ok(energy)
+    }
+
+    /// The right-hand side of the Newton system on the free DOFs: `−ĝ` in the one-ring
+    /// chart (`−g` for a director-only solver).
+    fn newton_rhs(&self, out: &mut [f64]) {
+        let g = match &self.one_ring {
+            Some(or) => &or.state.grad,
+            None => &self.grad,
+        };
+        for (o, &d) in out.iter_mut().zip(&self.free_dofs) {
+            *o = -g[d];
+        }
+    }
+
+    /// Maps a free-DOF vector between the charts in place, `v ← J v` (J = J⁻¹: a step
+    /// `p̂` of the Newton system becomes the state's step); no-op without a one-ring chart.
+    fn map_step(&mut self, v: &mut [f64]) {
+        let Some(or) = self.one_ring.as_mut() else {
+            return;
+        };
+        or.full.iter_mut().for_each(|x| *x = 0.0);
+        for (&d, &vi) in self.free_dofs.iter().zip(v.iter()) {
+            or.full[d] = vi;
+        }
+        or.chart.apply_j(&or.state, &or.full, &mut or.mapped);
+        for (vi, &d) in v.iter_mut().zip(&self.free_dofs) {
+            *vi = or.mapped[d];
+        }
+    }
+
+    /// `v ← Jᵀ v` on free DOFs (no-op without a one-ring chart).
+    fn map_rhs(&mut self, v: &mut [f64]) {
+        let Some(or) = self.one_ring.as_mut() else {
+            return;
+        };
+        or.full.iter_mut().for_each(|x| *x = 0.0);
+        for (&d, &vi) in self.free_dofs.iter().zip(v.iter()) {
+            or.full[d] = vi;
+        }
+        or.chart.apply_jt(&or.state, &or.full, &mut or.mapped, false);
+        for (vi, &d) in v.iter_mut().zip(&self.free_dofs) {
+            *vi = or.mapped[d];
+        }
     }
 
     /// Round-off floor of the free-DOF gradient norm: `ROUNDOFF · |Σ_faces |g_f||`.
@@ -284,19 +451,20 @@ impl NewtonSolver {
                 .sqrt()
     }
 
-    /// Inertia of the assembled Hessian: a successful Cholesky proves it positive definite;
-    /// otherwise the LDLᵀ pivots are counted (an exact zero pivot counts as one zero
-    /// eigenvalue).
+    /// Inertia of the assembled Newton matrix (that of the Hessian: see the type's docs): a
+    /// successful Cholesky proves it positive definite; otherwise the LDLᵀ pivots are
+    /// counted (an exact zero pivot counts as one zero eigenvalue).
     fn inertia_of_current(&mut self) -> Result<Inertia, LinearError> {
         let n = self.n_free();
-        if self.ldlt.try_llt_relative(&self.values, 0.0, 0.0)? {
+        let sys = &mut self.system;
+        if sys.ldlt.try_llt_relative(&sys.values, 0.0, 0.0)? {
             return Ok(Inertia {
                 negative: 0,
                 zero: 0,
                 positive: n,
             });
         }
-        match self.ldlt.factorize(&self.values, 0.0) {
+        match sys.ldlt.factorize(&sys.values, 0.0) {
             Ok(i) => Ok(i),
             Err(LinearError::ZeroPivot { .. }) => Ok(Inertia {
                 negative: 0,
@@ -316,30 +484,44 @@ impl NewtonSolver {
         settings: &super::eigen::EigenSettings,
     ) -> Result<super::eigen::EigenPairs, NewtonError> {
         self.assemble(shell, x)?;
+        let sys = self.hessian_system(shell)?;
         Ok(super::eigen::lowest_eigenpairs(
-            &self.pattern,
-            &self.values,
-            &mut self.ldlt,
+            &sys.pattern,
+            &sys.values,
+            &mut sys.ldlt,
             settings,
         )?)
     }
 
-    /// The assembled free-DOF Hessian values (lower triangle, `self.pattern` order) at `x`.
+    /// The assembled free-DOF Hessian values at `x` in the state's chart (lower triangle,
+    /// [`Self::hessian_pattern`] order).
     pub fn hessian_values(&mut self, shell: &Shell, x: &[f64]) -> Result<&[f64], NewtonError> {
         self.assemble(shell, x)?;
-        Ok(&self.values)
+        Ok(&self.hessian_system(shell)?.values)
+    }
+
+    /// The assembled Newton matrix at `x` (lower triangle, [`Self::newton_pattern`] order):
+    /// `M` of the one-ring chart, or the Hessian for a director-only solver.
+    pub fn newton_values(&mut self, shell: &Shell, x: &[f64]) -> Result<&[f64], NewtonError> {
+        self.assemble_newton(shell, x)?;
+        Ok(&self.system.values)
     }
 
     /// Solves `H v = rhs` (free DOFs) with the factorization currently held: after a
     /// converged [`Self::solve`] or [`Self::inertia_at`], that of the unshifted Hessian at the
-    /// solution. Used by adjoint sensitivities: no new factorization.
+    /// solution (as `v = J M⁻¹ Jᵀ rhs` in the one-ring chart). Used by adjoint
+    /// sensitivities: no new factorization.
     pub fn solve_held(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
-        self.ldlt.solve_in_place(rhs)
+        self.map_rhs(rhs);
+        self.system.ldlt.solve_in_place(rhs)?;
+        self.map_step(rhs);
+        Ok(())
     }
 
-    /// Assembles and factorizes the free-DOF Hessian at `x` (no shift) and returns its inertia.
+    /// Assembles and factorizes the free-DOF Newton matrix at `x` (no shift) and returns its
+    /// inertia, which is that of the Hessian.
     pub fn inertia_at(&mut self, shell: &Shell, x: &[f64]) -> Result<Inertia, NewtonError> {
-        self.assemble(shell, x)?;
+        self.assemble_newton(shell, x)?;
         Ok(self.inertia_of_current()?)
     }
 
@@ -357,7 +539,7 @@ impl NewtonSolver {
         let mut factorizations = 0;
         let mut step = vec![0.0; self.n_free()];
         let mut trial = x.to_vec();
-        let energy = self.assemble(shell, x)?;
+        let energy = self.assemble_newton(shell, x)?;
         if !self.free_norm().is_finite() {
             return Err(NewtonError::NonFinite { iteration: 0 });
         }
@@ -411,7 +593,7 @@ impl NewtonSolver {
         let debug = self.debug;
         loop {
             let t0 = Instant::now();
-            let energy = self.assemble(shell, x)?;
+            let energy = self.assemble_newton(shell, x)?;
             timings.assembly_s += t0.elapsed().as_secs_f64();
             let residual = self.free_norm();
             if !residual.is_finite() {
@@ -525,28 +707,25 @@ impl NewtonSolver {
     /// preconditioned by the held factorization.
     fn pcg_direction(&mut self, step: &mut [f64], tol: f64, max_iterations: usize) -> PcgOutcome {
         let mut rhs = vec![0.0; step.len()];
-        self.negative_free_gradient(&mut rhs);
-        let (pattern, values, ldlt) = (&self.pattern, &self.values, &mut self.ldlt);
-        pcg(
+        self.newton_rhs(&mut rhs);
+        let sys = &mut self.system;
+        let (pattern, values, ldlt) = (&sys.pattern, &sys.values, &mut sys.ldlt);
+        let outcome = pcg(
             &rhs,
             step,
             tol,
             max_iterations,
             |v, out| super::eigen::sym_matvec(pattern, values, v, out),
             |v| ldlt.solve_single_in_place(v).is_ok(),
-        )
+        );
+        self.map_step(step);
+        outcome
     }
 
-    /// `−g` on the free DOFs (the right-hand side of the Newton system) into `out`.
-    fn negative_free_gradient(&self, out: &mut [f64]) {
-        for (o, &g) in out.iter_mut().zip(&self.free_dofs) {
-            *o = -self.grad[g];
-        }
-    }
-
-    /// Factorizes the assembled Hessian (shifted until positive definite), then
-    /// [`Self::search_along`] the Newton step `−H⁻¹g`; on a failed line search retries with a
-    /// larger shift (a shorter, more gradient-like step). Returns the accepted step length.
+    /// Factorizes the assembled Newton matrix (shifted until positive definite), then
+    /// [`Self::search_along`] the Newton step `−H⁻¹g` (`J M⁻¹ (−ĝ)` in the one-ring chart);
+    /// on a failed line search retries with a larger shift (a shorter, more gradient-like
+    /// step). Returns the accepted step length.
     #[allow(clippy::too_many_arguments)]
     fn full_newton_step(
         &mut self,
@@ -567,7 +746,11 @@ impl NewtonSolver {
             // Cholesky succeeds exactly when the shifted Hessian is positive definite.
             loop {
                 *factorizations += 1;
-                if self.ldlt.try_llt_relative(&self.values, shift, floor)? {
+                if self
+                    .system
+                    .ldlt
+                    .try_llt_relative(&self.system.values, shift, floor)?
+                {
                     break;
                 }
                 shift = if shift == 0.0 {
@@ -586,8 +769,9 @@ impl NewtonSolver {
             }
             min_shift = (shift * 16.0).max(1e-3);
             let t2 = Instant::now();
-            self.negative_free_gradient(step);
-            self.ldlt.solve_in_place(step)?;
+            self.newton_rhs(step);
+            self.system.ldlt.solve_in_place(step)?;
+            self.map_step(step);
             timings.solve_s += t2.elapsed().as_secs_f64();
             if let Some(alpha) =
                 self.search_along(shell, x, energy, step, trial, timings, s.max_backtracks)?
@@ -719,7 +903,11 @@ impl NewtonSolver {
             let g_ref = *reference.get_or_insert(residual);
             let target = (s.rel_tol * g_ref).max(self.residual_floor());
             let t1 = Instant::now();
-            let inertia = match self.ldlt.factorize(&self.values, 0.0) {
+            let factorized = {
+                let sys = self.hessian_system(shell)?;
+                sys.ldlt.factorize(&sys.values, 0.0)
+            };
+            let inertia = match factorized {
                 Ok(i) => i,
                 Err(LinearError::ZeroPivot { .. }) => {
                     return Err(NewtonError::LineSearch {
@@ -752,10 +940,13 @@ impl NewtonSolver {
             // z = −H⁻¹g, Y = H⁻¹V, S = VᵀY; μ = S⁻¹(Vᵀz − c), c = −Vᵀ(x − x_ref); p = z − Yμ.
             let t2 = Instant::now();
             let mut z: Vec<f64> = gf.iter().map(|v| -v).collect();
-            self.ldlt.solve_in_place(&mut z)?;
             let mut y: Vec<Vec<f64>> = modes.to_vec();
-            for col in y.iter_mut() {
-                self.ldlt.solve_in_place(col)?;
+            {
+                let sys = self.hessian_system(shell)?;
+                sys.ldlt.solve_in_place(&mut z)?;
+                for col in y.iter_mut() {
+                    sys.ldlt.solve_in_place(col)?;
+                }
             }
             timings.solve_s += t2.elapsed().as_secs_f64();
             let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
@@ -828,8 +1019,8 @@ impl NewtonSolver {
     }
 
     fn diag_scale(&self) -> f64 {
-        let d = &self.pattern.diag_pos;
-        let sum: f64 = d.iter().map(|&p| self.values[p].abs()).sum();
+        let d = &self.system.pattern.diag_pos;
+        let sum: f64 = d.iter().map(|&p| self.system.values[p].abs()).sum();
         (sum / d.len().max(1) as f64).max(1e-300)
     }
 }
