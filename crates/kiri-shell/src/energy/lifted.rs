@@ -164,9 +164,7 @@ impl OneRingChart {
                 });
             for (i, out) in block[..end - start].iter().enumerate() {
                 let f = start + i;
-                energy += out
-                    .energy
-                    .map_err(|_| ShellError::Degenerate { face: f })?;
+                energy += out.energy.map_err(|_| ShellError::Degenerate { face: f })?;
                 let st = &self.stencils[f];
                 for r in 0..12 {
                     state.grad[st[r]] += out.grad[r];
@@ -308,7 +306,9 @@ mod tests {
                     }
                 }
             };
-            let e = chart.evaluate(&shell, &x, &mut state, &mut abs, &mut sink).unwrap();
+            let e = chart
+                .evaluate(&shell, &x, &mut state, &mut abs, &mut sink)
+                .unwrap();
             assert_eq!(e, shell.energy(&x).unwrap(), "same energy, same bits");
             for f in 0..shell.faces.len() {
                 let d = chart.curvature_term(&state, f);
@@ -322,7 +322,10 @@ mod tests {
             let mut gt = vec![0.0; n];
             chart.apply_jt(&state, &state.grad, &mut gt, false);
             let gscale = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let gerr = g.iter().zip(&gt).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+            let gerr = g
+                .iter()
+                .zip(&gt)
+                .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
             assert!(gerr <= 1e-12 * gscale, "g vs Jᵀĝ: {gerr:e} of {gscale:e}");
             // H v against Jᵀ M J v for a few random v, and J J v = v.
             let hscale = h.iter().fold(0.0f64, |a, v| a.max(v.abs()));
@@ -333,14 +336,22 @@ mod tests {
                 chart.apply_j(&state, &v, &mut jv);
                 let mut jjv = vec![0.0; n];
                 chart.apply_j(&state, &jv, &mut jjv);
-                let back = v.iter().zip(&jjv).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+                let back = v
+                    .iter()
+                    .zip(&jjv)
+                    .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
                 assert!(back <= 1e-13, "J J v − v: {back:e}");
-                let mjv: Vec<f64> =
-                    (&m * nalgebra::DVector::from_column_slice(&jv)).iter().copied().collect();
+                let mjv: Vec<f64> = (&m * nalgebra::DVector::from_column_slice(&jv))
+                    .iter()
+                    .copied()
+                    .collect();
                 let mut out = vec![0.0; n];
                 chart.apply_jt(&state, &mjv, &mut out, false);
                 let vnorm = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-                let err = hv.iter().zip(&out).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+                let err = hv
+                    .iter()
+                    .zip(&out)
+                    .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
                 assert!(
                     err <= 1e-10 * hscale * vnorm,
                     "H v vs JᵀMJ v: {err:e} (scale {hscale:e})"

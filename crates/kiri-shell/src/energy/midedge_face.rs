@@ -222,7 +222,9 @@ impl FaceState {
             angle.grad[9 + j] = -self.sign[j];
             angle.value = self.sign[j] * self.theta[j]
                 + match &self.d[j] {
-                    Some(d) => 0.5 * dihedral_angle(&q[ja], &q[jb], &q[jc], d).ok_or(DegenerateFace)?,
+                    Some(d) => {
+                        0.5 * dihedral_angle(&q[ja], &q[jb], &q[jc], d).ok_or(DegenerateFace)?
+                    }
                     None => 0.0,
                 };
             normal_angles[j] = Some(na);

@@ -138,7 +138,11 @@ mod tests {
         let e = sub(&b, &a);
         let n = cross(&e, &sub(&c, &a));
         let l = dot(&e, &e).sqrt();
-        let t = [e[0].clone() / l.clone(), e[1].clone() / l.clone(), e[2].clone() / l];
+        let t = [
+            e[0].clone() / l.clone(),
+            e[1].clone() / l.clone(),
+            e[2].clone() / l,
+        ];
         let u = [D::from(u0.x), D::from(u0.y), D::from(u0.z)];
         let ut = dot(&u, &t);
         let up = [
@@ -152,7 +156,11 @@ mod tests {
 
     fn random_face(rng: &mut Rng) -> ([Vector3<f64>; 3], Vector3<f64>) {
         loop {
-            let p = [rng.vector(-1.0, 1.0), rng.vector(-1.0, 1.0), rng.vector(-1.0, 1.0)];
+            let p = [
+                rng.vector(-1.0, 1.0),
+                rng.vector(-1.0, 1.0),
+                rng.vector(-1.0, 1.0),
+            ];
             let u0 = rng.vector(-1.0, 1.0);
             let t = (p[1] - p[0]).normalize();
             let area = (p[1] - p[0]).cross(&(p[2] - p[0])).norm();
@@ -193,7 +201,10 @@ mod tests {
             efd = efd.max(rel_err(h_fd.as_slice(), r.hess.as_slice(), 0.0));
             assert!(r.hess == r.hess.transpose());
         }
-        assert!(eg < 1e-10 && eh < 1e-9, "grad {eg:e}, hess {eh:e} vs num-dual");
+        assert!(
+            eg < 1e-10 && eh < 1e-9,
+            "grad {eg:e}, hess {eh:e} vs num-dual"
+        );
         assert!(efd < 1e-6, "hess {efd:e} vs central differences");
         println!("normal angle vs num-dual: grad ≤ {eg:.1e}, hess ≤ {eh:.1e}; FD hess ≤ {efd:.1e}");
     }
@@ -211,10 +222,9 @@ mod tests {
             let Some(delta) = dihedral_angle(&a, &b, &c, &d) else {
                 continue;
             };
-            let (Some(af), Some(ag)) = (
-                normal_angle(&a, &b, &c, &u0),
-                normal_angle(&b, &a, &d, &u0),
-            ) else {
+            let (Some(af), Some(ag)) =
+                (normal_angle(&a, &b, &c, &u0), normal_angle(&b, &a, &d, &u0))
+            else {
                 continue;
             };
             let two_pi = 2.0 * std::f64::consts::PI;

@@ -433,7 +433,8 @@ impl NewtonSolver {
         for (&d, &vi) in self.free_dofs.iter().zip(v.iter()) {
             or.full[d] = vi;
         }
-        or.chart.apply_jt(&or.state, &or.full, &mut or.mapped, false);
+        or.chart
+            .apply_jt(&or.state, &or.full, &mut or.mapped, false);
         for (vi, &d) in v.iter_mut().zip(&self.free_dofs) {
             *vi = or.mapped[d];
         }

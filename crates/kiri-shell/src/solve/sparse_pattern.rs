@@ -282,7 +282,12 @@ pub(crate) mod tests {
         let chart = crate::energy::lifted::OneRingChart::new(&shell);
         let free = free_map(&scene, &shell);
         let n_free = free.iter().filter(|&&f| f != NO_DOF).count();
-        check_pattern(&shell, &shell.stencils, &free, &SparsePattern::new(&shell, &free, n_free));
+        check_pattern(
+            &shell,
+            &shell.stencils,
+            &free,
+            &SparsePattern::new(&shell, &free, n_free),
+        );
         let one_ring = SparsePattern::one_ring(&shell, &chart.stencils, &free, n_free);
         check_pattern(&shell, &chart.stencils, &free, &one_ring);
         assert!(one_ring.nnz() < SparsePattern::new(&shell, &free, n_free).nnz());
