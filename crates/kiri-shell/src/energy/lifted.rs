@@ -23,12 +23,11 @@
 //! (Sylvester). Singular only where an edge has turned in-plane by a right angle
 //! (`t ∥ uₑ`), reported as a degenerate face.
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{SVector, Vector3};
 use rayon::prelude::*;
 
-use super::midedge_face::{add_normal_angle_hessian, LiftedGrad, LiftedHess};
+use super::midedge_face::{add_normal_angle_hessian, FaceNormalAngles, LiftedGrad, LiftedHess};
 use super::shell::{Shell, ShellError, BLOCK, NO_DOF};
-use crate::geometry::NormalAngle;
 
 /// The one-ring chart of a shell: per-edge reference vectors and per-face 12-DOF stencils.
 #[derive(Clone, Debug)]
@@ -51,17 +50,14 @@ pub struct OneRingChart {
 pub struct OneRingState {
     /// `∂Ê/∂ŷ` over all DOFs (kPa·mm³/mm and kPa·mm³/rad).
     pub grad: Vec<f64>,
-    /// Per face and local edge: `∇α` over the face's local vertex coordinates `0..9`.
-    pub angle_grads: Vec<[SVector<f64, 9>; 3]>,
-    /// Per face and local edge: `∇²α`, ordering `[a, b, c]` = local vertices `j+1, j+2, j`.
-    pub angle_hessians: Vec<[SMatrix<f64, 9, 9>; 3]>,
+    /// Per face: its three normal angles' gradients and Hessians.
+    pub angles: Vec<FaceNormalAngles>,
 }
 
 struct FaceOut {
     energy: Result<f64, ()>,
     grad: LiftedGrad,
     hess: Box<LiftedHess>,
-    angles: [Option<NormalAngle>; 3],
 }
 
 impl Default for FaceOut {
@@ -70,7 +66,6 @@ impl Default for FaceOut {
             energy: Ok(0.0),
             grad: LiftedGrad::zeros(),
             hess: Box::new(LiftedHess::zeros()),
-            angles: [None, None, None],
         }
     }
 }
@@ -137,8 +132,7 @@ impl OneRingChart {
         let nf = shell.faces.len();
         state.grad.clear();
         state.grad.resize(shell.n_dofs(), 0.0);
-        state.angle_grads.resize(nf, [SVector::zeros(); 3]);
-        state.angle_hessians.resize(nf, [SMatrix::zeros(); 3]);
+        state.angles.resize(nf, FaceNormalAngles::default());
         grad_abs.iter_mut().for_each(|g| *g = 0.0);
         let mut block: Vec<FaceOut> = (0..BLOCK.min(nf)).map(|_| FaceOut::default()).collect();
         let mut energy = 0.0;
@@ -147,8 +141,9 @@ impl OneRingChart {
             let end = (start + BLOCK).min(nf);
             block[..end - start]
                 .par_iter_mut()
+                .zip(state.angles[start..end].par_iter_mut())
                 .enumerate()
-                .for_each(|(i, out)| {
+                .for_each(|(i, (out, angles))| {
                     let f = start + i;
                     let refs = shell.face_edges[f].map(|e| self.refs[e]);
                     out.energy = shell
@@ -158,7 +153,7 @@ impl OneRingChart {
                             &refs,
                             &mut out.grad,
                             Some(&mut out.hess),
-                            &mut out.angles,
+                            angles,
                         )
                         .map_err(|_| ());
                 });
@@ -169,17 +164,6 @@ impl OneRingChart {
                 for r in 0..12 {
                     state.grad[st[r]] += out.grad[r];
                     grad_abs[st[r]] += out.grad[r].abs();
-                }
-                for j in 0..3 {
-                    let na = out.angles[j].as_ref().expect("set with the energy");
-                    let mut g = SVector::<f64, 9>::zeros();
-                    let local = [(j + 1) % 3, (j + 2) % 3, j];
-                    for (blk, &v) in local.iter().enumerate() {
-                        g.fixed_rows_mut::<3>(3 * v)
-                            .copy_from(&na.grad.fixed_rows::<3>(3 * blk));
-                    }
-                    state.angle_grads[f][j] = g;
-                    state.angle_hessians[f][j] = na.hess;
                 }
                 sink(f, &out.hess);
             }
@@ -194,7 +178,7 @@ impl OneRingChart {
         let mut h = LiftedHess::zeros();
         for j in 0..3 {
             let c = self.coefficients[f][j] * state.grad[self.stencils[f][9 + j]];
-            add_normal_angle_hessian(j, &state.angle_hessians[f][j], c, &mut h);
+            add_normal_angle_hessian(j, &state.angles[f].hessians[j], c, &mut h);
         }
         for c in 0..9 {
             for r in c + 1..9 {
@@ -215,7 +199,7 @@ impl OneRingChart {
         for (f, st) in self.stencils.iter().enumerate() {
             let pf = SVector::<f64, 9>::from_fn(|r, _| p[st[r]]);
             for j in 0..3 {
-                out[st[9 + j]] += self.coefficients[f][j] * state.angle_grads[f][j].dot(&pf);
+                out[st[9 + j]] += self.coefficients[f][j] * state.angles[f].grads[j].dot(&pf);
             }
         }
     }
@@ -234,7 +218,7 @@ impl OneRingChart {
         for (f, st) in self.stencils.iter().enumerate() {
             for j in 0..3 {
                 let c = self.coefficients[f][j] * y[st[9 + j]];
-                let g = &state.angle_grads[f][j];
+                let g = &state.angles[f].grads[j];
                 for r in 0..9 {
                     out[st[r]] += m(c * g[r]);
                 }

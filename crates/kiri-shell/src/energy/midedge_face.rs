@@ -29,7 +29,7 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::face_law::FaceLaw;
-use crate::geometry::{dihedral, dihedral_angle, normal_angle, FaceAltitudes, NormalAngle};
+use crate::geometry::{dihedral, dihedral_angle, normal_angle, FaceAltitudes};
 
 /// Local gradient (21) of a face energy.
 pub type LocalGrad = SVector<f64, 21>;
@@ -64,16 +64,19 @@ pub struct DegenerateFace;
 impl FaceState {
     /// The six strain measures `s = (|E₀|², |E₁|², |E₂|², B₀, B₁, B₂)` (mm², mm).
     pub fn strains(&self) -> Result<[f64; 6], DegenerateFace> {
-        self.strains_and_altitudes().map(|(s, _)| s)
+        self.strains_and_altitudes().map(|(s, _, _)| s)
     }
 
-    /// The strain measures and the altitudes `hⱼ` (mm) of each vertex `qⱼ` over its opposite
-    /// edge, which scale the bending strains: `∂τⱼ/∂θⱼ = σⱼ hⱼ`.
-    fn strains_and_altitudes(&self) -> Result<([f64; 6], [f64; 3]), DegenerateFace> {
+    /// The strain measures, the altitudes `hⱼ` (mm) of each vertex `qⱼ` over its opposite
+    /// edge, which scale the bending strains (`∂τⱼ/∂θⱼ = σⱼ hⱼ`), and the mid-edge angles
+    /// `φⱼ` (rad).
+    #[allow(clippy::type_complexity)]
+    fn strains_and_altitudes(&self) -> Result<([f64; 6], [f64; 3], [f64; 3]), DegenerateFace> {
         let q = &self.q;
         let mut s = [0.0; 6];
         let mut tau = [0.0; 3];
         let mut altitudes = [0.0; 3];
+        let mut phis = [0.0; 3];
         let twice_area = (q[1] - q[0]).cross(&(q[2] - q[0])).norm();
         for j in 0..3 {
             let (a, b, c) = (&q[(j + 1) % 3], &q[(j + 2) % 3], &q[j]);
@@ -88,13 +91,14 @@ impl FaceState {
                 Some(d) => dihedral_angle(a, b, c, d).ok_or(DegenerateFace)?,
                 None => 0.0,
             };
-            tau[j] = h * (0.5 * delta + self.sign[j] * self.theta[j]);
+            phis[j] = 0.5 * delta + self.sign[j] * self.theta[j];
+            tau[j] = h * phis[j];
         }
         for i in 0..3 {
             s[3 + i] = 2.0 * (tau[(i + 1) % 3] + tau[(i + 2) % 3]);
         }
         if s.iter().all(|v| v.is_finite()) {
-            Ok((s, altitudes))
+            Ok((s, altitudes, phis))
         } else {
             Err(DegenerateFace)
         }
@@ -113,7 +117,7 @@ impl FaceState {
         &self,
         law: &FaceLaw,
     ) -> Result<DirectorDerivatives, DegenerateFace> {
-        let (s, altitudes) = self.strains_and_altitudes()?;
+        let (s, altitudes, _) = self.strains_and_altitudes()?;
         let (energy, w, k_mat) = law.evaluate(&s, true)?;
         let k_mat = k_mat.ok_or(DegenerateFace)?;
         // d[j] = ∂τ_j/∂θ_j; J[i][j] = ∂B_i/∂θ_j.
@@ -171,7 +175,8 @@ impl FaceState {
             angle.grad[18 + j] = self.sign[j];
             angle.value += self.sign[j] * self.theta[j];
         }
-        self.chain_rule(law, &angles, grad, hess, |j, weight, hm| {
+        let s = self.strains()?;
+        self.chain_rule(law, &s, &angles, grad, hess, |j, weight, hm| {
             let Some(dh) = &dihedrals[j] else {
                 return;
             };
@@ -197,17 +202,18 @@ impl FaceState {
     /// edges' absolute director angles `θ̂ⱼ` (`9..12`), where `φⱼ = αⱼ − σⱼ θ̂ⱼ` and `αⱼ`
     /// ([`normal_angle`]) is the angle of the face normal about the face's traversal of edge
     /// `j` from the edge's reference vector `refs[j]`. Same energy as [`Self::derivatives`]
-    /// (the values of `φⱼ` are computed as there). The three normal angles, whose Hessians
-    /// the Newton system also needs, are returned in `normal_angles`.
+    /// (the values of `φⱼ` are computed as there). The three normal angles' derivatives,
+    /// which the Newton system also needs, are written to `normal_angles`.
     pub fn lifted_derivatives(
         &self,
         law: &FaceLaw,
         refs: &[Vector3<f64>; 3],
         grad: &mut LiftedGrad,
         hess: Option<&mut LiftedHess>,
-        normal_angles: &mut [Option<NormalAngle>; 3],
+        normal_angles: &mut FaceNormalAngles,
     ) -> Result<f64, DegenerateFace> {
         let q = &self.q;
+        let (s, _, phis) = self.strains_and_altitudes()?;
         let mut angles = [EdgeAngle::<12>::default(); 3];
         for j in 0..3 {
             let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
@@ -220,20 +226,16 @@ impl FaceState {
                     .copy_from(&na.grad.fixed_rows::<3>(3 * blk));
             }
             angle.grad[9 + j] = -self.sign[j];
-            angle.value = self.sign[j] * self.theta[j]
-                + match &self.d[j] {
-                    Some(d) => {
-                        0.5 * dihedral_angle(&q[ja], &q[jb], &q[jc], d).ok_or(DegenerateFace)?
-                    }
-                    None => 0.0,
-                };
-            normal_angles[j] = Some(na);
+            angle.value = phis[j];
+            let g = &mut normal_angles.grads[j];
+            for (blk, v) in [ja, jb, jc].into_iter().enumerate() {
+                g.fixed_rows_mut::<3>(3 * v)
+                    .copy_from(&na.grad.fixed_rows::<3>(3 * blk));
+            }
+            normal_angles.hessians[j] = na.hess;
         }
-        self.chain_rule(law, &angles, grad, hess, |j, weight, hm| {
-            let Some(na) = &normal_angles[j] else {
-                return;
-            };
-            add_normal_angle_hessian(j, &na.hess, weight, hm);
+        self.chain_rule(law, &s, &angles, grad, hess, |j, weight, hm| {
+            add_normal_angle_hessian(j, &normal_angles.hessians[j], weight, hm);
         })
     }
 
@@ -243,13 +245,13 @@ impl FaceState {
     fn chain_rule<const N: usize>(
         &self,
         law: &FaceLaw,
+        s: &[f64; 6],
         angles: &[EdgeAngle<N>; 3],
         grad: &mut SVector<f64, N>,
         mut hess: Option<&mut SMatrix<f64, N, N>>,
         mut add_angle_hessian: impl FnMut(usize, f64, &mut SMatrix<f64, N, N>),
     ) -> Result<f64, DegenerateFace> {
-        let s = self.strains()?;
-        let (energy, w, k_mat) = law.evaluate(&s, hess.is_some())?;
+        let (energy, w, k_mat) = law.evaluate(s, hess.is_some())?;
         let q = &self.q;
         let alts = FaceAltitudes::new(q).ok_or(DegenerateFace)?;
         let mut jac = SMatrix::<f64, 6, N>::zeros();
@@ -335,6 +337,24 @@ impl FaceState {
             }
         }
         Ok(energy)
+    }
+}
+
+/// The derivatives of a face's three normal angles `αⱼ` ([`normal_angle`]).
+#[derive(Clone, Copy, Debug)]
+pub struct FaceNormalAngles {
+    /// `∇αⱼ` over the face's local vertex coordinates `0..9` (rad/mm).
+    pub grads: [SVector<f64, 9>; 3],
+    /// `∇²αⱼ`, ordering `[a, b, c]` = local vertices `j+1, j+2, j` (rad/mm²).
+    pub hessians: [SMatrix<f64, 9, 9>; 3],
+}
+
+impl Default for FaceNormalAngles {
+    fn default() -> Self {
+        FaceNormalAngles {
+            grads: [SVector::zeros(); 3],
+            hessians: [SMatrix::zeros(); 3],
+        }
     }
 }
 
