@@ -1,6 +1,6 @@
 //! The shell energy: layer laws (through-thickness integration), the per-face material
 //! law in the strain measures (St Venant–Kirchhoff quadratic or neo-Hookean quadrature), the mid-edge bending kinematics of a face, and the sum over
-//! the mesh.
+//! the mesh; [`lifted`] writes the same energy in a one-ring chart for the Newton system.
 
 pub mod face_law;
 pub mod face_quadratic;

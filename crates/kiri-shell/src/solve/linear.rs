@@ -545,16 +545,21 @@ mod tests {
         {
             let hessian = newton.hessian_values(&shell, &x).unwrap().to_vec();
             let mut solver = LdltSolver::new(newton.hessian_pattern(&shell).unwrap()).unwrap();
-            let t = Instant::now();
-            solver.try_llt_relative(&hessian, 0.0, 0.0).unwrap();
+            let llt = (0..5)
+                .map(|_| {
+                    let t = Instant::now();
+                    solver.try_llt_relative(&hessian, 0.0, 0.0).unwrap();
+                    t.elapsed().as_secs_f64()
+                })
+                .fold(f64::INFINITY, f64::min);
             let (flops, _) = solver.multiply_adds();
             println!(
                 "Hessian in the state's chart (21-DOF stencils): {} stored entries, {} factor \
-                 values, {:.3} G multiply-adds, one LLT {:.1} ms",
+                 values, {:.3} G multiply-adds, LLT {:.1} ms (fastest of 5)",
                 hessian.len(),
                 solver.symbolic.len_val(),
                 flops * 1e-9,
-                t.elapsed().as_secs_f64() * 1e3
+                llt * 1e3
             );
         }
         let assembly = (0..10)

@@ -1,7 +1,9 @@
 //! Newton's method for the shell equilibrium `∇E(x) = 0` on the free DOFs.
 //!
-//! Each iteration: assemble the gradient and the Hessian (sparse, pattern fixed), factorize
-//! with LDLᵀ reusing the symbolic analysis, read the inertia; if the Hessian is not positive
+//! Each iteration: assemble the gradient and the Hessian (sparse, pattern fixed; the Newton
+//! system in the one-ring chart of [`crate::energy::lifted`], whose matrix has the Hessian's
+//! inertia and a sixth of its factor), factorize with LDLᵀ reusing the symbolic analysis,
+//! read the inertia; if the Hessian is not positive
 //! definite, shift it (`H + μI`, μ grown until the inertia is positive) so the step is a
 //! descent direction; backtracking (Armijo) line search on the energy. Near the solution the
 //! factorization is reused: the Newton system is solved by PCG (see [`super::pcg`]) with the
