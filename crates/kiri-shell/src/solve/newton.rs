@@ -3,9 +3,9 @@
 //! Each iteration: assemble the gradient and the Hessian (sparse, pattern fixed; the Newton
 //! system in the one-ring chart of [`crate::energy::lifted`], whose matrix has the Hessian's
 //! inertia and a sixth of its factor), factorize with LDLᵀ reusing the symbolic analysis,
-//! read the inertia; if the Hessian is not positive
-//! definite, shift it (`H + μI`, μ grown until the inertia is positive) so the step is a
-//! descent direction; backtracking (Armijo) line search on the energy. Near the solution the
+//! read the inertia; if it is not positive definite, shift the matrix (`+ μ diag(|M|)`, μ
+//! grown until the Cholesky factorization succeeds) so the step is a descent direction;
+//! backtracking (Armijo) line search on the energy. Near the solution the
 //! factorization is reused: the Newton system is solved by PCG (see [`super::pcg`]) with the
 //! held factorization as preconditioner, which costs a few triangular solves instead of a new
 //! factorization. Converged when `|g| ≤ rel_tol · g_ref` on the free DOFs; the inertia
@@ -146,9 +146,9 @@ pub enum NewtonError {
 }
 
 /// A sparse symmetric matrix on the free DOFs with its reusable factorization.
-pub struct LinearSystem {
+struct LinearSystem {
     /// Lower-triangular pattern.
-    pub pattern: SparsePattern,
+    pattern: SparsePattern,
     ldlt: LdltSolver,
     values: Vec<f64>,
 }
@@ -310,7 +310,6 @@ impl NewtonSolver {
             .sqrt()
     }
 
-    /// Assembles gradient (into `self.grad`) and the free-DOF Hessian (into `self.values`).
     /// The pattern of the free-DOF Hessian in the state's chart (built on first use).
     pub fn hessian_pattern(&mut self, shell: &Shell) -> Result<&SparsePattern, LinearError> {
         Ok(&self.hessian_system(shell)?.pattern)
@@ -413,21 +412,16 @@ impl NewtonSolver {
     /// Maps a free-DOF vector between the charts in place, `v ← J v` (J = J⁻¹: a step
     /// `p̂` of the Newton system becomes the state's step); no-op without a one-ring chart.
     fn map_step(&mut self, v: &mut [f64]) {
-        let Some(or) = self.one_ring.as_mut() else {
-            return;
-        };
-        or.full.iter_mut().for_each(|x| *x = 0.0);
-        for (&d, &vi) in self.free_dofs.iter().zip(v.iter()) {
-            or.full[d] = vi;
-        }
-        or.chart.apply_j(&or.state, &or.full, &mut or.mapped);
-        for (vi, &d) in v.iter_mut().zip(&self.free_dofs) {
-            *vi = or.mapped[d];
-        }
+        self.map_free(v, false);
     }
 
     /// `v ← Jᵀ v` on free DOFs (no-op without a one-ring chart).
     fn map_rhs(&mut self, v: &mut [f64]) {
+        self.map_free(v, true);
+    }
+
+    /// `v ← J v` or `v ← Jᵀ v` on free DOFs (pinned DOFs held at zero).
+    fn map_free(&mut self, v: &mut [f64], transpose: bool) {
         let Some(or) = self.one_ring.as_mut() else {
             return;
         };
@@ -435,8 +429,12 @@ impl NewtonSolver {
         for (&d, &vi) in self.free_dofs.iter().zip(v.iter()) {
             or.full[d] = vi;
         }
-        or.chart
-            .apply_jt(&or.state, &or.full, &mut or.mapped, false);
+        if transpose {
+            or.chart
+                .apply_jt(&or.state, &or.full, &mut or.mapped, false);
+        } else {
+            or.chart.apply_j(&or.state, &or.full, &mut or.mapped);
+        }
         for (vi, &d) in v.iter_mut().zip(&self.free_dofs) {
             *vi = or.mapped[d];
         }
