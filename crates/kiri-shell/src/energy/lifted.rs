@@ -12,7 +12,7 @@
 //! `θ̂ₑ = ψₑ(x) − θₑ`, `ψₑ = Σ_{f ∋ e} wₑ σ_fe α_fe`,
 //!
 //! with `α_fe` the angle of face `f`'s normal about its traversal of `e`
-//! ([`crate::geometry::normal_angle`]), `σ_fe` the orientation of `θₑ` in `f`, and `wₑ = ½`
+//! ([`crate::geometry::normal_angle()`]), `σ_fe` the orientation of `θₑ` in `f`, and `wₑ = ½`
 //! (interior) or 1 (boundary). Then `φ_fe = α_fe − σ_fe θ̂ₑ` (12-DOF stencils).
 //!
 //! With `y = (x, θ)` the state and `ŷ = Φ(y) = (x, θ̂)`, `E(y) = Ê(Φ(y))`, so

@@ -200,7 +200,7 @@ impl FaceState {
     /// The face energy's gradient and Hessian in the one-ring chart (see
     /// [`crate::energy::lifted`]): over the face's own vertices (`0..9`) and its three
     /// edges' absolute director angles `θ̂ⱼ` (`9..12`), where `φⱼ = αⱼ − σⱼ θ̂ⱼ` and `αⱼ`
-    /// ([`normal_angle`]) is the angle of the face normal about the face's traversal of edge
+    /// ([`normal_angle()`]) is the angle of the face normal about the face's traversal of edge
     /// `j` from the edge's reference vector `refs[j]`. Same energy as [`Self::derivatives`]
     /// (the values of `φⱼ` are computed as there). The three normal angles' derivatives,
     /// which the Newton system also needs, are written to `normal_angles`.
@@ -340,7 +340,7 @@ impl FaceState {
     }
 }
 
-/// The derivatives of a face's three normal angles `αⱼ` ([`normal_angle`]).
+/// The derivatives of a face's three normal angles `αⱼ` ([`normal_angle()`]).
 #[derive(Clone, Copy, Debug)]
 pub struct FaceNormalAngles {
     /// `∇αⱼ` over the face's local vertex coordinates `0..9` (rad/mm).
