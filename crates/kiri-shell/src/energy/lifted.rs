@@ -26,8 +26,8 @@
 use nalgebra::{SVector, Vector3};
 use rayon::prelude::*;
 
-use super::midedge_face::{add_normal_angle_hessian, FaceNormalAngles, LiftedGrad, LiftedHess};
-use super::shell::{Shell, ShellError, BLOCK, NO_DOF};
+use super::midedge_face::{add_normal_angle_hessian, FaceNormalAngles, LiftedHess};
+use super::shell::{FaceEval, Shell, ShellError, BLOCK};
 
 /// The one-ring chart of a shell: per-edge reference vectors and per-face 12-DOF stencils.
 #[derive(Clone, Debug)]
@@ -54,22 +54,6 @@ pub struct OneRingState {
     pub angles: Vec<FaceNormalAngles>,
 }
 
-struct FaceOut {
-    energy: Result<f64, ()>,
-    grad: LiftedGrad,
-    hess: Box<LiftedHess>,
-}
-
-impl Default for FaceOut {
-    fn default() -> Self {
-        FaceOut {
-            energy: Ok(0.0),
-            grad: LiftedGrad::zeros(),
-            hess: Box::new(LiftedHess::zeros()),
-        }
-    }
-}
-
 impl OneRingChart {
     /// The chart of `shell`.
     pub fn new(shell: &Shell) -> OneRingChart {
@@ -78,26 +62,22 @@ impl OneRingChart {
         let mut weights = vec![0.0; shell.n_edges];
         let mut stencils = Vec::with_capacity(shell.faces.len());
         for (f, face) in shell.faces.iter().enumerate() {
-            let mut st = [NO_DOF; 12];
+            // The shell's stencil without the vertices across the edges.
+            let full = &shell.stencils[f];
+            stencils.push(std::array::from_fn(|l| full[if l < 9 { l } else { l + 9 }]));
             for j in 0..3 {
-                for k in 0..3 {
-                    st[3 * j + k] = 3 * face[j] + k;
-                }
                 let e = shell.face_edges[f][j];
-                st[9 + j] = 3 * nv + e;
                 weights[e] += 1.0;
-                let (a, b) = (face[(j + 1) % 3], face[(j + 2) % 3]);
-                let (pa, pb) = (shell.reference[a], shell.reference[b]);
-                let t = Vector3::new(pb[0] - pa[0], pb[1] - pa[1], 0.0).normalize();
-                // The same vector from either face (a sign flip shifts θ̂ by π).
-                let u = Vector3::new(-t.y, t.x, 0.0);
-                refs[e] = if shell.face_edge_sign[f][j] > 0.0 {
-                    u
-                } else {
-                    -u
-                };
+                // From the face that orients the edge's angle positively (every edge has one).
+                if shell.face_edge_sign[f][j] > 0.0 {
+                    let (pa, pb) = (
+                        shell.reference[face[(j + 1) % 3]],
+                        shell.reference[face[(j + 2) % 3]],
+                    );
+                    let t = Vector3::new(pb[0] - pa[0], pb[1] - pa[1], 0.0).normalize();
+                    refs[e] = Vector3::new(-t.y, t.x, 0.0);
+                }
             }
-            stencils.push(st);
         }
         // One over the number of faces on the edge.
         for w in weights.iter_mut() {
@@ -134,7 +114,8 @@ impl OneRingChart {
         state.grad.resize(shell.n_dofs(), 0.0);
         state.angles.resize(nf, FaceNormalAngles::default());
         grad_abs.iter_mut().for_each(|g| *g = 0.0);
-        let mut block: Vec<FaceOut> = (0..BLOCK.min(nf)).map(|_| FaceOut::default()).collect();
+        let mut block: Vec<FaceEval<12>> =
+            (0..BLOCK.min(nf)).map(|_| FaceEval::default()).collect();
         let mut energy = 0.0;
         let mut start = 0;
         while start < nf {
@@ -146,16 +127,13 @@ impl OneRingChart {
                 .for_each(|(i, (out, angles))| {
                     let f = start + i;
                     let refs = shell.face_edges[f].map(|e| self.refs[e]);
-                    out.energy = shell
-                        .face_state(x, f)
-                        .lifted_derivatives(
-                            &shell.quads[f],
-                            &refs,
-                            &mut out.grad,
-                            Some(&mut out.hess),
-                            angles,
-                        )
-                        .map_err(|_| ());
+                    out.energy = shell.face_state(x, f).lifted_derivatives(
+                        &shell.quads[f],
+                        &refs,
+                        &mut out.grad,
+                        Some(&mut out.hess),
+                        angles,
+                    );
                 });
             for (i, out) in block[..end - start].iter().enumerate() {
                 let f = start + i;
@@ -230,6 +208,7 @@ impl OneRingChart {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::energy::shell::NO_DOF;
     use crate::geometry::test_util::Rng;
 
     /// A curved, twisted state with non-zero director angles of the small cut test scene.

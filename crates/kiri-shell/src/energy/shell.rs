@@ -5,11 +5,11 @@
 //! (`x[3v..3v+3]`, mm), then one director angle per edge (`x[3·n_vertices + e]`, rad).
 
 use kiri_mesh::{Topology, TriMesh};
-use nalgebra::Vector3;
+use nalgebra::{SMatrix, SVector, Vector3};
 use rayon::prelude::*;
 
 use super::face_law::FaceLaw;
-use super::midedge_face::{DegenerateFace, FaceState, LocalGrad, LocalHess};
+use super::midedge_face::{DegenerateFace, FaceState, LocalHess};
 
 /// Receives every face's local Hessian, in face order: `(face, local)`.
 pub type HessSink<'a> = &'a mut dyn FnMut(usize, &LocalHess);
@@ -189,7 +189,8 @@ impl Shell {
         let want_hess = hess_sink.is_some();
         let nf = self.faces.len();
         let mut energy = 0.0;
-        let mut block: Vec<FaceEval> = (0..BLOCK.min(nf)).map(|_| FaceEval::default()).collect();
+        let mut block: Vec<FaceEval<21>> =
+            (0..BLOCK.min(nf)).map(|_| FaceEval::default()).collect();
         let mut start = 0;
         while start < nf {
             let end = (start + BLOCK).min(nf);
@@ -264,19 +265,23 @@ impl Shell {
     }
 }
 
-/// Reusable buffer for one face's evaluation.
-struct FaceEval {
-    energy: Result<f64, DegenerateFace>,
-    grad: LocalGrad,
-    hess: Box<LocalHess>,
+/// Reusable buffer for one face's evaluation over an `N`-DOF stencil (21 in the shell's
+/// own chart, 12 in the one-ring chart).
+pub(crate) struct FaceEval<const N: usize> {
+    /// Face energy (kPa·mm³), or the face's degeneracy.
+    pub energy: Result<f64, DegenerateFace>,
+    /// Local gradient.
+    pub grad: SVector<f64, N>,
+    /// Local Hessian (boxed: 21×21 is 3.5 kB).
+    pub hess: Box<SMatrix<f64, N, N>>,
 }
 
-impl Default for FaceEval {
+impl<const N: usize> Default for FaceEval<N> {
     fn default() -> Self {
         FaceEval {
             energy: Ok(0.0),
-            grad: LocalGrad::zeros(),
-            hess: Box::new(LocalHess::zeros()),
+            grad: SVector::zeros(),
+            hess: Box::new(SMatrix::zeros()),
         }
     }
 }
