@@ -158,27 +158,86 @@ pub fn prolong(
 }
 
 /// Relaxes the director angles of an interpolated state with every position held: one
-/// Newton step on the angles alone (their Hessian couples only the edges of a face, so the
-/// factorization is cheap, and needs no geometric derivatives: the solver assembles it with
-/// [`crate::energy::shell::Shell::evaluate_directors`]; 0.05 s instead of 0.12 s at 8k
-/// faces). [`prolong`] starts the angles at 0, which leaves most of the
-/// interpolation's excess energy in the directors; this removes it before the first full
-/// (and costly) Newton iteration. Returns the energy before and after (kPa·mm³); `x` is
-/// left unchanged if the step fails.
+/// Newton step on the angles alone, with a backtracking line search. [`prolong`] starts the
+/// angles at 0, which leaves most of the interpolation's excess energy in the directors;
+/// this removes it before the first full (and costly) Newton iteration.
+///
+/// The angles' Hessian is a sum of 3×3 face blocks that need no geometric derivatives
+/// ([`crate::energy::shell::Shell::evaluate_directors`]), and it is spectrally like a mass
+/// matrix (the bending strains are sums, not differences, of a face's angles:
+/// `∂B_i/∂θ_j = 2 h_j σ_j`, `j ≠ i`), so conjugate gradients with its diagonal as
+/// preconditioner solve the step in a few dozen products of the face blocks, with no
+/// pattern, ordering or factorization to build. Under St Venant–Kirchhoff layers the energy
+/// is quadratic in the angles and the step is exact. Returns the energy before and after
+/// (kPa·mm³); `x` is left unchanged if the blocks are not positive definite or the step
+/// does not descend.
 pub fn relax_directors(
     shell: &crate::energy::shell::Shell,
     x: &mut [f64],
-) -> Result<(f64, f64), crate::solve::newton::NewtonError> {
-    let positions: Vec<usize> = (0..3 * shell.n_vertices()).collect();
-    let mut newton =
-        crate::solve::newton::NewtonSolver::new(shell, &positions, Default::default())?;
-    let mut trial = x.to_vec();
-    let (before, after) = newton.descend_once(shell, &mut trial)?;
-    if after <= before {
-        x.copy_from_slice(&trial);
+) -> Result<(f64, f64), crate::energy::shell::ShellError> {
+    let nv3 = 3 * shell.n_vertices();
+    let n_edges = shell.n_dofs() - nv3;
+    let mut grad = vec![0.0; shell.n_dofs()];
+    let mut grad_abs = vec![0.0; shell.n_dofs()];
+    let mut blocks = Vec::with_capacity(shell.faces.len());
+    let before =
+        shell.evaluate_directors(x, &mut grad, &mut grad_abs, &mut |_, h| blocks.push(*h))?;
+    let edges = &shell.face_edges;
+    let mut diagonal = vec![0.0; n_edges];
+    for (e, h) in edges.iter().zip(&blocks) {
+        for j in 0..3 {
+            diagonal[e[j]] += h[j][j];
+        }
     }
-    Ok((before, after.min(before)))
+    let rhs: Vec<f64> = grad[nv3..].iter().map(|g| -g).collect();
+    let mut step = vec![0.0; n_edges];
+    let outcome = crate::solve::pcg::pcg(
+        &rhs,
+        &mut step,
+        RELAX_TOL,
+        RELAX_MAX_ITERATIONS,
+        |v, out| {
+            out.iter_mut().for_each(|o| *o = 0.0);
+            for (e, h) in edges.iter().zip(&blocks) {
+                for i in 0..3 {
+                    out[e[i]] += h[i][0] * v[e[0]] + h[i][1] * v[e[1]] + h[i][2] * v[e[2]];
+                }
+            }
+        },
+        |v| {
+            v.iter_mut().zip(&diagonal).all(|(vi, &d)| {
+                *vi /= d;
+                d > 0.0
+            })
+        },
+    );
+    if !matches!(outcome, crate::solve::pcg::PcgOutcome::Converged { .. }) {
+        return Ok((before, before));
+    }
+    let slope: f64 = step.iter().zip(&rhs).map(|(p, r)| -p * r).sum();
+    let mut trial = x.to_vec();
+    let mut alpha = 1.0;
+    for _ in 0..RELAX_MAX_BACKTRACKS {
+        for (t, (xi, p)) in trial[nv3..].iter_mut().zip(x[nv3..].iter().zip(&step)) {
+            *t = xi + alpha * p;
+        }
+        if let Ok(after) = shell.energy(&trial) {
+            if after <= before + 1e-4 * alpha * slope {
+                x.copy_from_slice(&trial);
+                return Ok((before, after));
+            }
+        }
+        alpha *= 0.5;
+    }
+    Ok((before, before))
 }
+
+/// Relative residual to which [`relax_directors`] solves its Newton step.
+const RELAX_TOL: f64 = 1e-10;
+/// Conjugate-gradient iterations [`relax_directors`] allows.
+const RELAX_MAX_ITERATIONS: usize = 500;
+/// Step halvings [`relax_directors`] allows.
+const RELAX_MAX_BACKTRACKS: usize = 20;
 
 #[cfg(test)]
 mod tests {
@@ -208,5 +267,38 @@ mod tests {
                 assert!((xf[3 * v + k] - e[k]).abs() < 1e-9, "{v} {k}");
             }
         }
+    }
+
+    /// On a curved state with random director angles of a cut bilayer disc (St
+    /// Venant–Kirchhoff layers: the energy is quadratic in the angles), one relaxation
+    /// lands on the angles' minimizer: the energy drops and the angle gradient falls below
+    /// 1e-8 of its initial norm (the solve's tolerance is 1e-10), positions untouched.
+    #[test]
+    fn relaxation_minimizes_over_the_angles() {
+        let (_, shell) = crate::solve::sparse_pattern::tests::small_cut_scene();
+        let mut rng = crate::geometry::test_util::Rng::new(11);
+        let nv3 = 3 * shell.n_vertices();
+        let mut x = shell.flat_state();
+        for v in 0..shell.n_vertices() {
+            let (px, py) = (x[3 * v], x[3 * v + 1]);
+            x[3 * v + 2] = 0.03 * (px * px - 0.4 * py * py);
+        }
+        for t in x[nv3..].iter_mut() {
+            *t = rng.uniform(-0.3, 0.3);
+        }
+        let angle_grad = |x: &[f64]| {
+            let mut g = vec![0.0; shell.n_dofs()];
+            shell.evaluate(x, &mut g, None).unwrap();
+            g[nv3..].iter().map(|v| v * v).sum::<f64>().sqrt()
+        };
+        let g0 = angle_grad(&x);
+        let before = x.clone();
+        let (e0, e1) = relax_directors(&shell, &mut x).unwrap();
+        assert_eq!(e0, shell.energy(&before).unwrap());
+        assert_eq!(e1, shell.energy(&x).unwrap());
+        assert!(e1 < e0, "{e1} !< {e0}");
+        assert_eq!(x[..nv3], before[..nv3], "positions held");
+        let g1 = angle_grad(&x);
+        assert!(g1 <= 1e-8 * g0, "angle gradient {g1:e} of {g0:e}");
     }
 }

@@ -26,7 +26,7 @@
 use nalgebra::{SVector, Vector3};
 use rayon::prelude::*;
 
-use super::midedge_face::{add_normal_angle_hessian, FaceNormalAngles, LiftedHess};
+use super::midedge_face::{FaceNormalAngles, LiftedHess, LiftedStrains};
 use super::shell::{FaceEval, Shell, ShellError, BLOCK};
 
 /// The one-ring chart of a shell: per-edge reference vectors and per-face 12-DOF stencils.
@@ -50,8 +50,11 @@ pub struct OneRingChart {
 pub struct OneRingState {
     /// `∂Ê/∂ŷ` over all DOFs (kPa·mm³/mm and kPa·mm³/rad).
     pub grad: Vec<f64>,
-    /// Per face: its three normal angles' gradients and Hessians.
+    /// Per face: its three normal angles' gradients.
     pub angles: Vec<FaceNormalAngles>,
+    /// Per face: its strains and layer-law derivatives (the first pass of
+    /// [`OneRingChart::evaluate`]).
+    strains: Vec<Option<LiftedStrains>>,
 }
 
 impl OneRingChart {
@@ -98,9 +101,14 @@ impl OneRingChart {
     }
 
     /// Energy (kPa·mm³) at state `x` (the shell's own chart) with the one-ring chart's
-    /// gradient into `state` and every face's 12×12 Hessian handed to `sink(face, &local)`
-    /// in face order; `grad_abs` receives `Σ_faces |local gradient|` per DOF. Results do
-    /// not depend on the thread count.
+    /// gradient into `state` and every face's 12×12 block of the Newton matrix
+    /// `M = Ĥ + D` handed to `sink(face, &local)` in face order; `grad_abs` receives
+    /// `Σ_faces |local gradient|` per DOF. Results do not depend on the thread count.
+    ///
+    /// Two passes: the strains and the layer law of every face first, whose angle
+    /// gradients assemble `ĝ_θ̂`; then each face's derivatives, with the curvature term
+    /// `D = Σₑ ĝₑ ∇²ψₑ` added to the weights of its normal angles' Hessians, so `D` costs
+    /// no pass, storage or scatter of its own.
     pub fn evaluate(
         &self,
         shell: &Shell,
@@ -113,7 +121,27 @@ impl OneRingChart {
         state.grad.clear();
         state.grad.resize(shell.n_dofs(), 0.0);
         state.angles.resize(nf, FaceNormalAngles::default());
+        state.strains.resize(nf, None);
         grad_abs.iter_mut().for_each(|g| *g = 0.0);
+        state
+            .strains
+            .par_iter_mut()
+            .with_min_len(BLOCK)
+            .enumerate()
+            .for_each(|(f, out)| {
+                *out = shell
+                    .face_state(x, f)
+                    .lifted_strains(&shell.quads[f], true)
+                    .ok();
+            });
+        // ĝ in the angles, in face order; it weighs the curvature term.
+        let mut angle_grad = vec![0.0; shell.n_edges];
+        for (f, st) in state.strains.iter().enumerate() {
+            let st = st.as_ref().ok_or(ShellError::Degenerate { face: f })?;
+            for j in 0..3 {
+                angle_grad[shell.face_edges[f][j]] += st.angle_grad[j];
+            }
+        }
         let mut block: Vec<FaceEval<12>> =
             (0..BLOCK.min(nf)).map(|_| FaceEval::default()).collect();
         let mut energy = 0.0;
@@ -126,10 +154,15 @@ impl OneRingChart {
                 .enumerate()
                 .for_each(|(i, (out, angles))| {
                     let f = start + i;
-                    let refs = shell.face_edges[f].map(|e| self.refs[e]);
+                    let edges = shell.face_edges[f];
+                    let refs = edges.map(|e| self.refs[e]);
+                    let extra =
+                        std::array::from_fn(|j| self.coefficients[f][j] * angle_grad[edges[j]]);
+                    let strains = state.strains[f].as_ref().expect("checked above");
                     out.energy = shell.face_state(x, f).lifted_derivatives(
-                        &shell.quads[f],
+                        strains,
                         &refs,
+                        &extra,
                         &mut out.grad,
                         Some(&mut out.hess),
                         angles,
@@ -148,22 +181,6 @@ impl OneRingChart {
             start = end;
         }
         Ok(energy)
-    }
-
-    /// Face `f`'s block of `D = Σₑ ĝₑ ∇²ψₑ` as a full 12×12 local matrix (zero outside the
-    /// vertex block).
-    pub fn curvature_term(&self, state: &OneRingState, f: usize) -> LiftedHess {
-        let mut h = LiftedHess::zeros();
-        for j in 0..3 {
-            let c = self.coefficients[f][j] * state.grad[self.stencils[f][9 + j]];
-            add_normal_angle_hessian(j, &state.angles[f].hessians[j], c, &mut h);
-        }
-        for c in 0..9 {
-            for r in c + 1..9 {
-                h[(c, r)] = h[(r, c)];
-            }
-        }
-        h
     }
 
     /// `out = J p` (= `J⁻¹ p`) for full-length DOF vectors: positions copied, angles
@@ -273,15 +290,6 @@ mod tests {
                 .evaluate(&shell, &x, &mut state, &mut abs, &mut sink)
                 .unwrap();
             assert_eq!(e, shell.energy(&x).unwrap(), "same energy, same bits");
-            for f in 0..shell.faces.len() {
-                let d = chart.curvature_term(&state, f);
-                let st = &chart.stencils[f];
-                for r in 0..12 {
-                    for c in 0..12 {
-                        m[(st[r], st[c])] += d[(r, c)];
-                    }
-                }
-            }
             let mut gt = vec![0.0; n];
             chart.apply_jt(&state, &state.grad, &mut gt, false);
             let gscale = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));

@@ -29,6 +29,7 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::face_law::FaceLaw;
+use super::neo_hookean::StrainDerivatives;
 use crate::geometry::{dihedral, dihedral_angle, normal_angle, FaceAltitudes};
 
 /// Local gradient (21) of a face energy.
@@ -176,7 +177,8 @@ impl FaceState {
             angle.value += self.sign[j] * self.theta[j];
         }
         let s = self.strains()?;
-        self.chain_rule(law, &s, &angles, grad, hess, |j, weight, hm| {
+        let law_derivatives = law.evaluate(&s, hess.is_some())?;
+        self.chain_rule(law_derivatives, &angles, grad, hess, |j, weight, hm| {
             let Some(dh) = &dihedrals[j] else {
                 return;
             };
@@ -197,24 +199,50 @@ impl FaceState {
         })
     }
 
+    /// The first half of the one-ring chart's face evaluation: the strains, the mid-edge
+    /// angles and the layer law's energy, gradient and (with `want_hess`) Hessian in the
+    /// strains, with the face's share of the gradient in its edges' absolute angles,
+    /// `∂E/∂θ̂ⱼ = −σⱼ hⱼ 2(w_{B,j+1} + w_{B,j+2})` (`∂B_i/∂θ̂ⱼ = −2σⱼhⱼ`, `i ≠ j`). The
+    /// energy is computed as in [`Self::energy`] (the line search's to the last bit).
+    pub fn lifted_strains(
+        &self,
+        law: &FaceLaw,
+        want_hess: bool,
+    ) -> Result<LiftedStrains, DegenerateFace> {
+        let (s, altitudes, phis) = self.strains_and_altitudes()?;
+        let law = law.evaluate(&s, want_hess)?;
+        let w = &law.1;
+        let angle_grad = std::array::from_fn(|j| {
+            -self.sign[j] * altitudes[j] * 2.0 * (w[3 + (j + 1) % 3] + w[3 + (j + 2) % 3])
+        });
+        Ok(LiftedStrains {
+            law,
+            phis,
+            angle_grad,
+        })
+    }
+
     /// The face energy's gradient and Hessian in the one-ring chart (see
     /// [`crate::energy::lifted`]): over the face's own vertices (`0..9`) and its three
     /// edges' absolute director angles `θ̂ⱼ` (`9..12`), where `φⱼ = αⱼ − σⱼ θ̂ⱼ` and `αⱼ`
     /// ([`normal_angle()`]) is the angle of the face normal about the face's traversal of edge
-    /// `j` from the edge's reference vector `refs[j]`. Same energy as [`Self::derivatives`]
-    /// (the values of `φⱼ` are computed as there). The three normal angles' derivatives,
-    /// which the Newton system also needs, are written to `normal_angles`.
+    /// `j` from the edge's reference vector `refs[j]`, given the face's
+    /// [`Self::lifted_strains`]. Same energy as [`Self::derivatives`]. `extra[j]` is added
+    /// to the weight of `∇²αⱼ` in the Hessian (the curvature term of the chart). The
+    /// gradients of the three normal angles, which the maps between the charts need, are
+    /// written to `normal_angles`.
     pub fn lifted_derivatives(
         &self,
-        law: &FaceLaw,
+        strains: &LiftedStrains,
         refs: &[Vector3<f64>; 3],
+        extra: &[f64; 3],
         grad: &mut LiftedGrad,
         hess: Option<&mut LiftedHess>,
         normal_angles: &mut FaceNormalAngles,
     ) -> Result<f64, DegenerateFace> {
         let q = &self.q;
-        let (s, _, phis) = self.strains_and_altitudes()?;
         let mut angles = [EdgeAngle::<12>::default(); 3];
+        let mut hessians = [SMatrix::<f64, 9, 9>::zeros(); 3];
         for j in 0..3 {
             let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
             let na = normal_angle(&q[ja], &q[jb], &q[jc], &refs[j]).ok_or(DegenerateFace)?;
@@ -226,32 +254,27 @@ impl FaceState {
                     .copy_from(&na.grad.fixed_rows::<3>(3 * blk));
             }
             angle.grad[9 + j] = -self.sign[j];
-            angle.value = phis[j];
-            let g = &mut normal_angles.grads[j];
-            for (blk, v) in [ja, jb, jc].into_iter().enumerate() {
-                g.fixed_rows_mut::<3>(3 * v)
-                    .copy_from(&na.grad.fixed_rows::<3>(3 * blk));
-            }
-            normal_angles.hessians[j] = na.hess;
+            angle.value = strains.phis[j];
+            normal_angles.grads[j] = angle.grad.fixed_rows::<9>(0).into_owned();
+            hessians[j] = na.hess;
         }
-        self.chain_rule(law, &s, &angles, grad, hess, |j, weight, hm| {
-            add_normal_angle_hessian(j, &normal_angles.hessians[j], weight, hm);
+        self.chain_rule(strains.law, &angles, grad, hess, |j, weight, hm| {
+            add_normal_angle_hessian(j, &hessians[j], weight + extra[j], hm);
         })
     }
 
     /// The energy with its gradient and Hessian over an `N`-DOF stencil whose first nine
-    /// DOFs are the face's vertices, given the mid-edge angles `φⱼ` with their gradients;
+    /// DOFs are the face's vertices, given the layer law's derivatives in the strains and
+    /// the mid-edge angles `φⱼ` with their gradients;
     /// `add_angle_hessian(j, w, H)` adds `w ∇²φⱼ` to the lower triangle of `H`.
     fn chain_rule<const N: usize>(
         &self,
-        law: &FaceLaw,
-        s: &[f64; 6],
+        (energy, w, k_mat): StrainDerivatives,
         angles: &[EdgeAngle<N>; 3],
         grad: &mut SVector<f64, N>,
         mut hess: Option<&mut SMatrix<f64, N, N>>,
         mut add_angle_hessian: impl FnMut(usize, f64, &mut SMatrix<f64, N, N>),
     ) -> Result<f64, DegenerateFace> {
-        let (energy, w, k_mat) = law.evaluate(s, hess.is_some())?;
         let q = &self.q;
         let alts = FaceAltitudes::new(q).ok_or(DegenerateFace)?;
         let mut jac = SMatrix::<f64, 6, N>::zeros();
@@ -340,22 +363,30 @@ impl FaceState {
     }
 }
 
-/// The derivatives of a face's three normal angles `αⱼ` ([`normal_angle()`]).
+/// The gradients of a face's three normal angles `αⱼ` ([`normal_angle()`]).
 #[derive(Clone, Copy, Debug)]
 pub struct FaceNormalAngles {
     /// `∇αⱼ` over the face's local vertex coordinates `0..9` (rad/mm).
     pub grads: [SVector<f64, 9>; 3],
-    /// `∇²αⱼ`, ordering `[a, b, c]` = local vertices `j+1, j+2, j` (rad/mm²).
-    pub hessians: [SMatrix<f64, 9, 9>; 3],
 }
 
 impl Default for FaceNormalAngles {
     fn default() -> Self {
         FaceNormalAngles {
             grads: [SVector::zeros(); 3],
-            hessians: [SMatrix::zeros(); 3],
         }
     }
+}
+
+/// A face's strains evaluated for the one-ring chart ([`FaceState::lifted_strains`]).
+#[derive(Clone, Copy, Debug)]
+pub struct LiftedStrains {
+    /// The layer law's energy (kPa·mm³), gradient and Hessian in the six strains.
+    pub law: StrainDerivatives,
+    /// Mid-edge angles `φⱼ` (rad).
+    pub phis: [f64; 3],
+    /// `∂E/∂θ̂ⱼ` (kPa·mm³/rad): the face's share of its edges' angle gradients.
+    pub angle_grad: [f64; 3],
 }
 
 /// One edge's mid-edge angle `φⱼ` (rad) with its gradient over an `N`-DOF stencil.

@@ -183,8 +183,7 @@ struct OneRing {
 /// factor, and the step is mapped back, `p = J p̂` — the same step as `H p = −g`. The
 /// Hessian in the state's own chart is assembled only for what needs it as such
 /// ([`Self::hessian_values`], [`Self::lowest_eigenpairs`], [`Self::solve_constrained`]),
-/// its pattern and symbolic analysis built on first use. A solver whose free DOFs are
-/// director angles only solves with the Hessian itself (its stencil is one face).
+/// its pattern and symbolic analysis built on first use.
 pub struct NewtonSolver {
     /// Settings.
     pub settings: NewtonSettings,
@@ -192,13 +191,11 @@ pub struct NewtonSolver {
     pub free: Vec<usize>,
     /// Free index → global DOF.
     pub free_dofs: Vec<usize>,
-    /// The matrix of the Newton steps: `M` of the one-ring chart, or the Hessian for a
-    /// director-only solver.
+    /// The matrix of the Newton steps: `M` of the one-ring chart.
     system: LinearSystem,
-    /// The one-ring chart (`None` for a director-only solver).
-    one_ring: Option<OneRing>,
-    /// The free-DOF Hessian in the state's chart, built on first use (`None` until then,
-    /// and always for a director-only solver, whose `system` is the Hessian).
+    /// The one-ring chart with its per-state buffers.
+    one_ring: OneRing,
+    /// The free-DOF Hessian in the state's chart, built on first use (`None` until then).
     hessian: Option<LinearSystem>,
     grad: Vec<f64>,
     grad_abs: Vec<f64>,
@@ -208,8 +205,6 @@ pub struct NewtonSolver {
     /// The rigid pins and their DOFs when steps are made rigid-free (six rigid pins and
     /// the setting on), else `None`.
     regauge: Option<(super::rigid::PinSet, [usize; 6])>,
-    /// Every position is pinned: assemble the director-angle derivatives only.
-    directors_only: bool,
     /// `KIRI_DEBUG` is set: print per-iteration diagnostics to stderr.
     debug: bool,
 }
@@ -239,22 +234,15 @@ impl NewtonSolver {
             }
         }
         let settings_regauge = settings.rigid_free_steps;
-        let nv3 = 3 * shell.n_vertices();
-        let directors_only = free_dofs.iter().all(|&g| g >= nv3);
         let t_pattern = Instant::now();
-        let (pattern, one_ring) = if directors_only {
-            (SparsePattern::new(shell, &free, free_dofs.len()), None)
-        } else {
-            let chart = OneRingChart::new(shell);
-            let pattern = SparsePattern::one_ring(shell, &chart.stencils, &free, free_dofs.len());
-            let one_ring = OneRing {
-                chart,
-                state: OneRingState::default(),
-                abs: vec![0.0; n],
-                full: vec![0.0; n],
-                mapped: vec![0.0; n],
-            };
-            (pattern, Some(one_ring))
+        let chart = OneRingChart::new(shell);
+        let pattern = SparsePattern::one_ring(shell, &chart.stencils, &free, free_dofs.len());
+        let one_ring = OneRing {
+            chart,
+            state: OneRingState::default(),
+            abs: vec![0.0; n],
+            full: vec![0.0; n],
+            mapped: vec![0.0; n],
         };
         let pattern_s = t_pattern.elapsed().as_secs_f64();
         let system = LinearSystem::new(pattern)?;
@@ -276,7 +264,6 @@ impl NewtonSolver {
             grad_abs: vec![0.0; n],
             last_shift: 0.0,
             full_step: vec![0.0; n],
-            directors_only,
             debug,
             regauge: super::rigid::PinSet::from_pins(pinned)
                 .filter(|_| settings_regauge)
@@ -320,12 +307,8 @@ impl NewtonSolver {
         &self.system.pattern
     }
 
-    /// The system holding the Hessian in the state's chart: built on first use, or the
-    /// Newton system itself for a director-only solver.
+    /// The system holding the Hessian in the state's chart, built on first use.
     fn hessian_system(&mut self, shell: &Shell) -> Result<&mut LinearSystem, LinearError> {
-        if self.one_ring.is_none() {
-            return Ok(&mut self.system);
-        }
         if self.hessian.is_none() {
             let pattern = SparsePattern::new(shell, &self.free, self.free_dofs.len());
             self.hessian = Some(LinearSystem::new(pattern)?);
@@ -336,29 +319,12 @@ impl NewtonSolver {
     /// Assembles the energy, the gradient and the Hessian in the state's own chart (into
     /// [`Self::hessian_system`]).
     fn assemble(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, NewtonError> {
-        let directors_only = self.directors_only;
         self.hessian_system(shell)?;
         // Disjoint from `grad`: the field itself, not through `&mut self`.
-        let sys = match self.hessian.as_mut() {
-            Some(h) => h,
-            None => &mut self.system,
-        };
+        let sys = self.hessian.as_mut().expect("just built");
         sys.values.iter_mut().for_each(|v| *v = 0.0);
         let pattern = &sys.pattern;
         let values = &mut sys.values;
-        if directors_only {
-            // The director block needs no geometric derivatives (see
-            // `FaceState::director_derivatives`).
-            let mut sink = |f: usize, h: &[[f64; 3]; 3]| {
-                pattern.scatter_face_directors(f, h, values);
-            };
-            return Ok(shell.evaluate_directors(
-                x,
-                &mut self.grad,
-                &mut self.grad_abs,
-                &mut sink,
-            )?);
-        }
         let mut sink = |f: usize, h: &crate::energy::midedge_face::LocalHess| {
             pattern.scatter_face(f, h.as_slice(), values);
         };
@@ -371,12 +337,9 @@ impl NewtonSolver {
     }
 
     /// Assembles the energy, the gradient (state's chart, into `grad`) and the Newton
-    /// system's matrix: `M = Ĥ + D` of the one-ring chart, with `g = Jᵀĝ`; for a
-    /// director-only solver, the Hessian.
+    /// system's matrix: `M = Ĥ + D` of the one-ring chart, with `g = Jᵀĝ`.
     fn assemble_newton(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, NewtonError> {
-        let Some(or) = self.one_ring.as_mut() else {
-            return self.assemble(shell, x);
-        };
+        let or = &mut self.one_ring;
         let sys = &mut self.system;
         sys.values.iter_mut().for_each(|v| *v = 0.0);
         let (pattern, values) = (&sys.pattern, &mut sys.values);
@@ -386,10 +349,6 @@ impl NewtonSolver {
         let energy = or
             .chart
             .evaluate(shell, x, &mut or.state, &mut or.abs, &mut sink)?;
-        for f in 0..shell.faces.len() {
-            let d = or.chart.curvature_term(&or.state, f);
-            pattern.scatter_face(f, d.as_slice(), values);
-        }
         or.chart
             .apply_jt(&or.state, &or.state.grad, &mut self.grad, false);
         or.chart
@@ -398,33 +357,28 @@ impl NewtonSolver {
     }
 
     /// The right-hand side of the Newton system on the free DOFs: `−ĝ` in the one-ring
-    /// chart (`−g` for a director-only solver).
+    /// chart.
     fn newton_rhs(&self, out: &mut [f64]) {
-        let g = match &self.one_ring {
-            Some(or) => &or.state.grad,
-            None => &self.grad,
-        };
+        let g = &self.one_ring.state.grad;
         for (o, &d) in out.iter_mut().zip(&self.free_dofs) {
             *o = -g[d];
         }
     }
 
     /// Maps a free-DOF vector between the charts in place, `v ← J v` (J = J⁻¹: a step
-    /// `p̂` of the Newton system becomes the state's step); no-op without a one-ring chart.
+    /// `p̂` of the Newton system becomes the state's step).
     fn map_step(&mut self, v: &mut [f64]) {
         self.map_free(v, false);
     }
 
-    /// `v ← Jᵀ v` on free DOFs (no-op without a one-ring chart).
+    /// `v ← Jᵀ v` on free DOFs.
     fn map_rhs(&mut self, v: &mut [f64]) {
         self.map_free(v, true);
     }
 
     /// `v ← J v` or `v ← Jᵀ v` on free DOFs (pinned DOFs held at zero).
     fn map_free(&mut self, v: &mut [f64], transpose: bool) {
-        let Some(or) = self.one_ring.as_mut() else {
-            return;
-        };
+        let or = &mut self.one_ring;
         or.full.iter_mut().for_each(|x| *x = 0.0);
         for (&d, &vi) in self.free_dofs.iter().zip(v.iter()) {
             or.full[d] = vi;
@@ -502,7 +456,7 @@ impl NewtonSolver {
     }
 
     /// The assembled Newton matrix at `x` (lower triangle, [`Self::newton_pattern`] order):
-    /// `M` of the one-ring chart, or the Hessian for a director-only solver.
+    /// `M` of the one-ring chart.
     pub fn newton_values(&mut self, shell: &Shell, x: &[f64]) -> Result<&[f64], NewtonError> {
         self.assemble_newton(shell, x)?;
         Ok(&self.system.values)
@@ -524,42 +478,6 @@ impl NewtonSolver {
     pub fn inertia_at(&mut self, shell: &Shell, x: &[f64]) -> Result<Inertia, NewtonError> {
         self.assemble_newton(shell, x)?;
         Ok(self.inertia_of_current()?)
-    }
-
-    /// One globalized Newton step on the free DOFs from `x` (updated in place): assemble,
-    /// factorize (shifted until positive definite), backtrack. Returns the energy before and
-    /// after (kPa·mm³). Used to relax a subset of DOFs cheaply (e.g. the director angles of
-    /// an interpolated state, with every position pinned).
-    pub fn descend_once(
-        &mut self,
-        shell: &Shell,
-        x: &mut [f64],
-    ) -> Result<(f64, f64), NewtonError> {
-        let s = self.settings.clone();
-        let mut timings = NewtonTimings::default();
-        let mut factorizations = 0;
-        let mut step = vec![0.0; self.n_free()];
-        let mut trial = x.to_vec();
-        let energy = self.assemble_newton(shell, x)?;
-        if !self.free_norm().is_finite() {
-            return Err(NewtonError::NonFinite { iteration: 0 });
-        }
-        match self.full_newton_step(
-            shell,
-            x,
-            energy,
-            &mut step,
-            &mut trial,
-            &mut timings,
-            &mut factorizations,
-            &s,
-        )? {
-            Some(_) => {
-                x.copy_from_slice(&trial);
-                Ok((energy, shell.energy(x)?))
-            }
-            None => Ok((energy, energy)),
-        }
     }
 
     /// Minimizes the energy from `x` (updated in place) to `|g| ≤ rel_tol·g_ref`

@@ -235,18 +235,6 @@ impl SparsePattern {
         self.row_idx.len()
     }
 
-    /// Adds face `f`'s 3×3 director-angle Hessian (local DOFs 18–20) into `values`, for a
-    /// pattern whose free DOFs are director angles only (every entry of such a face's
-    /// scatter list is a director pair).
-    #[inline]
-    pub fn scatter_face_directors(&self, f: usize, local: &[[f64; 3]; 3], values: &mut [f64]) {
-        for &(l, p) in &self.scatter[self.scatter_offsets[f]..self.scatter_offsets[f + 1]] {
-            let (r, c) = (l as usize / 21, l as usize % 21);
-            debug_assert!(r >= 18 && c >= 18, "a position DOF is free");
-            values[p as usize] += local[r - 18][c - 18];
-        }
-    }
-
     /// Adds face `f`'s local Hessian into `values`.
     #[inline]
     pub fn scatter_face(&self, f: usize, local: &[f64], values: &mut [f64]) {
