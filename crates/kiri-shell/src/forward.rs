@@ -32,6 +32,8 @@ pub fn model(law: crate::design::MaterialLaw) -> &'static str {
 pub struct Simulation {
     /// The scene (mesh, layers, pins).
     pub scene: Scene,
+    /// The shell at the design's parameter (whose equilibrium `x` is).
+    pub shell: crate::energy::shell::Shell,
     /// Equilibrium DOFs (positions mm, director angles rad).
     pub x: Vec<f64>,
     /// Continuation history.
@@ -118,10 +120,11 @@ pub fn simulate(
     let solver = design.solver().clone();
     let rest = design.param_rest();
     let target = design.param();
-    let shell0 = scene.shell_at(rest)?;
-    let mut newton = NewtonSolver::new(&shell0, &scene.pins, solver.newton.clone())?;
+    // The shell at the target: the fine solve's, and the pattern's (topology only).
+    let target_shell = scene.shell_at(target)?;
+    let mut newton = NewtonSolver::new(&target_shell, &scene.pins, solver.newton.clone())?;
     stamp("Newton set-up");
-    let flat = shell0.flat_state();
+    let flat = target_shell.flat_state();
     let mut x = flat.clone();
     let shell_at = |t: f64| {
         scene
@@ -137,7 +140,7 @@ pub fn simulate(
     let mut continuation = None;
     if let Some(coarse) = coarse_level(design, &scene, progress) {
         stamp("coarse level");
-        let shell = shell_at(target);
+        let shell = &target_shell;
         let mut trial = crate::sequencing::prolong(
             &coarse.scene.mesh.vertices,
             &coarse.scene.mesh.faces,
@@ -158,11 +161,11 @@ pub fn simulate(
                     "director relaxation (St Venant–Kirchhoff): {pre:?}"
                 ));
             }
-            let relaxed = crate::sequencing::relax_directors(&shell, &mut trial);
+            let relaxed = crate::sequencing::relax_directors(shell, &mut trial);
             stamp(&format!("director relaxation: {relaxed:?}"));
         }
-        let reference = g_ref(&shell, &mut newton);
-        if let Ok(report) = newton.solve(&shell, &mut trial, reference) {
+        let reference = g_ref(shell, &mut newton);
+        if let Ok(report) = newton.solve(shell, &mut trial, reference) {
             let step = ContinuationStep {
                 param: target,
                 iterations: report.iterations,
@@ -222,6 +225,7 @@ pub fn simulate(
         None
     };
     Ok(Simulation {
+        shell: target_shell,
         sequencing,
         free_dofs: newton.n_free(),
         scene,
@@ -260,7 +264,6 @@ impl Simulation {
 
     /// The machine-readable summary.
     pub fn summary(&self) -> Summary {
-        let shell = self.scene.shell_at(self.scene.design.param()).ok();
         let d = &self.scene.design;
         let (alpha, law) = match d {
             Design::Bilayer(b) => (b.pattern.alpha().unwrap_or(0.0), Some(b.prestrain_law)),
@@ -300,21 +303,13 @@ impl Simulation {
             wall_s: self.wall_s,
             timings: self.continuation.timings,
             stable: self.inertia.negative == 0 && self.inertia.zero == 0,
-            max_bending_angle_rad: shell
-                .as_ref()
-                .map(|s| s.max_bending_angle(&self.x))
-                .unwrap_or(f64::NAN),
-            least_layer_det_c: shell
-                .as_ref()
-                .map(|s| {
-                    crate::analysis::compression::least_stretch_det(
-                        &self.scene,
-                        s,
-                        &self.x,
-                        self.scene.design.param(),
-                    )
-                })
-                .unwrap_or(f64::NAN),
+            max_bending_angle_rad: self.shell.max_bending_angle(&self.x),
+            least_layer_det_c: crate::analysis::compression::least_stretch_det(
+                &self.scene,
+                &self.shell,
+                &self.x,
+                self.scene.design.param(),
+            ),
             negative_eigenvalues: self.inertia.negative,
             rim_fourier: self.metrics.as_ref().map(|m| RimFourierSummary {
                 cos: m.rim_fourier.cos.clone(),
