@@ -168,9 +168,10 @@ pub fn prolong(
 /// `∂B_i/∂θ_j = 2 h_j σ_j`, `j ≠ i`), so conjugate gradients with its diagonal as
 /// preconditioner solve the step in a few dozen products of the face blocks, with no
 /// pattern, ordering or factorization to build. Under St Venant–Kirchhoff layers the energy
-/// is quadratic in the angles and the step is exact. Returns the energy before and after
-/// (kPa·mm³); `x` is left unchanged if the blocks are not positive definite or the step
-/// does not descend.
+/// is quadratic in the angles and the step is exact; where the angles' Hessian is
+/// indefinite (neo-Hookean layers far from equilibrium) the step is shifted until it
+/// descends. Returns the energy before and after (kPa·mm³); `x` is left unchanged if no
+/// shifted step descends.
 pub fn relax_directors(
     shell: &crate::energy::shell::Shell,
     x: &mut [f64],
@@ -189,49 +190,71 @@ pub fn relax_directors(
             diagonal[e[j]] += h[j][j];
         }
     }
+    // Shift scale: |diagonal|, floored (a neo-Hookean state far from equilibrium can make
+    // the angles' Hessian indefinite).
+    let largest = diagonal.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    let scale: Vec<f64> = diagonal
+        .iter()
+        .map(|d| d.abs().max(1e-12 * largest))
+        .collect();
     let rhs: Vec<f64> = grad[nv3..].iter().map(|g| -g).collect();
     let mut step = vec![0.0; n_edges];
-    let outcome = crate::solve::pcg::pcg(
-        &rhs,
-        &mut step,
-        RELAX_TOL,
-        RELAX_MAX_ITERATIONS,
-        |v, out| {
-            out.iter_mut().for_each(|o| *o = 0.0);
-            for (e, h) in edges.iter().zip(&blocks) {
-                for i in 0..3 {
-                    out[e[i]] += h[i][0] * v[e[0]] + h[i][1] * v[e[1]] + h[i][2] * v[e[2]];
+    let mut trial = x.to_vec();
+    // As the Newton solver does with its factorization: unshifted first, then shifted
+    // (`H + μ diag|H|`) until conjugate gradients meet no negative curvature and the step
+    // descends.
+    for shift in RELAX_SHIFTS {
+        let outcome = crate::solve::pcg::pcg(
+            &rhs,
+            &mut step,
+            RELAX_TOL,
+            RELAX_MAX_ITERATIONS,
+            |v, out| {
+                for ((o, &vi), &d) in out.iter_mut().zip(v).zip(&scale) {
+                    *o = shift * d * vi;
+                }
+                for (e, h) in edges.iter().zip(&blocks) {
+                    for i in 0..3 {
+                        out[e[i]] += h[i][0] * v[e[0]] + h[i][1] * v[e[1]] + h[i][2] * v[e[2]];
+                    }
+                }
+            },
+            |v| {
+                v.iter_mut()
+                    .zip(diagonal.iter().zip(&scale))
+                    .all(|(vi, (&d, &sd))| {
+                        let p = d + shift * sd;
+                        *vi /= p;
+                        p > 0.0
+                    })
+            },
+        );
+        if !matches!(outcome, crate::solve::pcg::PcgOutcome::Converged { .. }) {
+            continue;
+        }
+        let slope: f64 = step.iter().zip(&rhs).map(|(p, r)| -p * r).sum();
+        if !(slope < 0.0) {
+            continue;
+        }
+        let mut alpha = 1.0;
+        for _ in 0..RELAX_MAX_BACKTRACKS {
+            for (t, (xi, p)) in trial[nv3..].iter_mut().zip(x[nv3..].iter().zip(&step)) {
+                *t = xi + alpha * p;
+            }
+            if let Ok(after) = shell.energy(&trial) {
+                if after <= before + 1e-4 * alpha * slope {
+                    x.copy_from_slice(&trial);
+                    return Ok((before, after));
                 }
             }
-        },
-        |v| {
-            v.iter_mut().zip(&diagonal).all(|(vi, &d)| {
-                *vi /= d;
-                d > 0.0
-            })
-        },
-    );
-    if !matches!(outcome, crate::solve::pcg::PcgOutcome::Converged { .. }) {
-        return Ok((before, before));
-    }
-    let slope: f64 = step.iter().zip(&rhs).map(|(p, r)| -p * r).sum();
-    let mut trial = x.to_vec();
-    let mut alpha = 1.0;
-    for _ in 0..RELAX_MAX_BACKTRACKS {
-        for (t, (xi, p)) in trial[nv3..].iter_mut().zip(x[nv3..].iter().zip(&step)) {
-            *t = xi + alpha * p;
+            alpha *= 0.5;
         }
-        if let Ok(after) = shell.energy(&trial) {
-            if after <= before + 1e-4 * alpha * slope {
-                x.copy_from_slice(&trial);
-                return Ok((before, after));
-            }
-        }
-        alpha *= 0.5;
     }
     Ok((before, before))
 }
 
+/// Shifts `μ` (relative to the diagonal) [`relax_directors`] tries in turn.
+const RELAX_SHIFTS: [f64; 8] = [0.0, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0];
 /// Relative residual to which [`relax_directors`] solves its Newton step.
 const RELAX_TOL: f64 = 1e-10;
 /// Conjugate-gradient iterations [`relax_directors`] allows.
