@@ -161,7 +161,7 @@ pub fn altitude(c: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> Option<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::test_util::{cross, dot, point, random_triangle, rel_err, sub, Rng};
+    use crate::geometry::test_util::{cross, dot, pack, point, random_triangle, rel_err, sub, Rng};
     use num_dual::{hessian, DualNum};
 
     /// The definition, literally, generic over dual numbers; ordering [c, a, b].
@@ -170,14 +170,6 @@ mod tests {
         let n = cross(&sub(&a, &c), &sub(&b, &c));
         let e = sub(&b, &a);
         dot(&n, &n).sqrt() / dot(&e, &e).sqrt()
-    }
-
-    fn pack(p: &[Vector3<f64>; 3]) -> SVector<f64, 9> {
-        let mut x = SVector::<f64, 9>::zeros();
-        for (k, pk) in p.iter().enumerate() {
-            x.fixed_rows_mut::<3>(3 * k).copy_from(pk);
-        }
-        x
     }
 
     fn eval(x: &SVector<f64, 9>) -> Altitude {
@@ -195,7 +187,7 @@ mod tests {
         let (mut ev, mut eg, mut eh) = (0.0f64, 0.0f64, 0.0f64);
         for _ in 0..200 {
             let (p, h) = config(&mut rng);
-            let x = pack(&p);
+            let x = pack::<9>(&p);
             let r = eval(&x);
             let (v0, g0, h0) = hessian(|x| altitude_ref(x.as_slice()), &x);
             ev = ev
@@ -222,7 +214,7 @@ mod tests {
         let (mut eg, mut eh, mut etr) = (0.0f64, 0.0f64, 0.0f64);
         for _ in 0..20 {
             let (p, _) = config(&mut rng);
-            let x = pack(&p);
+            let x = pack::<9>(&p);
             let r = eval(&x);
             let step = 1e-6 * r.value.max(1e-2);
             let mut g_fd = SVector::<f64, 9>::zeros();

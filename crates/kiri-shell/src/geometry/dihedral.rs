@@ -209,7 +209,7 @@ pub fn dihedral(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::test_util::{atan2, cross, dot, point, rel_err, sub, Rng};
+    use crate::geometry::test_util::{atan2, cross, dot, pack, point, rel_err, sub, Rng};
     use nalgebra::{Isometry3, Translation3};
     use num_dual::{hessian, DualNum};
     use std::f64::consts::{FRAC_PI_2, PI};
@@ -222,14 +222,6 @@ mod tests {
         let e = sub(&b, &a);
         let y = dot(&cross(&ng, &nf), &e) / dot(&e, &e).sqrt();
         atan2(y, dot(&nf, &ng))
-    }
-
-    fn pack(p: &[Vector3<f64>; 4]) -> SVector<f64, 12> {
-        let mut x = SVector::<f64, 12>::zeros();
-        for (k, pk) in p.iter().enumerate() {
-            x.fixed_rows_mut::<3>(3 * k).copy_from(pk);
-        }
-        x
     }
 
     fn eval(x: &SVector<f64, 12>) -> Option<Dihedral> {
@@ -303,7 +295,7 @@ mod tests {
         assert!(cs.len() >= 50);
         for (delta, local) in cs {
             let p = config(&mut rng, delta, local);
-            let x = pack(&p);
+            let x = pack::<12>(&p);
             let r = eval(&x).expect("non-degenerate");
             let (v0, g0, h0) = hessian(|x| dihedral_ref(x.as_slice()), &x);
             ev = ev.max((r.value - v0).abs());
@@ -352,7 +344,7 @@ mod tests {
         let mut rng = Rng::new(11);
         let (mut eg, mut eh) = (0.0f64, 0.0f64);
         for &delta in &[0.0, 1e-8, 0.7, -1.9, 2.5, -2.5] {
-            let x = pack(&config(&mut rng, delta, false));
+            let x = pack::<12>(&config(&mut rng, delta, false));
             let r = eval(&x).unwrap();
             let step = 1e-5;
             let mut g_fd = SVector::<f64, 12>::zeros();

@@ -128,7 +128,7 @@ pub fn normal_angle(
 mod tests {
     use super::*;
     use crate::geometry::dihedral_angle;
-    use crate::geometry::test_util::{atan2, cross, dot, point, rel_err, sub, Rng};
+    use crate::geometry::test_util::{atan2, cross, dot, pack, point, rel_err, sub, Rng};
     use num_dual::{hessian, DualNum};
 
     /// The definition, literally: the normal's components along the projected reference and
@@ -177,10 +177,7 @@ mod tests {
         for _ in 0..300 {
             let (p, u0) = random_face(&mut rng);
             let r = normal_angle(&p[0], &p[1], &p[2], &u0).unwrap();
-            let mut x = SVector::<f64, 9>::zeros();
-            for k in 0..3 {
-                x.fixed_rows_mut::<3>(3 * k).copy_from(&p[k]);
-            }
+            let x = pack::<9>(&p);
             let (v0, g0, h0) = hessian(|x| angle_ref(x.as_slice(), &u0), &x);
             assert!((r.value - v0).abs() < 1e-12, "value {} vs {v0}", r.value);
             eg = eg.max(rel_err(r.grad.as_slice(), g0.as_slice(), 0.0));

@@ -1,8 +1,14 @@
 //! Test helpers shared by the geometry tests: a small deterministic PRNG, random rigid
-//! motions, generic 3-vector algebra over dual numbers, and error measures.
+//! motions, point packing, generic 3-vector algebra over dual numbers, and error measures.
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::{Rotation3, SVector, Vector3};
 use num_dual::DualNum;
+
+/// Points stacked into one coordinate vector `[p₀, p₁, …]` (`N` = 3 × the number of points).
+pub fn pack<const N: usize>(p: &[Vector3<f64>]) -> SVector<f64, N> {
+    assert_eq!(3 * p.len(), N, "{} points into {N} coordinates", p.len());
+    SVector::from_fn(|i, _| p[i / 3][i % 3])
+}
 
 /// SplitMix64: deterministic, dependency-free random numbers for tests.
 pub struct Rng(u64);
