@@ -229,6 +229,9 @@ pub fn relax_directors(
                     })
             },
         );
+        if std::env::var_os("KIRI_DEBUG").is_some() {
+            eprintln!("director relaxation, shift {shift:e}: conjugate gradients {outcome:?}");
+        }
         if !matches!(outcome, crate::solve::pcg::PcgOutcome::Converged { .. }) {
             continue;
         }
