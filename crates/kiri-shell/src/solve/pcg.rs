@@ -25,10 +25,16 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// PCG gives up (`NotConverged`) once the residual has grown past `‖b‖` after this many
+/// iterations: the preconditioner is then too far from `A` for a few iterations to meet a
+/// Newton forcing term (paper disc at λ = 1.25, 8k faces: such runs ended all eight
+/// iterations at 1.8–2400 × `‖b‖`, 0.1 s each, before the full step they fall back to).
+pub const GIVE_UP_AFTER: usize = 2;
+
 /// Solves `A p = b` from `p = 0` by PCG. `apply_a(v, out)` sets `out = A v`;
 /// `apply_m_inv(v)` replaces `v` by `M⁻¹ v`, returning `false` if it cannot. Stops when
-/// the residual norm is at most `tol·‖b‖` or after `max_iterations` products with `A`.
-/// `p` holds the last iterate in every case.
+/// the residual norm is at most `tol·‖b‖`, after `max_iterations` products with `A`, or
+/// early (see [`GIVE_UP_AFTER`]). `p` holds the last iterate in every case.
 pub fn pcg(
     b: &[f64],
     p: &mut [f64],
@@ -69,7 +75,7 @@ pub fn pcg(
         if relative <= tol {
             return PcgOutcome::Converged { iterations: it };
         }
-        if it == max_iterations {
+        if it == max_iterations || (it >= GIVE_UP_AFTER && relative > 1.0) {
             break;
         }
         z.copy_from_slice(&r);
@@ -105,6 +111,72 @@ mod tests {
             }
             out[i] = y;
         }
+    }
+
+    /// `A = diag(1, 100, 1, 100, …)` preconditioned by the positive definite
+    /// `(I + cK)(I + cK)ᵀ` (`K` the ones of the subdiagonal), which is far from `A⁻¹`. With
+    /// `c = 1` the residual grows past `‖b‖` at once and stays there (1.40, 1.37, … 1.30 ×
+    /// `‖b‖` over eight iterations, worked out by hand beforehand): PCG stops after
+    /// `GIVE_UP_AFTER` products and reports the residual it reached (recomputed here). With
+    /// `c = 0.5` the residual exceeds `‖b‖` only at the first iteration (1.58, then 0.10):
+    /// no early stop, and PCG converges.
+    #[test]
+    fn pcg_gives_up_when_the_residual_grows() {
+        let n = 60;
+        let a: Vec<f64> = (0..n)
+            .map(|i| if i % 2 == 0 { 1.0 } else { 100.0 })
+            .collect();
+        let b: Vec<f64> = (0..n).map(|i| if i % 2 == 0 { 1.0 } else { 0.0 }).collect();
+        let apply_a = |v: &[f64], o: &mut [f64]| {
+            for i in 0..n {
+                o[i] = a[i] * v[i];
+            }
+        };
+        let precondition = |c: f64, v: &mut [f64]| {
+            let y: Vec<f64> = (0..n)
+                .map(|i| v[i] + if i + 1 < n { c * v[i + 1] } else { 0.0 })
+                .collect();
+            for i in 0..n {
+                v[i] = y[i] + if i > 0 { c * y[i - 1] } else { 0.0 };
+            }
+            true
+        };
+        let mut p = vec![0.0; n];
+        let mut products = 0;
+        let out = pcg(
+            &b,
+            &mut p,
+            1e-10,
+            40,
+            |v, o| {
+                products += 1;
+                apply_a(v, o)
+            },
+            |v| precondition(1.0, v),
+        );
+        let PcgOutcome::NotConverged { relative_residual } = out else {
+            panic!("{out:?}")
+        };
+        assert_eq!(
+            products, GIVE_UP_AFTER,
+            "stopped early ({relative_residual})"
+        );
+        let mut ap = vec![0.0; n];
+        apply_a(&p, &mut ap);
+        let r: f64 = ap
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let rel = r / dot(&b, &b).sqrt();
+        assert!(rel > 1.0, "the residual grew: {rel}");
+        assert!(
+            (rel - relative_residual).abs() <= 1e-9 * rel,
+            "{rel} vs {relative_residual}"
+        );
+        let milder = pcg(&b, &mut p, 1e-10, 200, apply_a, |v| precondition(0.5, v));
+        assert!(matches!(milder, PcgOutcome::Converged { .. }), "{milder:?}");
     }
 
     /// With the exact inverse as preconditioner PCG ends in one iteration; with the
