@@ -30,7 +30,9 @@ use nalgebra::{SMatrix, SVector, Vector3};
 
 use super::face_law::FaceLaw;
 use super::neo_hookean::StrainDerivatives;
-use crate::geometry::{dihedral, dihedral_angle, normal_angle, FaceAltitudes};
+use crate::geometry::{
+    dihedral, dihedral_angle, normal_angle_derivatives, FaceAltitudes, NormalAngle,
+};
 
 /// Local gradient (21) of a face energy.
 pub type LocalGrad = SVector<f64, 21>;
@@ -225,10 +227,10 @@ impl FaceState {
     /// The face energy's gradient and Hessian in the one-ring chart (see
     /// [`crate::energy::lifted`]): over the face's own vertices (`0..9`) and its three
     /// edges' absolute director angles `θ̂ⱼ` (`9..12`), where `φⱼ = αⱼ − σⱼ θ̂ⱼ` and `αⱼ`
-    /// ([`normal_angle()`]) is the angle of the face normal about the face's traversal of edge
-    /// `j` from the edge's reference vector `refs[j]`, given the face's
-    /// [`Self::lifted_strains`]. Same energy as [`Self::derivatives`]. `extra[j]` is added
-    /// to the weight of `∇²αⱼ` in the Hessian (the curvature term of the chart). The
+    /// ([`crate::geometry::normal_angle()`]) is the angle of the face normal about the
+    /// face's traversal of edge `j` from the edge's reference vector `refs[j]`, given the
+    /// face's [`Self::lifted_strains`]. Same energy as [`Self::derivatives`]. `extra[j]` is
+    /// added to the weight of `∇²αⱼ` in the Hessian (the curvature term of the chart). The
     /// gradients of the three normal angles, which the maps between the charts need, are
     /// written to `normal_angles`.
     pub fn lifted_derivatives(
@@ -242,10 +244,15 @@ impl FaceState {
     ) -> Result<f64, DegenerateFace> {
         let q = &self.q;
         let mut angles = [EdgeAngle::<12>::default(); 3];
-        let mut hessians = [SMatrix::<f64, 9, 9>::zeros(); 3];
+        let mut normals: [NormalAngle; 3] = std::array::from_fn(|_| NormalAngle {
+            value: 0.0,
+            grad: SVector::zeros(),
+            hess: SMatrix::zeros(),
+        });
         for j in 0..3 {
             let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
-            let na = normal_angle(&q[ja], &q[jb], &q[jc], &refs[j]).ok_or(DegenerateFace)?;
+            let na = &mut normals[j];
+            normal_angle_derivatives(&q[ja], &q[jb], &q[jc], &refs[j], na).ok_or(DegenerateFace)?;
             let angle = &mut angles[j];
             for (blk, o) in [3 * ja, 3 * jb, 3 * jc].into_iter().enumerate() {
                 angle
@@ -256,10 +263,9 @@ impl FaceState {
             angle.grad[9 + j] = -self.sign[j];
             angle.value = strains.phis[j];
             normal_angles.grads[j] = angle.grad.fixed_rows::<9>(0).into_owned();
-            hessians[j] = na.hess;
         }
         self.chain_rule(strains.law, &angles, grad, hess, |j, weight, hm| {
-            add_normal_angle_hessian(j, &hessians[j], weight + extra[j], hm);
+            add_normal_angle_hessian(j, &normals[j].hess, weight + extra[j], hm);
         })
     }
 
@@ -363,7 +369,8 @@ impl FaceState {
     }
 }
 
-/// The gradients of a face's three normal angles `αⱼ` ([`normal_angle()`]).
+/// The gradients of a face's three normal angles `αⱼ`
+/// ([`crate::geometry::normal_angle()`]).
 #[derive(Clone, Copy, Debug)]
 pub struct FaceNormalAngles {
     /// `∇αⱼ` over the face's local vertex coordinates `0..9` (rad/mm).
@@ -428,7 +435,8 @@ pub fn add_normal_angle_hessian<const N: usize>(
 
 /// `H ← sym(H_lower + A Bᵀ)`: adds `Σ_k a[k] b[k]ᵀ` (columns of the N × 12 factors) to the
 /// lower triangle of `h` and mirrors the lower triangle onto the upper. The product is
-/// symmetric by construction (`A Bᵀ = JᵀKJ + UVᵀ + VUᵀ`), so half of it is enough, and the
+/// symmetric by construction (`A Bᵀ = JᵀKJ + UVᵀ + VUᵀ`), so half of it is enough (whole
+/// columns are accumulated, which vectorizes, and their upper parts discarded), and the
 /// result is exactly symmetric; whatever `h`'s upper triangle held is overwritten. Zero
 /// entries of `b` are skipped.
 #[inline]
@@ -439,13 +447,15 @@ fn add_lower_product<const N: usize>(
 ) {
     let hs = h.as_mut_slice();
     for c in 0..N {
-        let col = &mut hs[N * c + c..N * c + N];
+        // The whole column (fixed length, so it vectorizes); its upper part is overwritten
+        // by the mirror below, and each lower entry sums the same terms in the same order.
+        let col = &mut hs[N * c..N * c + N];
         for k in 0..12 {
             let bk = b[k][c];
             if bk == 0.0 {
                 continue;
             }
-            for (hr, ar) in col.iter_mut().zip(&a[k][c..]) {
+            for (hr, ar) in col.iter_mut().zip(&a[k]) {
                 *hr += ar * bk;
             }
         }

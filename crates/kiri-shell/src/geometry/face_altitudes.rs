@@ -104,61 +104,55 @@ impl FaceAltitudes {
 
     /// `Σⱼ wⱼ ∂²hⱼ/∂[q₀, q₁, q₂]²` (1/mm times the unit of `w`), exactly symmetric.
     ///
-    /// Evaluated entry by entry on the lower triangle from the expanded form
-    /// `(s/r)((eₖ·eₘ) I − eₘeₖᵀ − ∇ₖr ∇ₘrᵀ) + s Tₖₘ − (L ∇rᵀ + ∇r Lᵀ) + Σⱼ ±Mⱼ` with
+    /// Evaluated block by block (3×3 blocks `(k, m)`, `k ≥ m`) from the expanded form
+    /// `(s/r)((eₖ·eₘ) I − eₘeₖᵀ − ∇ₖr ∇ₘrᵀ) + s Tₖₘ − (Lₖ ∇ₘrᵀ + ∇ₖr Lₘᵀ) + Σⱼ ±Mⱼ` with
     /// `s = Σⱼ wⱼ/ℓⱼ`, `cⱼ = wⱼ/ℓⱼ²`, `L = Σⱼ cⱼ ∇ℓⱼ` and `Mⱼ = cⱼhⱼ(3êⱼêⱼᵀ − I)` on the
     /// blocks of edge `j`'s two vertices (+ on the diagonal blocks, − off it): the
-    /// `2 cⱼhⱼ ∇ℓⱼ∇ℓⱼᵀ` of the `uⱼ` terms and the `∇²ℓⱼ` term together.
+    /// `2 cⱼhⱼ ∇ℓⱼ∇ℓⱼᵀ` of the `uⱼ` terms and the `∇²ℓⱼ` term together. The lower
+    /// triangle is mirrored onto the upper.
     pub fn weighted_hessian(&self, w: [f64; 3]) -> SMatrix<f64, 9, 9> {
-        let (r, len, eh, e, h) = (self.r, &self.len, &self.eh, &self.e, &self.value);
+        let (r, len, eh, e, h, dr) = (self.r, &self.len, &self.eh, &self.e, &self.value, &self.dr);
         let s: f64 = (0..3).map(|j| w[j] / len[j]).sum();
         let sr = s / r;
         let c = [0, 1, 2].map(|j| w[j] / (len[j] * len[j]));
-        let mut dr = [0.0; 9];
-        let mut lsum = [0.0; 9];
-        for k in 0..3 {
-            for i in 0..3 {
-                dr[3 * k + i] = self.dr[k][i];
-            }
-        }
+        // L on each vertex: ∇ℓⱼ is −êⱼ on qⱼ₊₁ and êⱼ on qⱼ₊₂.
+        let mut l = [Vector3::zeros(); 3];
         for j in 0..3 {
-            let (a, b) = ((j + 1) % 3, (j + 2) % 3);
-            for i in 0..3 {
-                lsum[3 * a + i] -= c[j] * eh[j][i];
-                lsum[3 * b + i] += c[j] * eh[j][i];
-            }
+            l[(j + 1) % 3] -= eh[j] * c[j];
+            l[(j + 2) % 3] += eh[j] * c[j];
         }
         let sn = skew(&self.n) * s;
-        let dots: [[f64; 3]; 3] = std::array::from_fn(|k| std::array::from_fn(|m| e[k].dot(&e[m])));
-        let mut out = SMatrix::<f64, 9, 9>::zeros();
-        for col in 0..9 {
-            let (m, l) = (col / 3, col % 3);
-            for row in col..9 {
-                let (k, i) = (row / 3, row % 3);
-                let mut v = -sr * (e[m][i] * e[k][l] + dr[row] * dr[col])
-                    - (lsum[row] * dr[col] + dr[row] * lsum[col]);
-                if i == l {
-                    v += sr * dots[k][m];
+        let mut blocks = [[Matrix3::zeros(); 3]; 3];
+        for k in 0..3 {
+            for m in 0..=k {
+                let mut b = -(e[m] * e[k].transpose() + dr[k] * dr[m].transpose()) * sr
+                    - (l[k] * dr[m].transpose() + dr[k] * l[m].transpose());
+                let d = sr * e[k].dot(&e[m]);
+                for i in 0..3 {
+                    b[(i, i)] += d;
                 }
                 // Lower blocks of T: (1, 0), (2, 1) are +[n]×, (2, 0) is −[n]×.
                 match (k, m) {
-                    (1, 0) | (2, 1) => v += sn[(i, l)],
-                    (2, 0) => v -= sn[(i, l)],
+                    (1, 0) | (2, 1) => b += sn,
+                    (2, 0) => b -= sn,
                     _ => {}
                 }
-                out[(row, col)] = v;
+                blocks[k][m] = b;
             }
         }
         for j in 0..3 {
             let (a, b) = ((j + 1) % 3, (j + 2) % 3);
             let mj = (eh[j] * eh[j].transpose() * 3.0 - Matrix3::identity()) * (c[j] * h[j]);
-            for i in 0..3 {
-                for l in 0..3 {
-                    out[(3 * a + i, 3 * a + l)] += mj[(i, l)];
-                    out[(3 * b + i, 3 * b + l)] += mj[(i, l)];
-                    let (hi, lo) = if a > b { (a, b) } else { (b, a) };
-                    out[(3 * hi + i, 3 * lo + l)] -= mj[(i, l)];
-                }
+            blocks[a][a] += mj;
+            blocks[b][b] += mj;
+            let (hi, lo) = if a > b { (a, b) } else { (b, a) };
+            blocks[hi][lo] -= mj;
+        }
+        let mut out = SMatrix::<f64, 9, 9>::zeros();
+        for k in 0..3 {
+            for m in 0..=k {
+                out.fixed_view_mut::<3, 3>(3 * k, 3 * m)
+                    .copy_from(&blocks[k][m]);
             }
         }
         for col in 0..9 {

@@ -36,7 +36,7 @@ pub(crate) mod test_util;
 pub use altitude::{altitude, altitude_value, Altitude};
 pub use dihedral::{dihedral, dihedral_angle, Dihedral};
 pub use face_altitudes::FaceAltitudes;
-pub use normal_angle::{normal_angle, NormalAngle};
+pub use normal_angle::{normal_angle, normal_angle_derivatives, NormalAngle};
 
 use nalgebra::{Matrix3, Vector3};
 

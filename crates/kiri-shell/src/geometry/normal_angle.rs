@@ -39,14 +39,34 @@ pub struct NormalAngle {
     pub hess: SMatrix<f64, 9, 9>,
 }
 
-/// `α` and `∇α` of the normal of `(a, b, c)` about `a → b` from reference `u0`; see the
-/// [module docs](self). `None` for a degenerate triangle, a zero edge, or `t ∥ u₀`.
+/// `α`, `∇α` and `∇²α` of the normal of `(a, b, c)` about `a → b` from reference `u0`;
+/// see the [module docs](self). `None` for a degenerate triangle, a zero edge, or `t ∥ u₀`.
 pub fn normal_angle(
     a: &Vector3<f64>,
     b: &Vector3<f64>,
     c: &Vector3<f64>,
     u0: &Vector3<f64>,
 ) -> Option<NormalAngle> {
+    let mut out = NormalAngle {
+        value: 0.0,
+        grad: SVector::zeros(),
+        hess: SMatrix::zeros(),
+    };
+    let (y, x) = normal_angle_derivatives(a, b, c, u0, &mut out)?;
+    out.value = y.atan2(x);
+    Some(out)
+}
+
+/// [`normal_angle`]'s gradient and Hessian written into `out` (its `value` is left as it
+/// was), for callers that take the angle itself from elsewhere; returns `(Y, X)`, whose
+/// `atan2` is `α`.
+pub fn normal_angle_derivatives(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    c: &Vector3<f64>,
+    u0: &Vector3<f64>,
+    out: &mut NormalAngle,
+) -> Option<(f64, f64)> {
     let e = b - a;
     let f = c - a;
     let n = e.cross(&f);
@@ -87,11 +107,11 @@ pub fn normal_angle(
     let h_ef = (dy_ef * x - dx_ef * y) * inv - (r_e * g_f.transpose() + g_e * r_f.transpose());
     let h_ff = -(r_f * g_f.transpose() + g_f * r_f.transpose());
     let h_fe = h_ef.transpose();
-    let mut grad = SVector::<f64, 9>::zeros();
+    let grad = &mut out.grad;
     grad.fixed_rows_mut::<3>(0).copy_from(&(-(g_e + g_f)));
     grad.fixed_rows_mut::<3>(3).copy_from(&g_e);
     grad.fixed_rows_mut::<3>(6).copy_from(&g_f);
-    let mut hess = SMatrix::<f64, 9, 9>::zeros();
+    let hess = &mut out.hess;
     let h_aa = h_ee + h_ef + h_fe + h_ff;
     let h_ab = -(h_ee + h_fe);
     let h_ac = -(h_ef + h_ff);
@@ -109,19 +129,18 @@ pub fn normal_angle(
             hess.fixed_view_mut::<3, 3>(c, r).copy_from(&m.transpose());
         }
     }
-    // Exact symmetry (the diagonal blocks are symmetric only to rounding).
-    for i in 0..9 {
-        for j in 0..i {
-            let v = 0.5 * (hess[(i, j)] + hess[(j, i)]);
-            hess[(i, j)] = v;
-            hess[(j, i)] = v;
+    // Exact symmetry: the off-diagonal blocks are written as a block and its transpose; the
+    // diagonal blocks are symmetric only to rounding.
+    for b in [0, 3, 6] {
+        for i in 1..3 {
+            for j in 0..i {
+                let v = 0.5 * (hess[(b + i, b + j)] + hess[(b + j, b + i)]);
+                hess[(b + i, b + j)] = v;
+                hess[(b + j, b + i)] = v;
+            }
         }
     }
-    Some(NormalAngle {
-        value: y.atan2(x),
-        grad,
-        hess,
-    })
+    Some((y, x))
 }
 
 #[cfg(test)]
