@@ -113,6 +113,14 @@ mod tests {
         }
     }
 
+    /// `‖b − A p‖ / ‖b‖`, recomputed from `A`.
+    fn relative_residual_of(apply_a: impl Fn(&[f64], &mut [f64]), p: &[f64], b: &[f64]) -> f64 {
+        let mut ap = vec![0.0; p.len()];
+        apply_a(p, &mut ap);
+        let r = ap.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>();
+        (r / dot(b, b)).sqrt()
+    }
+
     /// `A = diag(1, 100, 1, 100, …)` preconditioned by the positive definite
     /// `(I + cK)(I + cK)ᵀ` (`K` the ones of the subdiagonal), which is far from `A⁻¹`. With
     /// `c = 1` the residual grows past `‖b‖` at once and stays there (1.40, 1.37, … 1.30 ×
@@ -161,15 +169,7 @@ mod tests {
             products, GIVE_UP_AFTER,
             "stopped early ({relative_residual})"
         );
-        let mut ap = vec![0.0; n];
-        apply_a(&p, &mut ap);
-        let r: f64 = ap
-            .iter()
-            .zip(&b)
-            .map(|(x, y)| (x - y).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let rel = r / dot(&b, &b).sqrt();
+        let rel = relative_residual_of(apply_a, &p, &b);
         assert!(rel > 1.0, "the residual grew: {rel}");
         assert!(
             (rel - relative_residual).abs() <= 1e-9 * rel,
@@ -193,16 +193,8 @@ mod tests {
             panic!("{out:?}")
         };
         assert!(iterations <= n, "{iterations}");
-        let mut ap = vec![0.0; n];
-        apply(&s, &p, &mut ap);
-        let err: f64 = ap
-            .iter()
-            .zip(&b)
-            .map(|(x, y)| (x - y).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let bn = dot(&b, &b).sqrt();
-        assert!(err <= 1.001e-12 * bn, "{err}");
+        let rel = relative_residual_of(|v, o| apply(&s, v, o), &p, &b);
+        assert!(rel <= 1.001e-12, "{rel}");
         // Exact preconditioner: the dense inverse of A, built column by column with CG.
         let mut inv = vec![vec![0.0; n]; n];
         for (j, col) in inv.iter_mut().enumerate() {
