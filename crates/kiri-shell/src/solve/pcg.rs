@@ -124,10 +124,10 @@ mod tests {
     /// `A = diag(1, 100, 1, 100, …)` preconditioned by the positive definite
     /// `(I + cK)(I + cK)ᵀ` (`K` the ones of the subdiagonal), which is far from `A⁻¹`. With
     /// `c = 1` the residual grows past `‖b‖` at once and stays there (1.40, 1.37, … 1.30 ×
-    /// `‖b‖` over eight iterations, worked out by hand beforehand): PCG stops after
-    /// `GIVE_UP_AFTER` products and reports the residual it reached (recomputed here). With
-    /// `c = 0.5` the residual exceeds `‖b‖` only at the first iteration (1.58, then 0.10):
-    /// no early stop, and PCG converges.
+    /// `‖b‖` over eight iterations, computed beforehand by an independent script): PCG
+    /// stops after `GIVE_UP_AFTER` products and reports the residual it reached (recomputed
+    /// here). With `c = 0.5` the residual exceeds `‖b‖` only at the first iteration (1.58,
+    /// then 0.10): no early stop, and PCG converges.
     #[test]
     fn pcg_gives_up_when_the_residual_grows() {
         let n = 60;
