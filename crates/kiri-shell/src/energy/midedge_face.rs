@@ -244,11 +244,7 @@ impl FaceState {
     ) -> Result<f64, DegenerateFace> {
         let q = &self.q;
         let mut angles = [EdgeAngle::<12>::default(); 3];
-        let mut normals: [NormalAngle; 3] = std::array::from_fn(|_| NormalAngle {
-            value: 0.0,
-            grad: SVector::zeros(),
-            hess: SMatrix::zeros(),
-        });
+        let mut normals: [NormalAngle; 3] = std::array::from_fn(|_| NormalAngle::zero());
         for j in 0..3 {
             let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
             let na = &mut normals[j];

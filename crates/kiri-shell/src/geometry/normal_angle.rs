@@ -39,6 +39,18 @@ pub struct NormalAngle {
     pub hess: SMatrix<f64, 9, 9>,
 }
 
+impl NormalAngle {
+    /// All zeros: a buffer for [`normal_angle_derivatives`] to write into.
+    #[inline]
+    pub fn zero() -> NormalAngle {
+        NormalAngle {
+            value: 0.0,
+            grad: SVector::zeros(),
+            hess: SMatrix::zeros(),
+        }
+    }
+}
+
 /// `α`, `∇α` and `∇²α` of the normal of `(a, b, c)` about `a → b` from reference `u0`;
 /// see the [module docs](self). `None` for a degenerate triangle, a zero edge, or `t ∥ u₀`.
 pub fn normal_angle(
@@ -47,11 +59,7 @@ pub fn normal_angle(
     c: &Vector3<f64>,
     u0: &Vector3<f64>,
 ) -> Option<NormalAngle> {
-    let mut out = NormalAngle {
-        value: 0.0,
-        grad: SVector::zeros(),
-        hess: SMatrix::zeros(),
-    };
+    let mut out = NormalAngle::zero();
     let (y, x) = normal_angle_derivatives(a, b, c, u0, &mut out)?;
     out.value = y.atan2(x);
     Some(out)
