@@ -61,29 +61,43 @@ pub struct SequencingReport {
     pub coarse_faces: usize,
 }
 
-/// Solves the design on a mesh `ratio` times coarser when sequencing is on, this mesh is
-/// big enough for it to pay and the coarser mesh still resolves the gaps; `None` otherwise
-/// or if the coarse solve fails.
+/// Solves the design on a mesh `wide_ratio` (where allowed) or `ratio` times coarser when
+/// sequencing is on, this mesh is big enough for it to pay and the coarser mesh still
+/// resolves the gaps; `None` otherwise or if the coarse solve fails.
 fn coarse_level(
     design: &Design,
     scene: &Scene,
     progress: &mut dyn FnMut(&ContinuationStep),
 ) -> Option<Simulation> {
+    let coarse_edge = coarse_edge_mm(design, scene.mesh.faces.len())?;
     let seq = &design.solver().sequencing;
-    if !seq.enabled || scene.mesh.faces.len() < seq.min_faces || !(seq.ratio > 1.0) {
-        return None;
-    }
-    let coarse_edge = design.mesh().edge_mm * seq.ratio;
-    if let Some(gap) = design.narrowest_gap_mm() {
-        if coarse_edge > seq.max_edge_per_gap * gap {
-            return None;
-        }
-    }
     let mut coarse = design.clone();
     coarse.mesh_mut().edge_mm = coarse_edge;
     let tol = &mut coarse.solver_mut().newton.rel_tol;
     *tol = tol.max(seq.coarse_rel_tol);
     simulate(&coarse, progress).ok()
+}
+
+/// Edge length (mm) of the next-coarser level of a mesh of `faces` faces, or `None` if it
+/// gets none: the `wide_ratio` step when the coarser mesh keeps `min_coarse_faces` and
+/// resolves the gaps, else the `ratio` step when that resolves them.
+fn coarse_edge_mm(design: &Design, faces: usize) -> Option<f64> {
+    let seq = &design.solver().sequencing;
+    if !seq.enabled || faces < seq.min_faces || !(seq.ratio > 1.0) {
+        return None;
+    }
+    let resolves_gaps = |edge: f64| {
+        design
+            .narrowest_gap_mm()
+            .is_none_or(|gap| edge <= seq.max_edge_per_gap * gap)
+    };
+    let edge = design.mesh().edge_mm;
+    let wide = seq.wide_ratio;
+    let keeps_faces = faces as f64 / (wide * wide) >= seq.min_coarse_faces as f64;
+    if wide > seq.ratio && keeps_faces && resolves_gaps(edge * wide) {
+        return Some(edge * wide);
+    }
+    resolves_gaps(edge * seq.ratio).then_some(edge * seq.ratio)
 }
 
 /// Errors of a forward run.
@@ -430,5 +444,31 @@ mod tests {
         assert!((coarse.scene.design.mesh().edge_mm - 1.0).abs() < 1e-12);
         // One level only: the next (2 mm) exceeds two gap widths.
         assert!(coarse.sequencing.is_none());
+    }
+
+    /// The wide (4×) step is taken only where the coarser mesh keeps `min_coarse_faces`
+    /// (faces / 16 ≥ 400) and resolves the gaps; otherwise the 2× step where that resolves
+    /// them; none below `min_faces`. Face counts are the benchmark meshes' (uniform disc at
+    /// 0.62 / 0.87 / 1.75 mm, paper kirigami disc at 0.62 mm, gap 0.4·20·0.1 = 0.8 mm).
+    #[test]
+    fn coarse_edge_takes_the_wide_step_where_it_keeps_enough_faces() {
+        let uniform: Design = serde_json::from_str(
+            r#"{"kind":"uniform","domain":{"disc":{"radius_mm":20}},
+                "layer":{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45},
+                "kappa0_per_mm":0.025,"mesh":{"edge_mm":0.62}}"#,
+        )
+        .unwrap();
+        let close = |a: Option<f64>, b: f64| (a.expect("a coarser level") - b).abs() < 1e-12;
+        assert!(close(coarse_edge_mm(&uniform, 8035), 2.48));
+        assert!(close(coarse_edge_mm(&uniform, 6399), 1.24));
+        assert!(close(coarse_edge_mm(&uniform, 4066), 1.24));
+        assert!(coarse_edge_mm(&uniform, 1004).is_none());
+        let kirigami: Design = serde_json::from_str(
+            r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.15,
+                "pattern":{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4},"mesh":{"edge_mm":0.62}}"#,
+        )
+        .unwrap();
+        // 2.48 mm > 2 · 0.8 mm: the 2× step (1.24 mm) instead.
+        assert!(close(coarse_edge_mm(&kirigami, 7858), 1.24));
     }
 }

@@ -123,7 +123,7 @@ pub struct SolverSpec {
     pub sequencing: SequencingSettings,
 }
 
-/// Mesh sequencing: solve on a mesh `ratio` times coarser first (recursively) and start the
+/// Mesh sequencing: solve on a mesh `wide_ratio` or `ratio` times coarser first (recursively) and start the
 /// fine Newton solve from its interpolated equilibrium; falls back to continuation from the
 /// flat state if that solve fails.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -136,6 +136,17 @@ pub struct SequencingSettings {
     pub min_faces: usize,
     /// Edge-length ratio between levels [2].
     pub ratio: f64,
+    /// Edge-length ratio tried before `ratio` [4]: it skips a level, and is used when the
+    /// coarser mesh keeps at least `min_coarse_faces` faces (estimated as this mesh's faces
+    /// over the ratio squared) and still resolves the gaps. The uniform disc on a 0.62 mm
+    /// mesh (8035 faces) solved from a 517-face level directly takes the same four fine
+    /// Newton iterations as through a 1995-face middle level, and 11% fewer instructions
+    /// for the whole run; `ratio` again (no wide step) when equal to it or below.
+    pub wide_ratio: f64,
+    /// Least faces (estimated) of a coarser mesh reached by a `wide_ratio` step [400]: a
+    /// 254-face start for the 4066-face disc took 7 fine Newton iterations, against 5 from
+    /// the 1004-face level a `ratio` step gives.
+    pub min_coarse_faces: usize,
     /// Relax the fine mesh's director angles (positions held) before its first full Newton
     /// iteration [true].
     pub relax_directors: bool,
@@ -156,6 +167,8 @@ impl Default for SequencingSettings {
             enabled: true,
             min_faces: 1500,
             ratio: 2.0,
+            wide_ratio: 4.0,
+            min_coarse_faces: 400,
             relax_directors: true,
             coarse_rel_tol: 1e-5,
             max_edge_per_gap: 2.0,

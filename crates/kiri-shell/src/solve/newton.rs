@@ -26,8 +26,11 @@ pub const ROUNDOFF_FACTOR: f64 = 1000.0;
 /// Relative residual to which PCG solves an inexact Newton step.
 pub const PCG_FORCING: f64 = 1e-3;
 /// A full Newton step must have reduced the residual by this factor for its factorization
-/// to precondition the next step.
-pub const PCG_ENTRY: f64 = 0.1;
+/// to precondition the next step. 0.2 rather than 0.1: the uniform disc's full steps short
+/// of the quadratic regime contract by 0.10–0.12 (4066 faces: 1.70e-2 → 1.75e-3; 8035
+/// faces from a 517-face start: 8.6e-3 → 9.9e-4), and PCG on their factorization then
+/// converges in 3 iterations where a new factorization was made.
+pub const PCG_ENTRY: f64 = 0.2;
 /// A PCG step must reduce the residual by at least this factor for the next step to reuse
 /// the same preconditioner.
 pub const PCG_CONTRACTION: f64 = 0.25;
