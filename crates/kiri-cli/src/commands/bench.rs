@@ -67,7 +67,7 @@ fn run_one(d: &Design, sequencing: bool) -> Result<Simulation> {
 }
 
 /// Runs per uniform-disc mesh; the table reports the fastest.
-const UNIFORM_RUNS: usize = 3;
+const UNIFORM_RUNS: usize = 5;
 
 /// Runs the benchmark.
 pub fn run(a: BenchArgs) -> Result<()> {
@@ -101,13 +101,18 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "Convergence: free-DOF gradient norm ≤ 1e-8 × that of the flat state at the target load (or the \
          round-off floor). \"Newton it.\" and the per-iteration times are on the finest mesh; meshes with \
          ≥ {} faces start from a coarser mesh's solution (mesh sequencing: recursively, each level {}× \
-         coarser; a cut design's level only while its edge is ≤ {} narrowest gap widths), whose levels \
+         coarser where that keeps ≥ {} faces, else {}× coarser; a cut design's level only while its edge \
+         is ≤ {} narrowest gap widths), whose levels \
          and iterations are listed and included in the total time. \"PCG steps\": Newton iterations solved by \
          conjugate gradients preconditioned with a held factorization (no new factorization); \
          their iterations (one triangular solve and one sparse product each) count in \
-         \"solve / it.\". Uniform-disc rows: the fastest of 3 runs \
+         \"solve / it.\". Uniform-disc rows: the fastest of {UNIFORM_RUNS} runs \
          (identical work; the spread is load). Kirigami rows: one run each.\n",
-        defaults.min_faces, defaults.ratio, defaults.max_edge_per_gap
+        defaults.min_faces,
+        defaults.wide_ratio,
+        defaults.min_coarse_faces,
+        defaults.ratio,
+        defaults.max_edge_per_gap
     )?;
     writeln!(
         md,
@@ -120,7 +125,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     for edge in [1.75, 0.87, 0.62] {
         eprintln!("uniform disc, edge {edge} mm ...");
-        // Fastest of three runs (the work is deterministic; the spread is machine load).
+        // Fastest of `UNIFORM_RUNS` runs (the work is deterministic; the spread is machine load).
         let mut sim = run_one(&uniform(edge), !a.no_sequencing)?;
         for _ in 1..UNIFORM_RUNS {
             let again = run_one(&uniform(edge), !a.no_sequencing)?;

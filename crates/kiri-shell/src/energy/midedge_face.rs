@@ -31,7 +31,7 @@ use nalgebra::{SMatrix, SVector, Vector3};
 use super::face_law::FaceLaw;
 use super::neo_hookean::StrainDerivatives;
 use crate::geometry::{
-    dihedral, dihedral_angle, normal_angle_derivatives, FaceAltitudes, NormalAngle,
+    dihedral_angle, dihedral_with, normal_angle_derivatives, FaceAltitudes, NormalAngle,
 };
 
 /// Local gradient (21) of a face energy.
@@ -165,7 +165,8 @@ impl FaceState {
             let (ja, jb, jc) = ((j + 1) % 3, (j + 2) % 3, j);
             let angle = &mut angles[j];
             if let Some(d) = &self.d[j] {
-                let dh = dihedral(&q[ja], &q[jb], &q[jc], d).ok_or(DegenerateFace)?;
+                let dh = dihedral_with(&q[ja], &q[jb], &q[jc], d, hess.is_some())
+                    .ok_or(DegenerateFace)?;
                 for (blk, o) in [3 * ja, 3 * jb, 3 * jc, 9 + 3 * j].into_iter().enumerate() {
                     angle
                         .grad

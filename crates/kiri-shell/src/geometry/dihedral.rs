@@ -109,6 +109,18 @@ pub fn dihedral(
     c: &Vector3<f64>,
     d: &Vector3<f64>,
 ) -> Option<Dihedral> {
+    dihedral_with(a, b, c, d, true)
+}
+
+/// As [`dihedral`], with the Hessian left zero unless `with_hessian` (for gradient-only
+/// evaluations; value and gradient are the same bits either way).
+pub fn dihedral_with(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    c: &Vector3<f64>,
+    d: &Vector3<f64>,
+    with_hessian: bool,
+) -> Option<Dihedral> {
     let e = b - a;
     let l2 = e.norm_squared();
     // Face f = (c, a, b): N_f = (a − c) × (b − c).
@@ -148,6 +160,13 @@ pub fn dihedral(
     grad.fixed_rows_mut::<3>(3).copy_from(&g_b);
     grad.fixed_rows_mut::<3>(6).copy_from(&p_f);
     grad.fixed_rows_mut::<3>(9).copy_from(&p_g);
+    if !with_hessian {
+        return Some(Dihedral {
+            value,
+            grad,
+            hess: SMatrix::zeros(),
+        });
+    }
 
     // Jacobians of P_f, P_g: D_j = ∂P/∂x_j = (N/|N|²) ∂ℓ/∂x_j + ℓ M [v_j]×,
     // M [v]× = ([v]× − 2 N (N × v)ᵀ/|N|²)/|N|².
@@ -438,6 +457,27 @@ mod tests {
                     assert!(rel_err(r.grad.as_slice(), flat.grad.as_slice(), 0.0) < 1e-7);
                     assert!(rel_err(r.hess.as_slice(), flat.hess.as_slice(), 0.0) < 1e-7);
                 }
+            }
+        }
+    }
+
+    /// Without the Hessian, value and gradient are the full evaluation's bits and the
+    /// Hessian is zero (random stencils, both configurations).
+    #[test]
+    fn gradient_only_matches_the_full_evaluation() {
+        for local in [true, false] {
+            for seed in 0..10 {
+                let p = config(&mut Rng::new(seed), 0.3, local);
+                let full = dihedral(&p[0], &p[1], &p[2], &p[3]).unwrap();
+                let part = dihedral_with(&p[0], &p[1], &p[2], &p[3], false).unwrap();
+                assert_eq!(part.value.to_bits(), full.value.to_bits());
+                assert!(part
+                    .grad
+                    .iter()
+                    .zip(full.grad.iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits()));
+                assert!(part.hess.iter().all(|&h| h == 0.0));
+                assert!(full.hess.iter().any(|&h| h != 0.0));
             }
         }
     }

@@ -34,7 +34,7 @@ pub mod normal_angle;
 pub(crate) mod test_util;
 
 pub use altitude::{altitude, altitude_value, Altitude};
-pub use dihedral::{dihedral, dihedral_angle, Dihedral};
+pub use dihedral::{dihedral, dihedral_angle, dihedral_with, Dihedral};
 pub use face_altitudes::FaceAltitudes;
 pub use normal_angle::{normal_angle, normal_angle_derivatives, NormalAngle};
 
