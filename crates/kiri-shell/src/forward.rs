@@ -61,30 +61,34 @@ pub struct SequencingReport {
     pub coarse_faces: usize,
 }
 
-/// Solves the design on a mesh `wide_ratio` (where allowed) or `ratio` times coarser when
-/// sequencing is on, this mesh is big enough for it to pay and the coarser mesh still
-/// resolves the gaps; `None` otherwise or if the coarse solve fails.
-fn coarse_level(
+/// Solves the design on the mesh of edge `coarse_edge` (mm) to the coarse tolerance; `None`
+/// if that fails, which `failed` then records (shared down the recursion, so a level
+/// below does not try a mesh that already failed in this run).
+fn coarse_solve(
     design: &Design,
-    scene: &Scene,
+    coarse_edge: f64,
     progress: &mut dyn FnMut(&ContinuationStep),
+    failed: &mut Vec<f64>,
 ) -> Option<Simulation> {
-    let coarse_edge = coarse_edge_mm(design, scene.mesh.faces.len())?;
-    let seq = &design.solver().sequencing;
     let mut coarse = design.clone();
     coarse.mesh_mut().edge_mm = coarse_edge;
     let tol = &mut coarse.solver_mut().newton.rel_tol;
-    *tol = tol.max(seq.coarse_rel_tol);
-    simulate(&coarse, progress).ok()
+    *tol = tol.max(design.solver().sequencing.coarse_rel_tol);
+    let sim = simulate_avoiding(&coarse, progress, failed).ok();
+    if sim.is_none() {
+        failed.push(coarse_edge);
+    }
+    sim
 }
 
-/// Edge length (mm) of the next-coarser level of a mesh of `faces` faces, or `None` if it
-/// gets none: the `wide_ratio` step when the coarser mesh keeps `min_coarse_faces` and
-/// resolves the gaps, else the `ratio` step when that resolves them.
-fn coarse_edge_mm(design: &Design, faces: usize) -> Option<f64> {
+/// Edge lengths (mm) of the next-coarser level of a mesh of `faces` faces when sequencing is
+/// on and the mesh is big enough for it to pay, in the order to try them (empty if it gets
+/// none): the `wide_ratio` step when the coarser mesh keeps `min_coarse_faces` and resolves
+/// the gaps, then the `ratio` step when that resolves them.
+fn coarse_edges_mm(design: &Design, faces: usize) -> Vec<f64> {
     let seq = &design.solver().sequencing;
     if !seq.enabled || faces < seq.min_faces || !(seq.ratio > 1.0) {
-        return None;
+        return Vec::new();
     }
     let resolves_gaps = |edge: f64| {
         design
@@ -94,10 +98,14 @@ fn coarse_edge_mm(design: &Design, faces: usize) -> Option<f64> {
     let edge = design.mesh().edge_mm;
     let wide = seq.wide_ratio;
     let keeps_faces = faces as f64 / (wide * wide) >= seq.min_coarse_faces as f64;
+    let mut edges = Vec::with_capacity(2);
     if wide > seq.ratio && keeps_faces && resolves_gaps(edge * wide) {
-        return Some(edge * wide);
+        edges.push(edge * wide);
     }
-    resolves_gaps(edge * seq.ratio).then_some(edge * seq.ratio)
+    if resolves_gaps(edge * seq.ratio) {
+        edges.push(edge * seq.ratio);
+    }
+    edges
 }
 
 /// Errors of a forward run.
@@ -121,6 +129,15 @@ pub enum ForwardError {
 pub fn simulate(
     design: &Design,
     progress: &mut dyn FnMut(&ContinuationStep),
+) -> Result<Simulation, ForwardError> {
+    simulate_avoiding(design, progress, &mut Vec::new())
+}
+
+/// [`simulate`], with the coarse edge lengths whose solves already failed in this run.
+fn simulate_avoiding(
+    design: &Design,
+    progress: &mut dyn FnMut(&ContinuationStep),
+    failed: &mut Vec<f64>,
 ) -> Result<Simulation, ForwardError> {
     let start = Instant::now();
     let debug = std::env::var_os("KIRI_DEBUG").is_some();
@@ -152,7 +169,15 @@ pub fn simulate(
     // Mesh sequencing: start the fine solve from the coarse equilibrium when that converges.
     let mut sequencing = None;
     let mut continuation = None;
-    if let Some(coarse) = coarse_level(design, &scene, progress) {
+    // Coarser levels in order (the wide step, then the 2× one): the first whose solve
+    // converges and from whose solution the fine solve converges is used.
+    for coarse_edge in coarse_edges_mm(design, scene.mesh.faces.len()) {
+        if failed.iter().any(|&e| (e - coarse_edge).abs() <= 1e-9 * e) {
+            continue;
+        }
+        let Some(coarse) = coarse_solve(design, coarse_edge, progress, failed) else {
+            continue;
+        };
         stamp("coarse level");
         let shell = &target_shell;
         let mut trial = crate::sequencing::prolong(
@@ -206,6 +231,7 @@ pub fn simulate(
                 timings: report.timings,
                 last: report,
             });
+            break;
         }
     }
     let continuation = match continuation {
@@ -438,37 +464,42 @@ mod tests {
         assert!((design.narrowest_gap_mm().unwrap() - 0.96).abs() < 1e-12);
         let scene = Scene::new(&design).unwrap();
         design.solver_mut().sequencing.max_edge_per_gap = 1.0;
-        assert!(coarse_level(&design, &scene, &mut |_| {}).is_none());
+        assert!(coarse_edges_mm(&design, scene.mesh.faces.len()).is_empty());
         design.solver_mut().sequencing.max_edge_per_gap = 2.0;
-        let coarse = coarse_level(&design, &scene, &mut |_| {}).expect("1 mm ≤ 1.92 mm");
+        assert_eq!(coarse_edges_mm(&design, scene.mesh.faces.len()), vec![1.0]);
+        let coarse =
+            coarse_solve(&design, 1.0, &mut |_| {}, &mut Vec::new()).expect("1 mm ≤ 1.92 mm");
         assert!((coarse.scene.design.mesh().edge_mm - 1.0).abs() < 1e-12);
         // One level only: the next (2 mm) exceeds two gap widths.
         assert!(coarse.sequencing.is_none());
     }
 
-    /// The wide (4×) step is taken only where the coarser mesh keeps `min_coarse_faces`
-    /// (faces / 16 ≥ 400) and resolves the gaps; otherwise the 2× step where that resolves
-    /// them; none below `min_faces`. Face counts are the benchmark meshes' (uniform disc at
-    /// 0.62 / 0.87 / 1.75 mm, paper kirigami disc at 0.62 mm, gap 0.4·20·0.1 = 0.8 mm).
+    /// The wide (4×) step is tried first only where the coarser mesh keeps
+    /// `min_coarse_faces` (faces / 16 ≥ 400) and resolves the gaps, then the 2× step where
+    /// that resolves them; none below `min_faces`. Face counts are the benchmark meshes'
+    /// (uniform disc at 0.62 / 0.87 / 1.75 mm, paper kirigami disc at 0.62 mm, gap
+    /// 0.4·20·0.1 = 0.8 mm).
     #[test]
-    fn coarse_edge_takes_the_wide_step_where_it_keeps_enough_faces() {
+    fn coarse_edges_take_the_wide_step_where_it_keeps_enough_faces() {
         let uniform: Design = serde_json::from_str(
             r#"{"kind":"uniform","domain":{"disc":{"radius_mm":20}},
                 "layer":{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45},
                 "kappa0_per_mm":0.025,"mesh":{"edge_mm":0.62}}"#,
         )
         .unwrap();
-        let close = |a: Option<f64>, b: f64| (a.expect("a coarser level") - b).abs() < 1e-12;
-        assert!(close(coarse_edge_mm(&uniform, 8035), 2.48));
-        assert!(close(coarse_edge_mm(&uniform, 6399), 1.24));
-        assert!(close(coarse_edge_mm(&uniform, 4066), 1.24));
-        assert!(coarse_edge_mm(&uniform, 1004).is_none());
+        let close = |a: Vec<f64>, b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
+        };
+        assert!(close(coarse_edges_mm(&uniform, 8035), &[2.48, 1.24]));
+        assert!(close(coarse_edges_mm(&uniform, 6399), &[1.24]));
+        assert!(close(coarse_edges_mm(&uniform, 4066), &[1.24]));
+        assert!(coarse_edges_mm(&uniform, 1004).is_empty());
         let kirigami: Design = serde_json::from_str(
             r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.15,
                 "pattern":{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4},"mesh":{"edge_mm":0.62}}"#,
         )
         .unwrap();
-        // 2.48 mm > 2 · 0.8 mm: the 2× step (1.24 mm) instead.
-        assert!(close(coarse_edge_mm(&kirigami, 7858), 1.24));
+        // 2.48 mm > 2 · 0.8 mm: the 2× step (1.24 mm) only.
+        assert!(close(coarse_edges_mm(&kirigami, 7858), &[1.24]));
     }
 }
