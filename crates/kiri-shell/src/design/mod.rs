@@ -123,9 +123,10 @@ pub struct SolverSpec {
     pub sequencing: SequencingSettings,
 }
 
-/// Mesh sequencing: solve on a mesh `wide_ratio` or `ratio` times coarser first (recursively) and start the
-/// fine Newton solve from its interpolated equilibrium; falls back to continuation from the
-/// flat state if that solve fails.
+/// Mesh sequencing: solve on a mesh `wide_ratio` or `ratio` times coarser first
+/// (recursively) and start the fine Newton solve from its interpolated equilibrium; if the
+/// coarse solve or the fine solve from it fails, the next level in that order, then
+/// continuation from the flat state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SequencingSettings {
@@ -140,8 +141,9 @@ pub struct SequencingSettings {
     /// coarser mesh keeps at least `min_coarse_faces` faces (estimated as this mesh's faces
     /// over the ratio squared) and still resolves the gaps. The uniform disc on a 0.62 mm
     /// mesh (8035 faces) solved from a 517-face level directly takes the same four fine
-    /// Newton iterations as through a 1995-face middle level, and 11% fewer instructions
-    /// for the whole run; `ratio` again (no wide step) when equal to it or below.
+    /// Newton iterations as through a 1995-face middle level and, with
+    /// [`crate::solve::newton::PCG_ENTRY`] at 0.2, 11% fewer instructions for the whole
+    /// run. No wide step when it is not above `ratio`.
     pub wide_ratio: f64,
     /// Least faces (estimated) of a coarser mesh reached by a `wide_ratio` step [400]: a
     /// 254-face start for the 4066-face disc took 7 fine Newton iterations, against 5 from
