@@ -62,14 +62,17 @@ pub struct SequencingReport {
 }
 
 /// Solves the design on the mesh of edge `coarse_edge` (mm) to the coarse tolerance; `None`
-/// if that fails, which `failed` then records (shared down the recursion, so a level
-/// below does not try a mesh that already failed in this run).
+/// if that fails, which `failed` then records, or if it already failed in this run
+/// (`failed` is shared down the recursion, so no level solves a failed mesh again).
 fn coarse_solve(
     design: &Design,
     coarse_edge: f64,
     progress: &mut dyn FnMut(&ContinuationStep),
     failed: &mut Vec<f64>,
 ) -> Option<Simulation> {
+    if failed.iter().any(|&e| (e - coarse_edge).abs() <= 1e-9 * e) {
+        return None;
+    }
     let mut coarse = design.clone();
     coarse.mesh_mut().edge_mm = coarse_edge;
     let tol = &mut coarse.solver_mut().newton.rel_tol;
@@ -166,15 +169,12 @@ fn simulate_avoiding(
     let g_ref = move |shell: &crate::energy::shell::Shell, nw: &mut NewtonSolver| {
         nw.residual(shell, &flat_ref).ok().filter(|g| *g > 0.0)
     };
-    // Mesh sequencing: start the fine solve from the coarse equilibrium when that converges.
+    // Mesh sequencing: start the fine solve from a coarse equilibrium, the levels in order
+    // (the wide step, then the 2× one); the first whose solve converges and from whose
+    // solution the fine solve converges is used.
     let mut sequencing = None;
     let mut continuation = None;
-    // Coarser levels in order (the wide step, then the 2× one): the first whose solve
-    // converges and from whose solution the fine solve converges is used.
     for coarse_edge in coarse_edges_mm(design, scene.mesh.faces.len()) {
-        if failed.iter().any(|&e| (e - coarse_edge).abs() <= 1e-9 * e) {
-            continue;
-        }
         let Some(coarse) = coarse_solve(design, coarse_edge, progress, failed) else {
             continue;
         };
