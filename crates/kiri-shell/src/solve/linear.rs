@@ -76,13 +76,22 @@ enum FactorKind {
 }
 
 impl LdltSolver {
-    /// Symbolic analysis (AMD ordering of the node graph, supernodal) of `pattern`.
+    /// Symbolic analysis (fill-reducing ordering of the node graph, supernodal) of
+    /// `pattern`: nested dissection above 3000 nodes, AMD below ([`NodeOrdering::Auto`]).
     ///
     /// The numeric factorizations run sequentially whatever the thread pool: faer's parallel
     /// supernodal kernels split the dense updates by thread count, which changes the
     /// rounding (the 8k-face disc's height moved in its last digit between 1 and 2 threads),
     /// and gained nothing at these sizes (0.51 s vs 0.52 s of factorization for that solve).
     pub fn new(pattern: &SparsePattern) -> Result<LdltSolver, LinearError> {
+        Self::with_ordering(pattern, NodeOrdering::Auto)
+    }
+
+    /// [`Self::new`] with the fill-reducing ordering of the node graph chosen.
+    pub fn with_ordering(
+        pattern: &SparsePattern,
+        ordering: NodeOrdering,
+    ) -> Result<LdltSolver, LinearError> {
         let n = pattern.n;
         let sym =
             SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
@@ -90,9 +99,9 @@ impl LdltSolver {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
         };
-        let t_amd = std::time::Instant::now();
-        let (forward, inverse) = node_amd_ordering(&pattern.nodes)?;
-        let amd_s = t_amd.elapsed().as_secs_f64();
+        let t_order = std::time::Instant::now();
+        let (forward, inverse) = node_ordering(&pattern.nodes, ordering)?;
+        let order_s = t_order.elapsed().as_secs_f64();
         let perm = PermRef::new_checked(&forward, &inverse, n);
         let symbolic =
             factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Custom(perm), params)
@@ -106,7 +115,7 @@ impl LdltSolver {
         let l_values = vec![0.0; symbolic.len_val()];
         if std::env::var_os("KIRI_DEBUG").is_some() {
             eprintln!(
-                "LDLT: n = {n}, nnz(A) = {}, factor values = {}, node AMD {amd_s:.3} s",
+                "LDLT: n = {n}, nnz(A) = {}, factor values = {}, node ordering {order_s:.3} s",
                 pattern.nnz(),
                 symbolic.len_val()
             );
@@ -343,9 +352,59 @@ impl LdltSolver {
 /// (vertices and edges; about a sixth of the DOF graph's entries, so the ordering costs a
 /// fraction of AMD on the DOFs, for the same fill), each node's DOFs kept together.
 /// Returns the permutation and its inverse (`forward[new] = old`).
+/// Node graphs above this size are ordered by nested dissection, smaller ones by AMD
+/// (nested dissection leaves more fill than AMD on the 517-face disc's 1.1k nodes, less
+/// from the 2k-face disc's 4k nodes on: 0.032 vs 0.042 G multiply-adds).
+const DISSECTION_NODES: usize = 3000;
+
+/// Sets of at most this many nodes end the dissection.
+const DISSECTION_LEAF: usize = 16;
+
+/// Which fill-reducing ordering of the node graph the symbolic analysis uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeOrdering {
+    /// Nested dissection above 3000 nodes, AMD below (what [`LdltSolver::new`] uses).
+    Auto,
+    /// Approximate minimum degree (faer's AMD).
+    Amd,
+    /// Nested dissection with minimum-cut separators ([`super::dissection`]).
+    Dissection,
+}
+
+/// Fill-reducing DOF permutation (forward, inverse) from an ordering of the node graph.
+fn node_ordering(
+    nodes: &NodePattern,
+    ordering: NodeOrdering,
+) -> Result<(Vec<usize>, Vec<usize>), LinearError> {
+    let dissect = match ordering {
+        NodeOrdering::Auto => nodes.n() > DISSECTION_NODES,
+        NodeOrdering::Amd => false,
+        NodeOrdering::Dissection => true,
+    };
+    if !dissect {
+        return node_amd_ordering(nodes);
+    }
+    let perm = super::dissection::nested_dissection(nodes, DISSECTION_LEAF);
+    Ok(expand_node_permutation(nodes, &perm))
+}
+
+/// The DOF permutation (forward, inverse) that numbers the nodes in the order `perm`
+/// (`perm[new] = old`), each node's DOFs together.
+fn expand_node_permutation(nodes: &NodePattern, perm: &[usize]) -> (Vec<usize>, Vec<usize>) {
+    let n = nodes.dof_ptr[nodes.n()];
+    let mut forward = Vec::with_capacity(n);
+    for &k in perm {
+        forward.extend(nodes.dof_ptr[k]..nodes.dof_ptr[k + 1]);
+    }
+    let mut inverse = vec![0usize; n];
+    for (new, &old) in forward.iter().enumerate() {
+        inverse[old] = new;
+    }
+    (forward, inverse)
+}
+
 fn node_amd_ordering(nodes: &NodePattern) -> Result<(Vec<usize>, Vec<usize>), LinearError> {
     let nn = nodes.n();
-    let n = nodes.dof_ptr[nn];
     let graph = SymbolicSparseColMatRef::new_checked(nn, nn, &nodes.col_ptr, None, &nodes.row_idx);
     let mut perm = vec![0usize; nn];
     let mut perm_inv = vec![0usize; nn];
@@ -359,15 +418,7 @@ fn node_amd_ordering(nodes: &NodePattern) -> Result<(Vec<usize>, Vec<usize>), Li
         MemStack::new(&mut mem),
     )
     .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
-    let mut forward = Vec::with_capacity(n);
-    for &k in &perm {
-        forward.extend(nodes.dof_ptr[k]..nodes.dof_ptr[k + 1]);
-    }
-    let mut inverse = vec![0usize; n];
-    for (new, &old) in forward.iter().enumerate() {
-        inverse[old] = new;
-    }
-    Ok((forward, inverse))
+    Ok(expand_node_permutation(nodes, &perm))
 }
 
 #[cfg(test)]
@@ -398,6 +449,8 @@ mod tests {
             dof_ptr: (0..=n).collect(),
             col_ptr: col_ptr.clone(),
             row_idx: row_idx.clone(),
+            position: (0..n).map(|i| [i as f64, 0.0]).collect(),
+            vertex: vec![true; n],
         };
         let pattern = SparsePattern {
             n,
@@ -646,6 +699,26 @@ mod tests {
             solve32 * 1e3,
             matvec * 1e3
         );
+        // The same matrix with the node graph ordered by AMD instead: ordering time
+        // (fastest of 5), multiply-adds, factor values, LLᵀ time (fastest of 5).
+        for ordering in [NodeOrdering::Dissection, NodeOrdering::Amd] {
+            let pattern = newton.newton_pattern();
+            let order = time(&mut || {
+                node_ordering(&pattern.nodes, ordering).unwrap();
+            });
+            let mut other = LdltSolver::with_ordering(pattern, ordering).unwrap();
+            let llt = time(&mut || {
+                other.try_llt_relative(&values, 0.0, 0.0).unwrap();
+            });
+            println!(
+                "{ordering:?}: ordering {:.1} ms, {:.3} G multiply-adds, {} factor values, \
+                 LLT {:.1} ms",
+                order * 1e3,
+                other.multiply_adds().0 * 1e-9,
+                other.symbolic.len_val(),
+                llt * 1e3
+            );
+        }
         let (flops, widest) = solver.multiply_adds();
         println!(
             "n = {}, factor values = {}, {:.3} G multiply-adds, widest supernode {widest}, \

@@ -2,6 +2,7 @@
 //! inertia-aware shifts, continuation in the load parameter.
 
 pub mod continuation;
+pub mod dissection;
 pub mod eigen;
 pub mod linear;
 pub mod newton;

@@ -33,6 +33,11 @@ pub struct NodePattern {
     pub col_ptr: Vec<usize>,
     /// Row nodes per column, sorted, the diagonal first.
     pub row_idx: Vec<usize>,
+    /// Position of each node in the reference plane (mm): the mean of the centroids of
+    /// the faces whose stencils hold it (what the nested-dissection ordering splits by).
+    pub position: Vec<[f64; 2]>,
+    /// Whether each node is a vertex (else an edge).
+    pub vertex: Vec<bool>,
 }
 
 impl NodePattern {
@@ -90,10 +95,12 @@ impl SparsePattern {
         // Active nodes (with a free DOF) in DOF order, and their free-DOF ranges.
         let mut active = vec![NO_DOF; n_global_nodes];
         let mut dof_ptr = Vec::new();
+        let mut vertex = Vec::new();
         for (g, &r) in free.iter().enumerate() {
             if r != NO_DOF && active[node_of(g)] == NO_DOF {
                 active[node_of(g)] = dof_ptr.len();
                 dof_ptr.push(r);
+                vertex.push(g < 3 * nv);
             }
         }
         let n_nodes = dof_ptr.len();
@@ -111,6 +118,26 @@ impl SparsePattern {
                 nodes
             })
             .collect();
+        // Node positions: mean centroid of the faces whose stencils hold the node.
+        let mut position = vec![[0.0f64; 2]; n_nodes];
+        let mut holders = vec![0u32; n_nodes];
+        for (face, nodes) in shell.faces.iter().zip(&face_nodes) {
+            let p = face.map(|v| shell.reference[v]);
+            let centroid = [
+                (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+                (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+            ];
+            for &k in nodes.iter().filter(|&&k| k != NO_DOF) {
+                position[k][0] += centroid[0];
+                position[k][1] += centroid[1];
+                holders[k] += 1;
+            }
+        }
+        for (p, &h) in position.iter_mut().zip(&holders) {
+            let h = f64::from(h.max(1));
+            p[0] /= h;
+            p[1] /= h;
+        }
         // Pass 1: node pairs per node column (with repeats) plus one diagonal each.
         let mut start = vec![1usize; n_nodes + 1];
         start[n_nodes] = 0;
@@ -226,6 +253,8 @@ impl SparsePattern {
                 dof_ptr,
                 col_ptr: node_col_ptr,
                 row_idx: node_row_idx,
+                position,
+                vertex,
             },
         }
     }
