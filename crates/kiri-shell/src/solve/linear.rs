@@ -597,7 +597,17 @@ mod tests {
         let values = newton.newton_values(&shell, &x).unwrap().to_vec();
         {
             let hessian = newton.hessian_values(&shell, &x).unwrap().to_vec();
-            let mut solver = LdltSolver::new(newton.hessian_pattern(&shell).unwrap()).unwrap();
+            let hp = newton.hessian_pattern(&shell).unwrap().clone();
+            for ordering in [NodeOrdering::Dissection, NodeOrdering::Amd] {
+                let t = Instant::now();
+                let s = LdltSolver::with_ordering(&hp, ordering).unwrap();
+                println!(
+                    "Hessian pattern, {ordering:?}: analysis {:.1} ms, {:.3} G multiply-adds",
+                    t.elapsed().as_secs_f64() * 1e3,
+                    s.multiply_adds().0 * 1e-9
+                );
+            }
+            let mut solver = LdltSolver::new(&hp).unwrap();
             let llt = (0..5)
                 .map(|_| {
                     let t = Instant::now();
