@@ -709,8 +709,8 @@ mod tests {
             solve32 * 1e3,
             matvec * 1e3
         );
-        // The same matrix with the node graph ordered by AMD instead: ordering time
-        // (fastest of 5), multiply-adds, factor values, LLᵀ time (fastest of 5).
+        // The same matrix under each ordering of the node graph: ordering time (fastest of
+        // 5), multiply-adds, factor values, LLᵀ time (fastest of 5).
         for ordering in [NodeOrdering::Dissection, NodeOrdering::Amd] {
             let pattern = newton.newton_pattern();
             let order = time(&mut || {
