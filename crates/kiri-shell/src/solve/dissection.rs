@@ -24,21 +24,16 @@ const BAND: f64 = 0.2;
 /// axes (the lighter separator kept), longer ones across the longer extent only.
 const SQUARE: f64 = 1.2;
 
+/// Capacity of the arcs a cut may not take (graph edges, source and sink links): beyond
+/// any sum of node weights.
+const UNBOUNDED: i64 = i64::MAX / 4;
+
 /// Nested-dissection order of the nodes of `nodes` (`perm[new] = old`), splitting sets of
 /// more than `leaf_nodes` nodes.
 pub fn nested_dissection(nodes: &NodePattern, leaf_nodes: usize) -> Vec<usize> {
     let nn = nodes.n();
     let mut state = Dissection::new(nodes);
-    let by_axis = |a: usize| {
-        let mut v: Vec<usize> = (0..nn).collect();
-        v.sort_unstable_by(|&p, &q| {
-            nodes.position[p][a]
-                .total_cmp(&nodes.position[q][a])
-                .then(p.cmp(&q))
-        });
-        v
-    };
-    let mut stack = vec![Task::Split([by_axis(0), by_axis(1)])];
+    let mut stack = vec![Task::Split(sorted_by_axes(nodes))];
     // Post-order: a split pushes its separator, then the right and the left half, so the
     // left half is numbered first, then the right, then the separator.
     while let Some(task) = stack.pop() {
@@ -57,6 +52,19 @@ pub fn nested_dissection(nodes: &NodePattern, leaf_nodes: usize) -> Vec<usize> {
     }
     debug_assert_eq!(state.order.len(), nn);
     state.order
+}
+
+/// All nodes sorted by x and by y (ties by index).
+fn sorted_by_axes(nodes: &NodePattern) -> SortedSet {
+    [0, 1].map(|a| {
+        let mut v: Vec<usize> = (0..nodes.n()).collect();
+        v.sort_unstable_by(|&p, &q| {
+            nodes.position[p][a]
+                .total_cmp(&nodes.position[q][a])
+                .then(p.cmp(&q))
+        });
+        v
+    })
 }
 
 /// A pending piece of work of the dissection.
@@ -278,7 +286,6 @@ impl<'a> Dissection<'a> {
             // Band vertex i: arc 2i → 2i + 1; source 2m, sink 2m + 1.
             let m = band.len();
             let (source, sink) = (2 * m, 2 * m + 1);
-            const UNBOUNDED: i64 = i64::MAX / 4;
             let mut net = FlowNetwork::new(2 * m + 2);
             for (i, &k) in band.iter().enumerate() {
                 net.add_arc(2 * i, 2 * i + 1, vw(k) as i64);
@@ -392,7 +399,7 @@ impl<'a> Dissection<'a> {
                 net.add_arc(source, i, w);
                 for &j in self.neighbours(k) {
                     if self.side[j] == 2 {
-                        net.add_arc(i, self.local[j], i64::MAX / 4);
+                        net.add_arc(i, self.local[j], UNBOUNDED);
                     }
                 }
             } else {
@@ -556,15 +563,7 @@ mod tests {
         edge_mm: f64,
         load: f64,
     ) -> crate::solve::sparse_pattern::SparsePattern {
-        let path = format!(
-            "{}/../../targets/designs/{name}.json",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let mut design: crate::design::Design =
-            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        design.mesh_mut().edge_mm = edge_mm;
-        let scene = crate::scene::Scene::new(&design).unwrap();
-        let shell = scene.shell_at(load).unwrap();
+        let (scene, shell) = crate::solve::sparse_pattern::tests::design_scene(name, edge_mm, load);
         let newton =
             crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
                 .unwrap();
@@ -577,12 +576,7 @@ mod tests {
     fn top_split(nodes: &NodePattern) -> (usize, usize, usize) {
         let mut state = Dissection::new(nodes);
         let nn = nodes.n();
-        let by = |a: usize| {
-            let mut v: Vec<usize> = (0..nn).collect();
-            v.sort_by(|&p, &q| nodes.position[p][a].total_cmp(&nodes.position[q][a]));
-            v
-        };
-        let (left, right, sep) = state.split([by(0), by(1)]);
+        let (left, right, sep) = state.split(sorted_by_axes(nodes));
         let mut seen = vec![0u8; nn];
         for &k in &left[0] {
             seen[k] = 1;

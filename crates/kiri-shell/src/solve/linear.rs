@@ -575,15 +575,8 @@ mod tests {
     #[ignore = "micro-benchmark; run in release with --ignored --nocapture"]
     fn bench_factorization() {
         use std::time::Instant;
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../targets/designs/uniform-disc.json"
-        );
-        let mut design: crate::design::Design =
-            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        design.mesh_mut().edge_mm = 0.62;
-        let scene = crate::scene::Scene::new(&design).unwrap();
-        let shell = scene.shell_at(0.025).unwrap();
+        let (scene, shell) =
+            crate::solve::sparse_pattern::tests::design_scene("uniform-disc", 0.62, 0.025);
         let mut newton =
             crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
                 .unwrap();

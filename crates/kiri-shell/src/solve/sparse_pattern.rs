@@ -277,6 +277,25 @@ impl SparsePattern {
 pub(crate) mod tests {
     use super::*;
 
+    /// The scene of `targets/designs/{name}.json` meshed at `edge_mm`, and its shell at
+    /// load `load`: the test scene of the ordering tests and micro-benchmarks.
+    pub(crate) fn design_scene(
+        name: &str,
+        edge_mm: f64,
+        load: f64,
+    ) -> (crate::scene::Scene, Shell) {
+        let path = format!(
+            "{}/../../targets/designs/{name}.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let mut design: crate::design::Design =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        design.mesh_mut().edge_mm = edge_mm;
+        let scene = crate::scene::Scene::new(&design).unwrap();
+        let shell = scene.shell_at(load).unwrap();
+        (scene, shell)
+    }
+
     /// A small cut bilayer disc (R = 6 mm, four gaps, edge 1.5 mm) with its rigid pins, and
     /// its shell at λ = 1.1: the test scene of the pattern and ordering tests.
     pub(crate) fn small_cut_scene() -> (crate::scene::Scene, Shell) {
