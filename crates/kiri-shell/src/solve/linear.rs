@@ -5,7 +5,6 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
@@ -45,18 +44,122 @@ pub enum LinearError {
 }
 
 /// A reusable LDLᵀ factorization for one sparsity pattern.
+///
+/// The matrix is handed to faer already in the fill-reducing order (symbolic analysis with
+/// the identity ordering): each factorization gathers the caller's values into that order
+/// through a map made once ([`PermutedPattern`]), where faer would permute the pattern and
+/// values anew every time, and the solves permute their right-hand sides themselves.
 pub struct LdltSolver {
     symbolic: SymbolicCholesky<usize>,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    diag_pos: Vec<usize>,
+    permuted: PermutedPattern,
+    /// The matrix (shifted if asked) in the permuted order.
     shifted: Vec<f64>,
+    /// A right-hand side in the permuted order.
+    work: Vec<f64>,
     l_values: Vec<f64>,
     mem: MemBuffer,
     factorized: Option<FactorKind>,
     /// The held factor rounded to single precision, for preconditioning (made on first use;
     /// its buffers are kept across factorizations).
     single: Option<SingleFactor>,
+}
+
+/// The lower triangle of `P A Pᵀ` for a fill-reducing permutation `P`: its CSC pattern
+/// (rows sorted within each column) and where each of its entries comes from in the
+/// caller's pattern.
+struct PermutedPattern {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// Entry `k` of the permuted pattern is entry `source[k]` of the caller's.
+    source: Vec<u32>,
+    /// Positions of the diagonal entries (permuted order).
+    diag_pos: Vec<usize>,
+    /// `forward[new] = old` (DOFs).
+    forward: Vec<usize>,
+}
+
+impl PermutedPattern {
+    /// `P A Pᵀ`'s lower triangle for `A`'s (`pattern`) and `P` given by `forward[new] = old`,
+    /// `inverse[old] = new`, with its upper triangle's pattern (column pointers and row
+    /// indices, unsorted within columns: what faer's symbolic analysis reads). Counting
+    /// passes, no sort: entries are bucketed by their permuted row (which makes the upper
+    /// triangle's columns), then rows are visited in order and dealt to their permuted
+    /// columns, which therefore receive them sorted.
+    fn new(
+        pattern: &SparsePattern,
+        forward: Vec<usize>,
+        inverse: &[usize],
+    ) -> (PermutedPattern, (Vec<usize>, Vec<usize>)) {
+        let n = pattern.n;
+        let nnz = pattern.nnz();
+        // (new row, new column) of entry `k` in column `c`: the lower triangle stays lower.
+        let permuted = |k: usize, c: usize| {
+            let (a, b) = (inverse[pattern.row_idx[k]], inverse[c]);
+            (a.max(b), a.min(b))
+        };
+        let mut row_ptr = vec![0usize; n + 1];
+        let mut col_ptr = vec![0usize; n + 1];
+        for c in 0..n {
+            for k in pattern.col_ptr[c]..pattern.col_ptr[c + 1] {
+                let (r, cc) = permuted(k, c);
+                row_ptr[r + 1] += 1;
+                col_ptr[cc + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            row_ptr[i + 1] += row_ptr[i];
+            col_ptr[i + 1] += col_ptr[i];
+        }
+        // By permuted row: the column (the upper triangle's row) and the source entry.
+        let mut upper_idx = vec![0usize; nnz];
+        let mut by_row_source = vec![0u32; nnz];
+        let mut fill = row_ptr.clone();
+        for c in 0..n {
+            for k in pattern.col_ptr[c]..pattern.col_ptr[c + 1] {
+                let (r, cc) = permuted(k, c);
+                upper_idx[fill[r]] = cc;
+                by_row_source[fill[r]] = k as u32;
+                fill[r] += 1;
+            }
+        }
+        let mut fill = col_ptr.clone();
+        let mut row_idx = vec![0usize; nnz];
+        let mut source = vec![0u32; nnz];
+        let mut diag_pos = vec![0usize; n];
+        for r in 0..n {
+            for i in row_ptr[r]..row_ptr[r + 1] {
+                let c = upper_idx[i];
+                let at = fill[c];
+                row_idx[at] = r;
+                source[at] = by_row_source[i];
+                if r == c {
+                    diag_pos[r] = at;
+                }
+                fill[c] += 1;
+            }
+        }
+        let lower = PermutedPattern {
+            col_ptr,
+            row_idx,
+            source,
+            diag_pos,
+            forward,
+        };
+        (lower, (row_ptr, upper_idx))
+    }
+
+    /// The permuted matrix's symbolic structure.
+    fn symbolic(&self) -> SymbolicSparseColMatRef<'_, usize> {
+        let n = self.diag_pos.len();
+        SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx)
+    }
+
+    /// `out = values` in the permuted order.
+    fn gather(&self, values: &[f64], out: &mut [f64]) {
+        for (o, &k) in out.iter_mut().zip(&self.source) {
+            *o = values[k as usize];
+        }
+    }
 }
 
 /// A factor's values in `f32` with the scratch its solves need.
@@ -93,8 +196,6 @@ impl LdltSolver {
         ordering: NodeOrdering,
     ) -> Result<LdltSolver, LinearError> {
         let n = pattern.n;
-        let sym =
-            SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
@@ -102,10 +203,16 @@ impl LdltSolver {
         let t_order = std::time::Instant::now();
         let (forward, inverse) = node_ordering(&pattern.nodes, ordering)?;
         let order_s = t_order.elapsed().as_secs_f64();
-        let perm = PermRef::new_checked(&forward, &inverse, n);
-        let symbolic =
-            factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Custom(perm), params)
-                .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
+        let (permuted, (upper_ptr, upper_idx)) = PermutedPattern::new(pattern, forward, &inverse);
+        // With the identity ordering faer's symbolic analysis reads the upper triangle
+        // whatever the side named (the numeric factorization reads the lower one).
+        let symbolic = factorize_symbolic_cholesky(
+            SymbolicSparseColMatRef::new_unsorted_checked(n, n, &upper_ptr, None, &upper_idx),
+            Side::Upper,
+            SymmetricOrdering::Identity,
+            params,
+        )
+        .map_err(|e| LinearError::Symbolic(format!("{e:?}")))?;
         let req = symbolic
             .factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default())
             .or(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()))
@@ -122,10 +229,9 @@ impl LdltSolver {
         }
         Ok(LdltSolver {
             symbolic,
-            col_ptr: pattern.col_ptr.clone(),
-            row_idx: pattern.row_idx.clone(),
-            diag_pos: pattern.diag_pos.clone(),
+            permuted,
             shifted: vec![0.0; pattern.nnz()],
+            work: vec![0.0; n],
             l_values,
             mem,
             factorized: None,
@@ -135,19 +241,29 @@ impl LdltSolver {
 
     /// Dimension.
     pub fn n(&self) -> usize {
-        self.diag_pos.len()
+        self.permuted.diag_pos.len()
     }
 
     /// Factorizes `A + shift·I` (lower-triangle values in pattern order) and returns the
     /// inertia of the shifted matrix.
     pub fn factorize(&mut self, values: &[f64], shift: f64) -> Result<Inertia, LinearError> {
-        self.shifted.copy_from_slice(values);
+        self.permuted.gather(values, &mut self.shifted);
         if shift != 0.0 {
-            for &p in &self.diag_pos {
+            for &p in &self.permuted.diag_pos {
                 self.shifted[p] += shift;
             }
         }
         self.factorize_shifted()
+    }
+
+    /// `shifted ← P (A + rel·diag(|A|)) Pᵀ` (`floor` the smallest diagonal magnitude used).
+    fn gather_relative(&mut self, values: &[f64], rel: f64, floor: f64) {
+        self.permuted.gather(values, &mut self.shifted);
+        if rel != 0.0 {
+            for &p in &self.permuted.diag_pos {
+                self.shifted[p] += rel * self.shifted[p].abs().max(floor);
+            }
+        }
     }
 
     /// Factorizes `A + rel·diag(|A|)` (a unit-consistent shift, `floor` the smallest
@@ -158,12 +274,7 @@ impl LdltSolver {
         rel: f64,
         floor: f64,
     ) -> Result<Inertia, LinearError> {
-        self.shifted.copy_from_slice(values);
-        if rel != 0.0 {
-            for &p in &self.diag_pos {
-                self.shifted[p] += rel * values[p].abs().max(floor);
-            }
-        }
+        self.gather_relative(values, rel, floor);
         self.factorize_shifted()
     }
 
@@ -176,19 +287,9 @@ impl LdltSolver {
         rel: f64,
         floor: f64,
     ) -> Result<bool, LinearError> {
-        self.factorized = None;
-        if let Some(single) = self.single.as_mut() {
-            single.current = false;
-        }
-        if rel != 0.0 {
-            self.shifted.copy_from_slice(values);
-            for &p in &self.diag_pos {
-                self.shifted[p] += rel * values[p].abs().max(floor);
-            }
-        }
-        let n = self.n();
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
-        let a = SparseColMatRef::new(sym, if rel != 0.0 { &self.shifted } else { values });
+        self.drop_factors();
+        self.gather_relative(values, rel, floor);
+        let a = SparseColMatRef::new(self.permuted.symbolic(), &self.shifted);
         let stack = MemStack::new(&mut self.mem);
         let res = self.symbolic.factorize_numeric_llt(
             &mut self.l_values,
@@ -209,14 +310,17 @@ impl LdltSolver {
         }
     }
 
-    fn factorize_shifted(&mut self) -> Result<Inertia, LinearError> {
+    /// Forgets the held factorizations (both precisions) before a new one is made.
+    fn drop_factors(&mut self) {
         self.factorized = None;
         if let Some(single) = self.single.as_mut() {
             single.current = false;
         }
-        let n = self.n();
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
-        let a = SparseColMatRef::new(sym, &self.shifted);
+    }
+
+    fn factorize_shifted(&mut self) -> Result<Inertia, LinearError> {
+        self.drop_factors();
+        let a = SparseColMatRef::new(self.permuted.symbolic(), &self.shifted);
         let stack = MemStack::new(&mut self.mem);
         let res = self.symbolic.factorize_numeric_ldlt(
             &mut self.l_values,
@@ -285,15 +389,22 @@ impl LdltSolver {
 
     /// Solves `(A + shift·I) x = rhs` in place with the last factorization.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearError> {
+        let kind = self.factorized.ok_or(LinearError::NotFactorized)?;
+        let forward = &self.permuted.forward;
+        for (w, &old) in self.work.iter_mut().zip(forward) {
+            *w = rhs[old];
+        }
         let n = rhs.len();
         let stack = MemStack::new(&mut self.mem);
-        let mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
-        match self.factorized {
-            None => return Err(LinearError::NotFactorized),
-            Some(FactorKind::Ldlt) => LdltRef::new(&self.symbolic, &self.l_values)
+        let mat = MatMut::from_column_major_slice_mut(&mut self.work, n, 1);
+        match kind {
+            FactorKind::Ldlt => LdltRef::new(&self.symbolic, &self.l_values)
                 .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
-            Some(FactorKind::Llt) => LltRef::new(&self.symbolic, &self.l_values)
+            FactorKind::Llt => LltRef::new(&self.symbolic, &self.l_values)
                 .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
+        }
+        for (&w, &old) in self.work.iter().zip(forward) {
+            rhs[old] = w;
         }
         Ok(())
     }
@@ -330,8 +441,9 @@ impl LdltSolver {
             }
             single.current = true;
         }
-        for (w, &r) in single.rhs.iter_mut().zip(rhs.iter()) {
-            *w = r as f32;
+        let forward = &self.permuted.forward;
+        for (w, &old) in single.rhs.iter_mut().zip(forward) {
+            *w = rhs[old] as f32;
         }
         let mat = MatMut::from_column_major_slice_mut(&mut single.rhs, n, 1);
         let stack = MemStack::new(&mut single.mem);
@@ -341,8 +453,8 @@ impl LdltSolver {
             FactorKind::Llt => LltRef::new(&self.symbolic, &single.values)
                 .solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack),
         }
-        for (r, &w) in rhs.iter_mut().zip(single.rhs.iter()) {
-            *r = f64::from(w);
+        for (&w, &old) in single.rhs.iter().zip(forward) {
+            rhs[old] = f64::from(w);
         }
         Ok(())
     }
@@ -653,15 +765,16 @@ mod tests {
             solver.try_llt_relative(&values, 0.0, 0.0).unwrap();
         });
         // Single precision, same symbolic structure.
-        let values32: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+        let mut permuted = vec![0.0; values.len()];
+        solver.permuted.gather(&values, &mut permuted);
+        let values32: Vec<f32> = permuted.iter().map(|&v| v as f32).collect();
         let mut l32 = vec![0f32; solver.symbolic.len_val()];
         let req = solver
             .symbolic
             .factorize_numeric_llt_scratch::<f32>(Par::Seq, Default::default());
         let mut mem32 = MemBuffer::new(req);
         let n = solver.n();
-        let sym =
-            SymbolicSparseColMatRef::new_checked(n, n, &solver.col_ptr, None, &solver.row_idx);
+        let sym = solver.permuted.symbolic();
         let llt32 = time(&mut || {
             solver
                 .symbolic
