@@ -678,6 +678,79 @@ mod tests {
         }
     }
 
+    /// `P A Pᵀ`'s lower triangle as the solver hands it to faer, on the small cut disc's
+    /// Newton pattern under its dissection order: every entry of `A`'s lower triangle
+    /// appears exactly once, at the permuted (row, column) turned lower; the rows of each
+    /// column are strictly increasing with the diagonal first (at `diag_pos`); the upper
+    /// triangle given to the symbolic analysis holds the same entries transposed. And the
+    /// factorization through this pattern solves `A x = b` (residual near round-off).
+    #[test]
+    fn permuted_pattern_is_the_permuted_lower_triangle() {
+        let (scene, shell) = crate::solve::sparse_pattern::tests::small_cut_scene();
+        let newton =
+            crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
+                .unwrap();
+        let pattern = newton.newton_pattern().clone();
+        let n = pattern.n;
+        let (forward, inverse) = node_ordering(&pattern.nodes, NodeOrdering::Dissection).unwrap();
+        let (permuted, (upper_ptr, upper_idx)) =
+            PermutedPattern::new(&pattern, forward.clone(), &inverse);
+        let mut used = vec![false; pattern.nnz()];
+        let mut upper: Vec<(usize, usize)> = Vec::new();
+        for c in 0..n {
+            let rows = &permuted.row_idx[permuted.col_ptr[c]..permuted.col_ptr[c + 1]];
+            assert_eq!(rows[0], c, "diagonal first in column {c}");
+            assert_eq!(permuted.diag_pos[c], permuted.col_ptr[c]);
+            assert!(rows.windows(2).all(|w| w[0] < w[1]), "column {c} sorted");
+            for at in permuted.col_ptr[c]..permuted.col_ptr[c + 1] {
+                let r = permuted.row_idx[at];
+                let k = permuted.source[at] as usize;
+                assert!(!used[k], "entry {k} used twice");
+                used[k] = true;
+                // The source entry's own (row, column) in A.
+                let oc = pattern.col_ptr.partition_point(|&p| p <= k) - 1;
+                let or = pattern.row_idx[k];
+                let (a, b) = (inverse[or], inverse[oc]);
+                assert_eq!((a.max(b), a.min(b)), (r, c));
+                upper.push((c, r));
+            }
+        }
+        assert!(used.iter().all(|&u| u), "every entry of A placed");
+        let mut from_upper: Vec<(usize, usize)> = (0..n)
+            .flat_map(|c| {
+                upper_idx[upper_ptr[c]..upper_ptr[c + 1]]
+                    .iter()
+                    .map(move |&r| (r, c))
+            })
+            .collect();
+        upper.sort_unstable();
+        from_upper.sort_unstable();
+        assert_eq!(upper, from_upper, "upper triangle = lower transposed");
+        // A x = b through the solver: an SPD matrix on this pattern (diagonally dominant).
+        let mut values = vec![0.0; pattern.nnz()];
+        for c in 0..n {
+            for k in pattern.col_ptr[c]..pattern.col_ptr[c + 1] {
+                values[k] = if pattern.row_idx[k] == c {
+                    60.0
+                } else {
+                    -0.3 - 0.01 * (k % 7) as f64
+                };
+            }
+        }
+        let mut solver = LdltSolver::with_ordering(&pattern, NodeOrdering::Dissection).unwrap();
+        assert!(solver.try_llt_relative(&values, 0.0, 0.0).unwrap());
+        let x: Vec<f64> = (0..n).map(|i| (i % 5) as f64 - 2.0).collect();
+        let mut b = vec![0.0; n];
+        crate::solve::eigen::sym_matvec(&pattern, &values, &x, &mut b);
+        solver.solve_in_place(&mut b).unwrap();
+        let err = b
+            .iter()
+            .zip(&x)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-12, "solve error {err:e}");
+    }
+
     /// Time of one numeric factorization (fastest of 5, LDLᵀ and LLᵀ) of the uniform
     /// disc's Newton matrix (the one-ring chart's `M`) at ~8k faces (edge 0.62 mm) on a bowl
     /// near its equilibrium, one thread, with its multiply-add count, and the size and one
