@@ -537,6 +537,14 @@ fn node_amd_ordering(nodes: &NodePattern) -> Result<(Vec<usize>, Vec<usize>), Li
 mod tests {
     use super::*;
 
+    /// `max |a − b|` over two equal-length vectors.
+    fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    }
+
     /// A small symmetric matrix with known inertia: tridiagonal with diagonal d_i and
     /// off-diagonal 0.1 (eigenvalues close to d_i).
     #[test]
@@ -624,11 +632,7 @@ mod tests {
         solver.solve_in_place(&mut exact).unwrap();
         let mut single = s.clone();
         solver.solve_single_in_place(&mut single).unwrap();
-        let err = exact
-            .iter()
-            .zip(&single)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
+        let err = max_abs_diff(&exact, &single);
         assert!(err > 0.0 && err < 1e-6, "f32 solve error {err:e}");
         solver.factorize(&vals, 0.0).unwrap();
         let mut again = s.clone();
@@ -743,11 +747,7 @@ mod tests {
         let mut b = vec![0.0; n];
         crate::solve::eigen::sym_matvec(&pattern, &values, &x, &mut b);
         solver.solve_in_place(&mut b).unwrap();
-        let err = b
-            .iter()
-            .zip(&x)
-            .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max);
+        let err = max_abs_diff(&b, &x);
         assert!(err < 1e-12, "solve error {err:e}");
     }
 

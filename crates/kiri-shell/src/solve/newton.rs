@@ -28,7 +28,7 @@ pub const ROUNDOFF_FACTOR: f64 = 1000.0;
 /// the first fine PCG step takes 5 iterations instead of 6, and on its 517-face level two
 /// PCG runs that stopped after 8 iterations at 1.6e-3 and 1.9e-3 (then fell back to a
 /// factorization) now converge, 3 factorizations instead of 5; the same Newton iterations
-/// on every benchmark row, 2.280 → 2.231 G instructions for the 8k disc.
+/// on every benchmark row, 2.550 → 2.498 G instructions for the 8k disc.
 pub const PCG_FORCING: f64 = 1e-2;
 /// A full Newton step must have reduced the residual by this factor for its factorization
 /// to precondition the next step. 0.2 rather than 0.1: the uniform disc's full steps short
