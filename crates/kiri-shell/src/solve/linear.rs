@@ -70,7 +70,8 @@ pub struct LdltSolver {
 struct PermutedPattern {
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
-    /// Entry `k` of the permuted pattern is entry `source[k]` of the caller's.
+    /// Entry `k` of the permuted pattern is entry `source[k]` of the caller's (32 bits:
+    /// [`LdltSolver::with_ordering`] refuses larger patterns).
     source: Vec<u32>,
     /// Positions of the diagonal entries (permuted order).
     diag_pos: Vec<usize>,
@@ -203,6 +204,12 @@ impl LdltSolver {
         let t_order = std::time::Instant::now();
         let (forward, inverse) = node_ordering(&pattern.nodes, ordering)?;
         let order_s = t_order.elapsed().as_secs_f64();
+        if pattern.nnz() > u32::MAX as usize {
+            return Err(LinearError::Symbolic(format!(
+                "{} stored entries: more than the 32-bit entry map holds",
+                pattern.nnz()
+            )));
+        }
         let (permuted, (upper_ptr, upper_idx)) = PermutedPattern::new(pattern, forward, &inverse);
         // With the identity ordering faer's symbolic analysis reads the upper triangle
         // whatever the side named (the numeric factorization reads the lower one).
