@@ -564,10 +564,7 @@ mod tests {
         load: f64,
     ) -> crate::solve::sparse_pattern::SparsePattern {
         let (scene, shell) = crate::solve::sparse_pattern::tests::design_scene(name, edge_mm, load);
-        let newton =
-            crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
-                .unwrap();
-        newton.newton_pattern().clone()
+        crate::solve::sparse_pattern::tests::one_ring_pattern(&scene, &shell)
     }
 
     /// Splits the whole node set once; checks that no left node neighbours a right one

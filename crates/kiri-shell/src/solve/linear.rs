@@ -111,7 +111,11 @@ impl PermutedPattern {
             row_ptr[i + 1] += row_ptr[i];
             col_ptr[i + 1] += col_ptr[i];
         }
-        // By permuted row: the column (the upper triangle's row) and the source entry.
+        // By permuted row: the column (the upper triangle's row) and the source entry. The
+        // permuted position is recomputed rather than kept from the counting pass: a kept
+        // (row, column, entry) list is a 12-byte-per-entry temporary (3.8 MB on the 8k disc;
+        // with it and a separate transpose for the upper triangle the 8k run had 20.37k page
+        // faults instead of 19.37k).
         let mut upper_idx = vec![0usize; nnz];
         let mut by_row_source = vec![0u32; nnz];
         let mut fill = row_ptr.clone();
@@ -698,14 +702,10 @@ mod tests {
     #[test]
     fn permuted_pattern_is_the_permuted_lower_triangle() {
         let (scene, shell) = crate::solve::sparse_pattern::tests::small_cut_scene();
-        let newton =
-            crate::solve::newton::NewtonSolver::new(&shell, &scene.pins, Default::default())
-                .unwrap();
-        let pattern = newton.newton_pattern().clone();
+        let pattern = crate::solve::sparse_pattern::tests::one_ring_pattern(&scene, &shell);
         let n = pattern.n;
         let (forward, inverse) = node_ordering(&pattern.nodes, NodeOrdering::Dissection).unwrap();
-        let (permuted, (upper_ptr, upper_idx)) =
-            PermutedPattern::new(&pattern, forward.clone(), &inverse);
+        let (permuted, (upper_ptr, upper_idx)) = PermutedPattern::new(&pattern, forward, &inverse);
         let mut used = vec![false; pattern.nnz()];
         let mut upper: Vec<(usize, usize)> = Vec::new();
         for c in 0..n {

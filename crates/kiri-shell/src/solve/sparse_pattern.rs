@@ -296,6 +296,15 @@ pub(crate) mod tests {
         (scene, shell)
     }
 
+    /// The one-ring Newton pattern of `shell` with `scene`'s rigid pins (what the
+    /// factorizations and orderings under test work on).
+    pub(crate) fn one_ring_pattern(scene: &crate::scene::Scene, shell: &Shell) -> SparsePattern {
+        let newton =
+            crate::solve::newton::NewtonSolver::new(shell, &scene.pins, Default::default())
+                .unwrap();
+        newton.newton_pattern().clone()
+    }
+
     /// A small cut bilayer disc (R = 6 mm, four gaps, edge 1.5 mm) with its rigid pins, and
     /// its shell at λ = 1.1: the test scene of the pattern and ordering tests.
     pub(crate) fn small_cut_scene() -> (crate::scene::Scene, Shell) {
