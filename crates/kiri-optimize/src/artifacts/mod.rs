@@ -1,0 +1,1 @@
+//! Files a design run hands back: the true-scale cut pattern, the report and its pictures.

@@ -1,0 +1,8 @@
+//! Inverse design of soft kirigami composites: from a target surface to the wedge pattern
+//! (n_c, dθ, r̄), prestretch λ and radius R whose released disc takes that shape.
+//!
+//! Pipeline: design space → evaluation (forward solve on a morphed conforming mesh,
+//! stability, self-intersection, two-way distance) → trust-region SQP step (one QP by
+//! clarabel) → result and its artifacts (design file, shapes, cut pattern, report).
+
+pub mod artifacts;
