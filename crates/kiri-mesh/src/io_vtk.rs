@@ -23,7 +23,39 @@ pub fn write_vtk(
     cell_scalars: &[(&str, &[f64])],
     point_vectors: &[(&str, &[[f64; 3]])],
 ) -> io::Result<()> {
+    write_vtk_fields(
+        path,
+        title,
+        positions,
+        faces,
+        cell_scalars,
+        &[],
+        point_vectors,
+    )
+}
+
+/// As [`write_vtk`], with `POINT_DATA` `SCALARS` arrays too (one value per position), written
+/// before the point vectors.
+pub fn write_vtk_fields(
+    path: &Path,
+    title: &str,
+    positions: &[[f64; 3]],
+    faces: &[[usize; 3]],
+    cell_scalars: &[(&str, &[f64])],
+    point_scalars: &[(&str, &[f64])],
+    point_vectors: &[(&str, &[[f64; 3]])],
+) -> io::Result<()> {
     check_geometry(positions, faces)?;
+    for (name, values) in point_scalars {
+        check_name(name)?;
+        if values.len() != positions.len() || values.iter().any(|x| !x.is_finite()) {
+            return Err(invalid(format!(
+                "point scalar `{name}` needs one finite value per point ({} for {})",
+                values.len(),
+                positions.len()
+            )));
+        }
+    }
     for (name, values) in cell_scalars {
         check_name(name)?;
         if values.len() != faces.len() {
@@ -87,8 +119,14 @@ pub fn write_vtk(
             }
         }
     }
-    if !point_vectors.is_empty() {
+    if !point_vectors.is_empty() || !point_scalars.is_empty() {
         let _ = writeln!(s, "POINT_DATA {}", positions.len());
+        for (name, values) in point_scalars {
+            let _ = writeln!(s, "SCALARS {name} double 1\nLOOKUP_TABLE default");
+            for x in *values {
+                let _ = writeln!(s, "{x:.9e}");
+            }
+        }
         for (name, values) in point_vectors {
             let _ = writeln!(s, "VECTORS {name} double");
             for v in *values {

@@ -51,7 +51,7 @@ pub use cuts::WedgeCuts;
 pub use disc::{disc_mesh, DiscMesh};
 pub use error::MeshError;
 pub use io_obj::write_obj;
-pub use io_vtk::write_vtk;
+pub use io_vtk::{write_vtk, write_vtk_fields};
 pub use refine::{ANGLE_LIMIT_DEG, MAX_FACES};
 pub use strip::strip_mesh;
 pub use target::{closest_point, closest_point_on_triangle, ClosestPointGrid, TargetSurface};

@@ -6,3 +6,7 @@
 //! clarabel) → result and its artifacts (design file, shapes, cut pattern, report).
 
 pub mod artifacts;
+pub mod morph;
+pub mod qp;
+pub mod space;
+pub mod start;

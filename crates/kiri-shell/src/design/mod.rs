@@ -203,6 +203,10 @@ pub struct BilayerDesign {
     /// Solver overrides.
     #[serde(default)]
     pub solver: SolverSpec,
+    /// What `kiri-design design` found for this design (target, distances, stability);
+    /// carried along and ignored by the solver.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub result: Option<serde_json::Value>,
 }
 
 /// The domain of a uniform scene.
