@@ -34,4 +34,4 @@ pub use margin::{margin_sensitivity, MarginSensitivity};
 pub use objective::{Energy, Height, Objective, RimMode, Weighted};
 pub use sensitivity::{sensitivities, AdjointError, Sensitivity};
 pub use smooth_pattern::{FaceCoverage, SmoothPattern};
-pub use target_distance::{Alignment, TargetDistance};
+pub use target_distance::{Alignment, Correspondences, IcpSettings, TargetDistance, TargetError};

@@ -54,12 +54,11 @@ fn rigidly_moved_copy_aligns_to_zero_distance() {
             [p[0], p[1], p[2]]
         })
         .collect();
-    let j = TargetDistance {
-        target: TargetSurface {
-            vertices,
-            faces: scene.mesh.faces.clone(),
-        },
-    };
+    let j = TargetDistance::new(TargetSurface {
+        vertices,
+        faces: scene.mesh.faces.clone(),
+    })
+    .unwrap();
     let al = j.align(&x, &scene.mesh.faces, scene.mesh.vertices.len());
     assert!(
         al.max_mm < 1e-6,
@@ -71,9 +70,7 @@ fn rigidly_moved_copy_aligns_to_zero_distance() {
 #[test]
 fn gradient_and_adjoint_match_finite_differences() {
     let (scene, mut newton, x) = setup();
-    let j = TargetDistance {
-        target: TargetSurface::hemisphere(7.0, 12),
-    };
+    let j = TargetDistance::new(TargetSurface::hemisphere(7.0, 12)).unwrap();
     let (v0, g) = value(&scene, LAMBDA, &x, &j);
     assert!(v0 > 0.0);
     // Directional derivative along a smooth direction (a tilt-and-bend field).
@@ -115,4 +112,91 @@ fn gradient_and_adjoint_match_finite_differences() {
     let slope = (r1 / r2).log2();
     eprintln!("target distance Taylor remainders {r1:.3e}, {r2:.3e}, slope {slope:.2}");
     assert!((slope - 2.0).abs() < 0.3, "Taylor slope {slope}");
+}
+
+#[test]
+fn alignment_converges_and_warm_start_stays_put() {
+    let (scene, _, x) = setup();
+    let j = TargetDistance::new(TargetSurface::hemisphere(7.0, 12)).unwrap();
+    let (faces, nv) = (&scene.mesh.faces, scene.mesh.vertices.len());
+    let al = j.align(&x, faces, nv);
+    assert!(al.converged, "{} iterations", al.iterations);
+    // Restarting from the optimum takes a step or two and changes nothing measurable.
+    let again = j.align_from(&x, faces, nv, Some(&al));
+    assert!(again.converged && again.iterations <= 3, "{again:?}");
+    assert!((again.value - al.value).abs() <= 1e-10 * al.value);
+    // A perturbed start (0.05 rad, 0.3 mm) comes back to the same optimum.
+    let rot = nalgebra::Rotation3::from_euler_angles(0.05, -0.03, 0.02).into_inner();
+    let mut off = al.clone();
+    off.rotation = rot * al.rotation;
+    off.translation += nalgebra::Vector3::new(0.3, -0.2, 0.1);
+    let back = j.align_from(&x, faces, nv, Some(&off));
+    assert!(back.converged);
+    assert!(
+        (back.value - al.value).abs() <= 1e-8 * al.value,
+        "{} vs {}",
+        back.value,
+        al.value
+    );
+    // The per-vertex distances pool into the RMS together with the target side.
+    let d = j.vertex_distances(&x, nv, &al);
+    assert_eq!(d.len(), nv);
+    assert!(d.iter().all(|v| v.is_finite() && *v >= 0.0));
+    assert!(d.iter().copied().fold(0.0, f64::max) <= al.max_mm + 1e-12);
+}
+
+#[test]
+fn residual_jacobian_matches_finite_differences() {
+    let (scene, _, x) = setup();
+    let j = TargetDistance::new(TargetSurface::hemisphere(7.0, 12)).unwrap();
+    let (faces, nv) = (&scene.mesh.faces, scene.mesh.vertices.len());
+    let al = j.align(&x, faces, nv);
+    let c = j.correspondences(&x, faces, nv, &al);
+    let r0 = c.residuals();
+    assert_eq!(r0.len(), c.len());
+    // D = ½|r|² at the alignment.
+    let d = 0.5 * r0.iter().map(|v| v * v).sum::<f64>();
+    assert!(
+        (d - al.value).abs() <= 1e-12 * al.value,
+        "{d} vs {}",
+        al.value
+    );
+    // A direction on every DOF (director angles too, which must not enter).
+    let dir: Vec<f64> = (0..x.len())
+        .map(|i| ((i as f64) * 0.37).sin() * if i < 3 * nv { 0.1 } else { 1.0 })
+        .collect();
+    let eps = 1e-4;
+    let xp: Vec<f64> = x.iter().zip(&dir).map(|(a, b)| a + eps * b).collect();
+    let xm: Vec<f64> = x.iter().zip(&dir).map(|(a, b)| a - eps * b).collect();
+    let (rp, rm) = (c.residuals_at(&xp), c.residuals_at(&xm));
+    let jv = c.jvp(&dir);
+    let norm = jv.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let err = rp
+        .iter()
+        .zip(&rm)
+        .zip(&jv)
+        .map(|((p, m), a)| ((p - m) / (2.0 * eps) - a).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(
+        norm > 0.0 && err <= 1e-7 * norm,
+        "jvp error {err} of {norm}"
+    );
+    // The transpose: uᵀ(J v) = (Jᵀu)ᵀ v for u = r, and Jᵀr is the objective's gradient.
+    let jt = c.vjp(&r0);
+    let lhs: f64 = r0.iter().zip(&jv).map(|(a, b)| a * b).sum();
+    let rhs: f64 = jt.iter().zip(&dir).map(|(a, b)| a * b).sum();
+    assert!(
+        (lhs - rhs).abs() <= 1e-12 * lhs.abs().max(1e-300),
+        "{lhs} vs {rhs}"
+    );
+    let (_, g) = value(&scene, LAMBDA, &x, &j);
+    let gerr = g
+        .iter()
+        .zip(&jt)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let gmax = g.iter().map(|a| a.abs()).fold(0.0, f64::max);
+    assert!(gerr <= 1e-12 * gmax, "gradient {gerr} of {gmax}");
+    assert!(jt[3 * nv..].iter().all(|v| *v == 0.0));
 }

@@ -29,6 +29,7 @@
 #![warn(missing_docs)]
 
 mod atomic;
+mod bvh;
 mod coverage;
 mod cuts;
 mod disc;
@@ -40,6 +41,7 @@ mod io_check;
 mod io_obj;
 mod io_vtk;
 mod refine;
+mod self_intersection;
 mod strip;
 mod target;
 mod topology;
@@ -47,13 +49,17 @@ mod trimesh;
 mod validate;
 
 pub use atomic::write_atomic;
+pub use bvh::{Aabb, Bvh, ClosestHit, LEAF_SIZE};
 pub use cuts::WedgeCuts;
 pub use disc::{disc_mesh, DiscMesh};
 pub use error::MeshError;
 pub use io_obj::write_obj;
 pub use io_vtk::write_vtk;
 pub use refine::{ANGLE_LIMIT_DEG, MAX_FACES};
+pub use self_intersection::{
+    self_intersections, triangles_intersect, SelfIntersection, FAR_ON_SHEET_EDGES,
+};
 pub use strip::strip_mesh;
-pub use target::{closest_point, closest_point_on_triangle, ClosestPointGrid, TargetSurface};
+pub use target::{closest_point, closest_point_on_triangle, TargetSurface, TriangleIndex};
 pub use topology::Topology;
 pub use trimesh::TriMesh;

@@ -1,8 +1,10 @@
 //! Target surfaces (triangle meshes in 3D, mm) for inverse design: loading from OBJ,
-//! generating the shipped hemisphere, and closest-point queries.
+//! generating the shipped hemisphere, and closest-point queries (brute force, and through
+//! a [`TriangleIndex`]).
 
 use std::path::Path;
 
+use crate::bvh::{Bvh, ClosestHit};
 use crate::error::MeshError;
 
 /// A triangulated target surface (mm).
@@ -189,116 +191,39 @@ impl TargetSurface {
     }
 }
 
-/// Closest-point queries on a fixed triangle soup through a uniform grid of the triangles'
-/// bounding boxes: cells are searched in growing cubes until no unsearched cell can be nearer.
-pub struct ClosestPointGrid<'a> {
-    vertices: &'a [[f64; 3]],
-    faces: &'a [[usize; 3]],
-    origin: [f64; 3],
-    cell: f64,
-    dims: [usize; 3],
-    cells: Vec<Vec<u32>>,
+/// A triangle soup (mm) with its bounding-volume hierarchy, for closest-point queries.
+#[derive(Clone, Debug)]
+pub struct TriangleIndex {
+    vertices: Vec<[f64; 3]>,
+    faces: Vec<[usize; 3]>,
+    bvh: Bvh,
 }
 
-impl<'a> ClosestPointGrid<'a> {
-    /// Builds the grid (cell ≈ 2 × mean triangle size).
-    pub fn new(vertices: &'a [[f64; 3]], faces: &'a [[usize; 3]]) -> ClosestPointGrid<'a> {
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for p in vertices {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        let mut size = 0.0;
-        for f in faces {
-            let (a, b) = (vertices[f[0]], vertices[f[1]]);
-            size += ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-        }
-        let cell = (2.0 * size / faces.len().max(1) as f64).max(1e-9);
-        let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(512));
-        let mut grid = ClosestPointGrid {
+impl TriangleIndex {
+    /// Builds the index over triangles `faces` of `vertices` (mm).
+    pub fn new(vertices: Vec<[f64; 3]>, faces: Vec<[usize; 3]>) -> TriangleIndex {
+        let bvh = Bvh::new(&vertices, &faces);
+        TriangleIndex {
             vertices,
             faces,
-            origin: lo,
-            cell,
-            dims,
-            cells: vec![Vec::new(); dims[0] * dims[1] * dims[2]],
-        };
-        for (fi, f) in faces.iter().enumerate() {
-            let (mut a, mut b) = ([usize::MAX; 3], [0usize; 3]);
-            for &v in f {
-                let c = grid.cell_of(vertices[v]);
-                for k in 0..3 {
-                    a[k] = a[k].min(c[k]);
-                    b[k] = b[k].max(c[k]);
-                }
-            }
-            for i in a[0]..=b[0] {
-                for j in a[1]..=b[1] {
-                    for l in a[2]..=b[2] {
-                        let idx = grid.index([i, j, l]);
-                        grid.cells[idx].push(fi as u32);
-                    }
-                }
-            }
+            bvh,
         }
-        grid
     }
 
-    fn cell_of(&self, p: [f64; 3]) -> [usize; 3] {
-        [0, 1, 2].map(|k| {
-            (((p[k] - self.origin[k]) / self.cell).floor().max(0.0) as usize).min(self.dims[k] - 1)
-        })
+    /// The vertices (mm).
+    pub fn vertices(&self) -> &[[f64; 3]] {
+        &self.vertices
     }
 
-    fn index(&self, c: [usize; 3]) -> usize {
-        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    /// The triangles.
+    pub fn faces(&self) -> &[[usize; 3]] {
+        &self.faces
     }
 
-    /// Closest point to `p`: (face, point, barycentrics, squared distance).
-    pub fn closest(&self, p: [f64; 3]) -> (usize, [f64; 3], [f64; 3], f64) {
-        // Distance from p to the grid's box, so queries far outside still terminate.
-        let c = self.cell_of(p);
-        let mut best = (0usize, [0.0; 3], [1.0, 0.0, 0.0], f64::INFINITY);
-        let max_ring = self.dims.iter().copied().max().unwrap_or(1);
-        for ring in 0..=max_ring {
-            for i in c[0].saturating_sub(ring)..=(c[0] + ring).min(self.dims[0] - 1) {
-                for j in c[1].saturating_sub(ring)..=(c[1] + ring).min(self.dims[1] - 1) {
-                    for l in c[2].saturating_sub(ring)..=(c[2] + ring).min(self.dims[2] - 1) {
-                        let on_shell = [i, j, l]
-                            .iter()
-                            .zip(c.iter())
-                            .any(|(a, b)| a.abs_diff(*b) == ring);
-                        if !on_shell {
-                            continue;
-                        }
-                        for &f in &self.cells[self.index([i, j, l])] {
-                            let t = self.faces[f as usize];
-                            let (q, w) = closest_point_on_triangle(
-                                p,
-                                self.vertices[t[0]],
-                                self.vertices[t[1]],
-                                self.vertices[t[2]],
-                            );
-                            let d = (q[0] - p[0]).powi(2)
-                                + (q[1] - p[1]).powi(2)
-                                + (q[2] - p[2]).powi(2);
-                            if d < best.3 {
-                                best = (f as usize, q, w, d);
-                            }
-                        }
-                    }
-                }
-            }
-            // Every unsearched cell is at least `ring · cell` away from p's cell (p may sit
-            // anywhere in its cell, and outside the grid the clamped cell is nearer).
-            let reach = ring as f64 * self.cell;
-            if best.3.is_finite() && best.3 <= reach * reach {
-                break;
-            }
-        }
-        best
+    /// The closest point of the soup to `p` (`None` if it has no triangle); `hint` is a
+    /// triangle likely near `p` (it speeds the search and never changes the answer).
+    pub fn closest(&self, p: [f64; 3], hint: Option<usize>) -> Option<ClosestHit> {
+        self.bvh.closest(&self.vertices, &self.faces, p, hint)
     }
 }
 
@@ -325,9 +250,9 @@ mod tests {
     }
 
     #[test]
-    fn grid_agrees_with_brute_force() {
+    fn index_agrees_with_brute_force() {
         let h = TargetSurface::hemisphere(20.0, 16);
-        let g = ClosestPointGrid::new(&h.vertices, &h.faces);
+        let g = TriangleIndex::new(h.vertices.clone(), h.faces.clone());
         let mut s = 1u64;
         for _ in 0..300 {
             let mut r = || {
@@ -338,7 +263,7 @@ mod tests {
             };
             let p = [r(), r(), r()];
             let (_, q1, _) = closest_point(&h.vertices, &h.faces, p);
-            let (_, q2, _, _) = g.closest(p);
+            let q2 = g.closest(p, None).unwrap().point;
             let d = |q: [f64; 3]| {
                 ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt()
             };

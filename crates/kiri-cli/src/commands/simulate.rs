@@ -94,7 +94,10 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
     design.validate()?;
     let target = match &a.target {
-        Some(p) => Some(kiri_mesh::TargetSurface::load_obj(p)?),
+        Some(p) => Some(
+            kiri_adjoint::TargetDistance::new(kiri_mesh::TargetSurface::load_obj(p)?)
+                .with_context(|| format!("target {}", p.display()))?,
+        ),
         None => None,
     };
     let threads = a.threads.max(1);
@@ -118,8 +121,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         Ok(sim) => {
             let s = sim.summary();
             let mut summary = serde_json::to_value(&s)?;
-            if let Some(t) = target {
-                let j = kiri_adjoint::TargetDistance { target: t };
+            if let Some(j) = target {
                 let al = j.align(&sim.x, &sim.scene.mesh.faces, sim.scene.mesh.vertices.len());
                 summary["target_distance"] = serde_json::json!({
                     "target": a.target.as_ref().map(|p| p.display().to_string()),
@@ -127,6 +129,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     "max_mm": al.max_mm,
                     "objective": al.value,
                     "icp_iterations": al.iterations,
+                    "icp_converged": al.converged,
                 });
                 if !quiet {
                     eprintln!(
