@@ -1,21 +1,34 @@
-//! `kiri-design`: inverse design of soft kirigami composites. This binary exposes the
-//! forward simulation and its benchmark; see `kiri-design --help`.
+//! `kiri-design`: inverse design of soft kirigami composites. `kiri-design --target X.obj`
+//! designs a composite for a target surface; the subcommands simulate, analyse stability and
+//! benchmark; see `kiri-design --help`.
 
 mod commands;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 /// Inverse design of soft kirigami composites (prestretched bilayer discs with cut top
 /// layers). Units everywhere: mm, kPa, rad; energies in kPa·mm³ (µJ).
 #[derive(Parser)]
-#[command(name = "kiri-design", version, about, long_about = None)]
+#[command(
+    name = "kiri-design",
+    version,
+    about,
+    long_about = None,
+    args_conflicts_with_subcommands = true,
+    after_help = "Design for a target (the main job; all design options are listed under `kiri-design design --help`):\n  kiri-design --target targets/hemisphere.obj --out out/hemisphere"
+)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    #[command(flatten)]
+    design: commands::design::DesignArgs,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Design a composite whose released shape matches a target surface (the same as
+    /// `kiri-design --target X.obj`).
+    Design(commands::design::DesignArgs),
     /// Solve for the equilibrium shape a design takes with no external load.
     Simulate(commands::simulate::SimulateArgs),
     /// Equilibrium branches in a parameter range: CSV, SVG diagram, critical points.
@@ -35,16 +48,29 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate(a) => commands::simulate::run(a),
-        Command::Branches(a) => commands::branches::run(a),
-        Command::Critical(a) => commands::critical::run(a),
-        Command::PaperComparison(a) => commands::paper::run(a),
-        Command::GradientStudy(a) => commands::gradient_study::run(a),
-        Command::MakeTarget(a) => commands::make_target::run(a),
-        Command::Bench(a) => commands::bench::run(a),
+        None if cli.design.target.is_none() => {
+            let _ = Cli::command().print_help();
+            std::process::exit(2);
+        }
+        None => commands::design::run_design(cli.design),
+        Some(Command::Design(a)) => commands::design::run_design(a),
+        Some(Command::Simulate(a)) => commands::simulate::run(a),
+        Some(Command::Branches(a)) => commands::branches::run(a),
+        Some(Command::Critical(a)) => commands::critical::run(a),
+        Some(Command::PaperComparison(a)) => commands::paper::run(a),
+        Some(Command::GradientStudy(a)) => commands::gradient_study::run(a),
+        Some(Command::MakeTarget(a)) => commands::make_target::run(a),
+        Some(Command::Bench(a)) => commands::bench::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
-        std::process::exit(1);
+        let code = if e.downcast_ref::<commands::design::BadInput>().is_some() {
+            2
+        } else if let Some(n) = e.downcast_ref::<commands::design::NotReached>() {
+            n.0
+        } else {
+            1
+        };
+        std::process::exit(code);
     }
 }

@@ -132,6 +132,8 @@ impl State {
 /// Derivatives of a state with respect to `[dθ, r̄, λ, R]`.
 #[derive(Clone, Debug)]
 pub struct Derivatives {
+    /// `dx*/dp_i` (full DOF vectors, pinned DOFs 0), one per variable.
+    pub dx: Vec<Vec<f64>>,
     /// `∂r/∂p_i = (∂r/∂x)(dx*/dp_i)`, one column per variable (residuals of the fit).
     pub residual_jacobian: [Vec<f64>; N_VARS],
     /// `dμ_k/dp_i` for each computed eigenvalue μ_k (rows) and variable (columns).
@@ -419,6 +421,7 @@ impl<'t> Evaluator<'t> {
             }
         }
         Ok(Derivatives {
+            dx: dx_full,
             residual_jacobian,
             eigenvalue_gradients,
             wall_s: t0.elapsed().as_secs_f64(),

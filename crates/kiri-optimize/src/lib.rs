@@ -6,7 +6,12 @@
 //! clarabel) → result and its artifacts (design file, shapes, cut pattern, report).
 
 pub mod artifacts;
+pub mod distance;
+pub mod evaluate;
 pub mod morph;
 pub mod qp;
+pub mod search;
 pub mod space;
+pub mod sqp;
 pub mod start;
+pub mod summary;

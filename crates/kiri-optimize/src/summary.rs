@@ -278,3 +278,33 @@ pub fn result_block(
 pub fn count_rows(outcome: &Outcome) -> Vec<CountRow> {
     outcome.counts.iter().map(count_row).collect()
 }
+
+/// Every SQP trial of every cut count, as CSV with a header naming each column's unit.
+pub fn history_csv(outcome: &Outcome) -> String {
+    let mut s = String::from(
+        "n_c,iteration,gap_rad,inner_ratio,lambda,radius_mm,objective,rms_mm,trust_radius,margin_ratio,violation_mm,accepted,wall_s,note\n",
+    );
+    for c in &outcome.counts {
+        let Some(sqp) = &c.sqp else { continue };
+        for t in &sqp.trials {
+            s.push_str(&format!(
+                "{},{},{:.6},{:.6},{:.6},{:.4},{:.6e},{:.5},{:.4},{:.4},{:.4},{},{:.2},\"{}\"\n",
+                c.n_c,
+                t.iteration,
+                t.p[0],
+                t.p[1],
+                t.p[2],
+                t.p[3],
+                t.objective,
+                t.rms_mm,
+                t.trust_radius,
+                t.margin_ratio,
+                t.violation_mm,
+                t.accepted,
+                t.wall_s,
+                t.note.replace('"', "'")
+            ));
+        }
+    }
+    s
+}

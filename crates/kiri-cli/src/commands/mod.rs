@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod branches;
 pub mod critical;
+pub mod design;
 pub mod gradient_study;
 pub mod make_target;
 pub mod output;

@@ -1,0 +1,382 @@
+//! `kiri-design --target X.obj` (also `kiri-design design --target X.obj`): the cut pattern,
+//! prestretch and radius whose released disc takes the target's shape.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use kiri_mesh::TargetSurface;
+use kiri_optimize::search::{run, Event, Outcome, Request};
+use kiri_optimize::summary::{count_rows, result_block};
+use kiri_shell::design::Layers;
+
+use super::output::{print_stdout, write_json};
+
+/// Design a kirigami composite whose released shape matches a target surface.
+///
+/// For every cut count in --n-c, the wedge pattern (gap width dθ, inner-radius ratio r̄),
+/// the prestretch λ and the disc radius R are optimized by trust-region SQP on a coarse
+/// conforming mesh (--edge-mm): each step solves the released equilibrium (continuation from
+/// flat in λ, warm-started from the previous iterate on the same mesh), requires it to be
+/// stable with margin and free of self-intersection, and keeps the cuts manufacturable.
+/// The best design and the runner-up are then simulated again on a fresh fine mesh
+/// (--verify-edge-mm), whose figures are the ones reported.
+///
+/// Example:
+///   kiri-design --target targets/hemisphere.obj --out out/hemisphere
+///
+/// Writes into DIR (default out/<target stem>/), each file atomically:
+///   design.json   the design (accepted unchanged by `kiri-design simulate --design`) and a
+///                 `result` block: distances (mm, % of the target's size √area) on the design
+///                 and the fine mesh, stability margin, mode, self-intersections, binding
+///                 constraints, every cut count's outcome, wall time per phase
+///   shape.obj     the fine equilibrium placed onto the target (mm)
+///   shape.vtk     the same with per-vertex `distance_mm` to the target and per-face coverage
+///   history.csv   every SQP trial
+/// Exit status: 0 when the fine RMS distance is within --tolerance-pct, 3 when the best
+/// feasible design is farther than that (reported, with what binds), 1 when no cut count
+/// gives a stable, intersection-free state, 2 for bad input (nothing is written).
+#[derive(Args, Clone, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct DesignArgs {
+    /// Target surface (OBJ, mm).
+    #[arg(long, value_name = "TARGET.obj")]
+    pub target: Option<PathBuf>,
+    /// Output directory [out/<target file stem>/].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Cut counts to search, A:B inclusive.
+    #[arg(long, value_name = "A:B", default_value = "4:24")]
+    pub n_c: String,
+    /// Largest prestretch λ.
+    #[arg(long, value_name = "L", default_value_t = 1.4)]
+    pub lambda_max: f64,
+    /// Fix the disc radius R (mm); by default R varies within ±30% of the target's
+    /// geodesic radius.
+    #[arg(long, value_name = "R")]
+    pub radius_mm: Option<f64>,
+    /// Layers: a preset name (paper-vhb) or a JSON file `{"bottom": {...}, "top": {...}}`
+    /// with thickness_mm, youngs_kpa, poisson each.
+    #[arg(long, value_name = "PRESET|FILE", default_value = "paper-vhb")]
+    pub layers: String,
+    /// Narrowest gap r̄·R·dθ a cutter can hold (mm).
+    #[arg(long, value_name = "MM", default_value_t = 0.5)]
+    pub min_gap_mm: f64,
+    /// Narrowest petal r̄·R·(2π/n_c − dθ) a cutter can hold (mm).
+    #[arg(long, value_name = "MM", default_value_t = 1.0)]
+    pub min_petal_mm: f64,
+    /// Edge length of the design mesh (mm).
+    #[arg(long, value_name = "H", default_value_t = 1.6)]
+    pub edge_mm: f64,
+    /// Edge length of the fine verification mesh (mm).
+    #[arg(long, value_name = "H", default_value_t = 0.62)]
+    pub verify_edge_mm: f64,
+    /// Cut counts optimized after screening every count's start point.
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub polish: usize,
+    /// SQP iterations per cut count.
+    #[arg(long, value_name = "N", default_value_t = 14)]
+    pub max_iterations: usize,
+    /// Fine RMS distance (% of the target's size √area) that counts as reaching the target.
+    #[arg(long, value_name = "PCT", default_value_t = 5.0)]
+    pub tolerance_pct: f64,
+    /// Worker threads (cut counts run in parallel; results are identical for any count).
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Print nothing but errors.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print the result as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A bad-input error: exit status 2, nothing written.
+#[derive(Debug)]
+pub struct BadInput(pub String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+/// A design run whose outcome is not a success: the exit status says which.
+#[derive(Debug)]
+pub struct NotReached(pub i32, pub String);
+
+impl std::fmt::Display for NotReached {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.1)
+    }
+}
+
+impl std::error::Error for NotReached {}
+
+fn parse_range(s: &str) -> Result<(usize, usize), BadInput> {
+    let bad = || {
+        BadInput(format!(
+            "--n-c '{s}' must be A:B (e.g. 4:24) or one count N"
+        ))
+    };
+    match s.split_once(':') {
+        Some((a, b)) => Ok((
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        )),
+        None => {
+            let n = s.trim().parse().map_err(|_| bad())?;
+            Ok((n, n))
+        }
+    }
+}
+
+fn parse_layers(s: &str) -> Result<Layers, BadInput> {
+    let path = Path::new(s);
+    if !path.exists() && !s.ends_with(".json") {
+        return Ok(Layers::Preset(s.to_string()));
+    }
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| BadInput(format!("--layers {s}: cannot read: {e}")))?;
+    serde_json::from_str(&text).map_err(|e| BadInput(format!("--layers {s}: {e}")))
+}
+
+/// Builds the request from the arguments (bad values → [`BadInput`]).
+pub fn request(a: &DesignArgs) -> Result<Request, BadInput> {
+    let mut r = Request {
+        n_c: parse_range(&a.n_c)?,
+        lambda_max: a.lambda_max,
+        radius_mm: a.radius_mm,
+        layers: parse_layers(&a.layers)?,
+        min_gap_mm: a.min_gap_mm,
+        min_petal_mm: a.min_petal_mm,
+        edge_mm: a.edge_mm,
+        verify_edge_mm: a.verify_edge_mm,
+        polish: a.polish,
+        ..Request::default()
+    };
+    r.sqp.max_iterations = a.max_iterations;
+    r.validate().map_err(|e| BadInput(e.to_string()))?;
+    if !(a.tolerance_pct.is_finite() && a.tolerance_pct > 0.0) {
+        return Err(BadInput(format!(
+            "--tolerance-pct {} must be > 0",
+            a.tolerance_pct
+        )));
+    }
+    if a.threads == 0 {
+        return Err(BadInput("--threads must be ≥ 1".into()));
+    }
+    Ok(r)
+}
+
+/// Runs the command.
+pub fn run_design(a: DesignArgs) -> Result<()> {
+    let start = Instant::now();
+    let Some(target_path) = a.target.clone() else {
+        return Err(
+            BadInput("--target TARGET.obj is required (try `kiri-design --help`)".into()).into(),
+        );
+    };
+    let req = request(&a)?;
+    let target = TargetSurface::load_obj(&target_path)
+        .map_err(|e| BadInput(format!("target {}: {e}", target_path.display())))?;
+    let stem = target_path
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "target".into());
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&stem));
+    std::fs::create_dir_all(&out)
+        .map_err(|e| BadInput(format!("--out {}: cannot create: {e}", out.display())))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads)
+        .build()
+        .context("starting worker threads")?;
+    let counts = req.n_c.1 - req.n_c.0 + 1;
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(counts as u64);
+        b.set_style(
+            ProgressStyle::with_template("{elapsed:>4} [{bar:30}] {pos}/{len} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b.set_message("screening cut counts");
+        b
+    };
+    let quiet = a.quiet;
+    let log = Mutex::new(());
+    let say = |line: String| {
+        if !quiet {
+            let _g = log.lock();
+            bar.suspend(|| eprintln!("{line}"));
+        }
+    };
+    let progress = |e: Event| {
+        match e {
+        Event::Screened(n, r) => {
+            bar.inc(1);
+            match r {
+                Ok(v) => say(format!("[n_c = {n:2}] start point: D = {v:.4e}")),
+                Err(m) => say(format!("[n_c = {n:2}] no start: {m}")),
+            }
+        }
+        Event::Trial(n, t) => say(format!(
+            "[n_c = {n:2}] step {:2}: dθ = {:.4} r̄ = {:.3} λ = {:.4} R = {:.2} mm → RMS {:.3} mm, μ/μ_min {:.2}, Δ {:.3}: {}",
+            t.iteration, t.p[0], t.p[1], t.p[2], t.p[3], t.rms_mm, t.margin_ratio, t.trust_radius, t.note
+        )),
+        Event::Finished(n, why) => say(format!("[n_c = {n:2}] done: {why}")),
+        Event::Verifying(n) => say(format!(
+            "[n_c = {n:2}] verifying on a fresh {} mm mesh (continuation from flat)",
+            req.verify_edge_mm
+        )),
+    }
+    };
+    let outcome = pool
+        .install(|| run(&req, &target, &progress))
+        .map_err(|e| BadInput(e.to_string()))?;
+    bar.finish_and_clear();
+    let size = target.area().sqrt();
+    let wall = start.elapsed().as_secs_f64();
+    let block = result_block(
+        &req,
+        &target_path.display().to_string(),
+        size,
+        a.tolerance_pct,
+        &outcome,
+        wall,
+    );
+    write_outputs(&out, &req, &outcome, block.as_ref(), &target)?;
+    if !a.quiet {
+        print_table(&outcome, block.as_ref(), size);
+    }
+    if a.json {
+        let v = match &block {
+            Some(b) => serde_json::to_value(b)?,
+            None => serde_json::json!({ "reached": false, "counts": count_rows(&outcome) }),
+        };
+        print_stdout(&format!("{}\n", serde_json::to_string_pretty(&v)?))?;
+    }
+    match block {
+        None => Err(NotReached(
+            1,
+            format!(
+                "no cut count in {}:{} gave a stable, intersection-free state; see {}",
+                req.n_c.0,
+                req.n_c.1,
+                out.join("design.json").display()
+            ),
+        )
+        .into()),
+        Some(b) if !b.reached => Err(NotReached(
+            3,
+            format!(
+                "the best design (n_c = {}) is {} from the target, above the {}% tolerance; binding: {}",
+                b.n_c,
+                b.verified.as_ref().map_or("unverified".to_string(), |v| format!(
+                    "{:.3} mm RMS ({:.1}%)",
+                    v.distances.rms_mm, v.distances.rms_pct
+                )),
+                b.tolerance_pct,
+                if b.binding.is_empty() {
+                    "nothing (a local optimum of this pattern family)".to_string()
+                } else {
+                    b.binding.join("; ")
+                }
+            ),
+        )
+        .into()),
+        Some(_) => Ok(()),
+    }
+}
+
+fn write_outputs(
+    out: &Path,
+    req: &Request,
+    outcome: &Outcome,
+    block: Option<&kiri_optimize::summary::ResultBlock>,
+    target: &TargetSurface,
+) -> Result<()> {
+    let _ = target;
+    kiri_mesh::write_atomic(
+        &out.join("history.csv"),
+        kiri_optimize::summary::history_csv(outcome).as_bytes(),
+    )
+    .context("writing history.csv")?;
+    let Some(b) = block else {
+        write_json(
+            &out.join("design.json"),
+            &serde_json::json!({ "result": { "reached": false, "counts": count_rows(outcome) } }),
+        )?;
+        return Ok(());
+    };
+    let best = &outcome.counts[outcome.best.expect("block has a winner")];
+    let (space, _) = req
+        .space(best.n_c, &outcome.shape)
+        .map_err(anyhow::Error::msg)?;
+    let state = best.state().expect("winner has a state");
+    let design = space.design(&state.p, req.verify_edge_mm);
+    let mut value = serde_json::to_value(&design)?;
+    value["result"] = serde_json::to_value(b)?;
+    write_json(&out.join("design.json"), &value)?;
+    if let Some(Ok(v)) = &outcome.verified {
+        let sim = &v.simulation;
+        let nv = sim.scene.mesh.vertices.len();
+        let placed = v.alignment.apply(&sim.x, nv);
+        let faces = &sim.scene.mesh.faces;
+        kiri_mesh::write_obj(&out.join("shape.obj"), &placed, faces)
+            .context("writing shape.obj")?;
+        kiri_mesh::write_vtk_fields(
+            &out.join("shape.vtk"),
+            "kiri-design design placed on its target (mm)",
+            &placed,
+            faces,
+            &[("top_layer_coverage", &sim.scene.coverage)],
+            &[("distance_mm", &v.vertex_distances_mm)],
+            &[],
+        )
+        .context("writing shape.vtk")?;
+    }
+    Ok(())
+}
+
+fn print_table(outcome: &Outcome, block: Option<&kiri_optimize::summary::ResultBlock>, size: f64) {
+    eprintln!("\n n_c  start D     optimized  RMS (mm)  feasible  note");
+    for r in count_rows(outcome) {
+        eprintln!(
+            " {:3}  {:10.4e}  {:9}  {:8}  {:8}  {}",
+            r.n_c,
+            r.start_objective,
+            if r.optimized { "yes" } else { "no" },
+            r.rms_mm.map_or("-".into(), |v| format!("{v:.3}")),
+            if r.feasible { "yes" } else { "no" },
+            r.note.unwrap_or_default()
+        );
+    }
+    if let Some(b) = block {
+        eprintln!(
+            "\nbest: n_c = {}, dθ = {:.4} rad, r̄ = {:.3}, λ = {:.4}, R = {:.2} mm, α = {:.3}",
+            b.n_c, b.gap_rad, b.inner_ratio, b.lambda, b.radius_mm, b.alpha
+        );
+        eprintln!(
+            "design mesh ({} faces): RMS {:.3} mm ({:.1}% of {:.2} mm)",
+            b.design_mesh.faces, b.design_mesh.rms_mm, b.design_mesh.rms_pct, size
+        );
+        if let Some(v) = &b.verified {
+            eprintln!(
+                "fine mesh ({} faces): RMS {:.3} mm ({:.1}%), max {:.3} mm, stable {}, mode k = {}, self-intersections {}",
+                v.distances.faces, v.distances.rms_mm, v.distances.rms_pct, v.distances.max_mm, v.stable, v.mode_k, v.self_intersections
+            );
+        }
+        for (name, s) in &b.phases {
+            eprintln!("  {name}: {s:.1} s");
+        }
+    }
+}

@@ -1,0 +1,152 @@
+//! End-to-end runs of `kiri-design --target`: a coarse design whose objective falls from its
+//! start, whose constraints hold and whose design file re-simulates to the reported shape;
+//! and bad targets that exit 2 with nothing written.
+
+use std::path::Path;
+use std::process::Command;
+
+use kiri_design_e2e::{kiri_design, scratch_dir};
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(kiri_design())
+        .args(args)
+        .output()
+        .expect("running kiri-design")
+}
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// One cut count on a 3 mm design mesh against the shipped hemisphere: the SQP lowers the
+/// objective from the laminate-theory start, the result keeps the manufacturing limits, and
+/// `design.json` simulates (from flat, on the verification mesh) to the energy and distance
+/// reported in its `result` block.
+#[test]
+fn coarse_design_improves_keeps_constraints_and_round_trips() {
+    let out = scratch_dir("design-coarse");
+    let target = root().join("targets/hemisphere.obj");
+    let o = run(&[
+        "--target",
+        target.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--n-c",
+        "8:8",
+        "--edge-mm",
+        "3.0",
+        "--verify-edge-mm",
+        "2.5",
+        "--max-iterations",
+        "4",
+        "--polish",
+        "1",
+        "--quiet",
+    ]);
+    let code = o.status.code();
+    assert!(
+        code == Some(0) || code == Some(3),
+        "exit {code:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let d = json(&out.join("design.json"));
+    let r = &d["result"];
+    assert_eq!(r["n_c"], 8);
+    // Constraints at the result: gap ≥ 0.5 mm, petal ≥ 1.0 mm (defaults), λ within bounds.
+    let gap = r["narrowest_gap_mm"].as_f64().unwrap();
+    let petal = r["narrowest_petal_mm"].as_f64().unwrap();
+    assert!(gap >= 0.5 - 1e-9 && petal >= 1.0 - 1e-9, "{gap} {petal}");
+    let lambda = r["lambda"].as_f64().unwrap();
+    assert!((1.0..=1.4).contains(&lambda));
+    assert!(r["margin_ratio"].as_f64().unwrap() >= 1.0);
+    // The objective fell: last accepted trial below the start.
+    let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header: Vec<&str> = hist.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h.starts_with(name))
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let (c_obj, c_acc) = (col("objective"), col("accepted"));
+    let accepted: Vec<f64> = hist
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[c_acc] == "true")
+        .map(|f| f[c_obj].parse().unwrap())
+        .collect();
+    assert!(accepted.len() >= 2, "no accepted step:\n{hist}");
+    assert!(
+        accepted.last().unwrap() < &accepted[0],
+        "objective did not fall: {accepted:?}"
+    );
+    // Round trip: the design file as is, simulated from flat, gives the verified shape.
+    let sim_out = out.join("resim");
+    let o = run(&[
+        "simulate",
+        "--design",
+        out.join("design.json").to_str().unwrap(),
+        "--out",
+        sim_out.to_str().unwrap(),
+        "--target",
+        target.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = json(&sim_out.join("summary.json"));
+    let e_design = r["verified"]["energy"].as_f64().unwrap();
+    let e_sim = s["energy"].as_f64().unwrap();
+    assert!(
+        (e_design - e_sim).abs() <= 1e-9 * e_design.abs(),
+        "{e_design} vs {e_sim}"
+    );
+    let rms_design = r["verified"]["distances"]["rms_mm"].as_f64().unwrap();
+    let rms_sim = s["target_distance"]["rms_mm"].as_f64().unwrap();
+    assert!(
+        (rms_design - rms_sim).abs() <= 1e-6 * rms_design,
+        "{rms_design} vs {rms_sim}"
+    );
+}
+
+/// A missing, an empty and a NaN target each exit 2, name the problem, and write nothing.
+#[test]
+fn bad_targets_exit_2_and_write_nothing() {
+    let dir = scratch_dir("design-bad-targets");
+    let empty = dir.join("empty.obj");
+    std::fs::write(&empty, "").unwrap();
+    let nan = dir.join("nan.obj");
+    std::fs::write(&nan, "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n").unwrap();
+    for (file, word) in [
+        (dir.join("missing.obj"), "missing"),
+        (empty, "empty"),
+        (nan, "nan"),
+    ] {
+        let out = dir.join(format!("out-{word}"));
+        let o = run(&[
+            "--target",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{word}: {o:?}");
+        let err = String::from_utf8_lossy(&o.stderr).to_lowercase();
+        assert!(err.contains("target"), "{word}: {err}");
+        assert!(!out.exists(), "{word}: output directory was created");
+    }
+    // Impossible options are bad input too.
+    let o = run(&[
+        "--target",
+        root().join("targets/hemisphere.obj").to_str().unwrap(),
+        "--lambda-max",
+        "0.9",
+        "--out",
+        dir.join("out-lambda").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!dir.join("out-lambda").exists());
+}
