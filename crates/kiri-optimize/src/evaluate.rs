@@ -30,6 +30,8 @@ pub struct EvalSettings {
     pub margin_fraction: f64,
     /// Smallest interior angle (degrees) the morph may leave before the mesh is remade [12].
     pub min_angle_deg: f64,
+    /// Relative residual tolerance of the margin's eigenpairs [1e-8].
+    pub eigen_tol: f64,
     /// Newton settings of the solves.
     pub newton: NewtonSettings,
     /// Continuation settings of the solves from flat.
@@ -41,6 +43,7 @@ impl Default for EvalSettings {
         EvalSettings {
             margin_fraction: 0.02,
             min_angle_deg: 12.0,
+            eigen_tol: 1e-8,
             newton: NewtonSettings::default(),
             continuation: ContinuationSettings::default(),
         }
@@ -142,6 +145,9 @@ pub struct Derivatives {
     pub wall_s: f64,
 }
 
+/// 4th-order central difference stencil `(offset, weight)`, weights over 12h.
+const STENCIL_4: [(f64, f64); 4] = [(2.0, -1.0), (1.0, 8.0), (-1.0, -8.0), (-2.0, 1.0)];
+
 /// Evaluates design points of one cut count on one conforming mesh topology.
 pub struct Evaluator<'t> {
     /// The design space of this n_c.
@@ -167,12 +173,12 @@ fn numerics(e: impl std::fmt::Display) -> EvalError {
 }
 
 /// Eigen-solver settings of the margin: the lowest pair and guards for degenerate twins.
-fn eigen_settings() -> EigenSettings {
+fn eigen_settings(tol: f64) -> EigenSettings {
     EigenSettings {
         nev: 2,
         guard: 4,
-        tol: 1e-8,
-        max_iterations: 200,
+        tol,
+        max_iterations: 300,
     }
 }
 
@@ -193,11 +199,11 @@ impl<'t> Evaluator<'t> {
         let base = Scene::new(&design).map_err(numerics)?;
         let morph = Morph::new(&base.mesh, Space::geometry(p0), space.n_c, 0.0);
         let flat_shell = base.shell_at(1.0).map_err(numerics)?;
-        let mut newton =
-            NewtonSolver::new(&flat_shell, &base.pins, settings.newton.clone()).map_err(numerics)?;
+        let mut newton = NewtonSolver::new(&flat_shell, &base.pins, settings.newton.clone())
+            .map_err(numerics)?;
         let flat = flat_shell.flat_state();
         let pairs = newton
-            .lowest_eigenpairs(&flat_shell, &flat, &eigen_settings())
+            .lowest_eigenpairs(&flat_shell, &flat, &eigen_settings(settings.eigen_tol))
             .map_err(numerics)?;
         let mu_flat = pairs.values.first().copied().unwrap_or(f64::NAN);
         if !(mu_flat > 0.0) {
@@ -316,7 +322,7 @@ impl<'t> Evaluator<'t> {
         );
         let pairs = self
             .newton
-            .lowest_eigenpairs(&shell, &x, &eigen_settings())
+            .lowest_eigenpairs(&shell, &x, &eigen_settings(self.settings.eigen_tol))
             .map_err(numerics)?;
         Ok(State {
             p: *p,
@@ -364,9 +370,7 @@ impl<'t> Evaluator<'t> {
         let nv = scene.mesh.vertices.len();
         let n = shell.n_dofs();
         // Factorization at the equilibrium (the eigen-solver replaced the held one).
-        self.newton
-            .inertia_at(&shell, &state.x)
-            .map_err(numerics)?;
+        self.newton.inertia_at(&shell, &state.x).map_err(numerics)?;
         let (_, corr) = fit(
             self.target,
             &state.x,
@@ -379,7 +383,7 @@ impl<'t> Evaluator<'t> {
         let mut dx_full: Vec<Vec<f64>> = Vec::with_capacity(N_VARS);
         for i in 0..N_VARS {
             let mut dg = vec![0.0; n];
-            for (t, c) in [(2.0, -1.0), (1.0, 8.0), (-1.0, -8.0), (-2.0, 1.0)] {
+            for (t, c) in STENCIL_4 {
                 let s = self.shell_moved(p, i, t * h[i])?;
                 let mut g = vec![0.0; n];
                 s.evaluate(&state.x, &mut g, None).map_err(numerics)?;
@@ -401,7 +405,7 @@ impl<'t> Evaluator<'t> {
         let mut y = vec![0.0; free.len()];
         for i in 0..N_VARS {
             let mut acc = vec![0.0; state.eigenvalues.len()];
-            for (t, c) in [(1.0, 1.0), (-1.0, -1.0)] {
+            for (t, c) in STENCIL_4 {
                 let s = self.shell_moved(p, i, t * h[i])?;
                 let xt: Vec<f64> = state
                     .x
@@ -409,7 +413,11 @@ impl<'t> Evaluator<'t> {
                     .zip(&dx_full[i])
                     .map(|(a, d)| a + t * h[i] * d)
                     .collect();
-                let values = self.newton.hessian_values(&s, &xt).map_err(numerics)?.to_vec();
+                let values = self
+                    .newton
+                    .hessian_values(&s, &xt)
+                    .map_err(numerics)?
+                    .to_vec();
                 let pattern = self.newton.hessian_pattern(&s).map_err(numerics)?;
                 for (k, v) in state.eigenvectors.iter().enumerate() {
                     sym_matvec(pattern, &values, v, &mut y);
@@ -417,7 +425,7 @@ impl<'t> Evaluator<'t> {
                 }
             }
             for (k, a) in acc.iter().enumerate() {
-                eigenvalue_gradients[k][i] = a / (2.0 * h[i]);
+                eigenvalue_gradients[k][i] = a / (12.0 * h[i]);
             }
         }
         Ok(Derivatives {

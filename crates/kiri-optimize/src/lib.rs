@@ -5,6 +5,11 @@
 //! stability, self-intersection, two-way distance) → trust-region SQP step (one QP by
 //! clarabel) → result and its artifacts (design file, shapes, cut pattern, report).
 
+// Index loops mirror the formulas (variables, stencil offsets).
+#![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` deliberately rejects NaN as well as non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod artifacts;
 pub mod distance;
 pub mod evaluate;

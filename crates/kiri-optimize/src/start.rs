@@ -9,6 +9,12 @@ use kiri_shell::analysis::bilayer_curvature;
 use kiri_shell::design::LayerSpec;
 use nalgebra::{Matrix4, Vector4};
 
+/// The target's size L = √(area/2π) (mm): the radius of the hemisphere of the same area, so
+/// distances in % of L read as % of ρ on a hemispherical target.
+pub fn target_size_mm(t: &TargetSurface) -> f64 {
+    (t.area() / (2.0 * PI)).sqrt()
+}
+
 /// A sphere fitted to a target's vertices and what it says about the disc to cut.
 #[derive(Clone, Copy, Debug)]
 pub struct TargetShape {

@@ -30,7 +30,8 @@ use super::output::{print_stdout, write_json};
 ///
 /// Writes into DIR (default out/<target stem>/), each file atomically:
 ///   design.json   the design (accepted unchanged by `kiri-design simulate --design`) and a
-///                 `result` block: distances (mm, % of the target's size √area) on the design
+///                 `result` block: distances (mm, % of the target's size L = √(area/2π), the
+///                 radius of the hemisphere of the same area) on the design
 ///                 and the fine mesh, stability margin, mode, self-intersections, binding
 ///                 constraints, every cut count's outcome, wall time per phase
 ///   shape.obj     the fine equilibrium placed onto the target (mm)
@@ -80,7 +81,8 @@ pub struct DesignArgs {
     /// SQP iterations per cut count.
     #[arg(long, value_name = "N", default_value_t = 14)]
     pub max_iterations: usize,
-    /// Fine RMS distance (% of the target's size √area) that counts as reaching the target.
+    /// Fine RMS distance (% of the target's size L = √(area/2π), which is ρ for a hemisphere of
+    /// radius ρ) that counts as reaching the target.
     #[arg(long, value_name = "PCT", default_value_t = 5.0)]
     pub tolerance_pct: f64,
     /// Worker threads (cut counts run in parallel; results are identical for any count).
@@ -243,7 +245,7 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
         .install(|| run(&req, &target, &progress))
         .map_err(|e| BadInput(e.to_string()))?;
     bar.finish_and_clear();
-    let size = target.area().sqrt();
+    let size = kiri_optimize::start::target_size_mm(&target);
     let wall = start.elapsed().as_secs_f64();
     let block = result_block(
         &req,
