@@ -60,12 +60,17 @@ fn simulate_writes_shape_vtk_and_summary() {
         "stable",
         "rim_fourier",
         "mode_k",
+        "self_intersections",
+        "min_clearance_mm",
     ] {
         assert!(s.get(key).is_some(), "summary lacks {key}");
     }
     assert_eq!(s["converged"], true);
     assert_eq!(s["stable"], true);
     assert_eq!(s["mode_k"], 0);
+    // A shallow cup: no crossing, and far parts of the sheet stay well apart.
+    assert_eq!(s["self_intersections"], 0);
+    assert!(s["min_clearance_mm"].as_f64().unwrap() > 1.0);
     assert_eq!(s["rim_fourier"]["amplitude"].as_array().unwrap().len(), 9);
     let faces = s["faces"].as_u64().unwrap() as usize;
     let obj = std::fs::read_to_string(out.join("shape.obj")).unwrap();

@@ -9,9 +9,9 @@
 //! target points are mapped into the shell's frame instead of moving the shell).
 //!
 //! # Alignment
-//! Levenberg–Marquardt on the six rigid parameters with point-to-plane curvature (each
-//! residual `q − π(q)` along its own direction, which is the distance function's gradient)
-//! and the exact gradient; a step that does not lower D is retried with 8× the damping up to
+//! Levenberg–Marquardt on the six rigid parameters with the exact gradient and the exact
+//! Hessian of each point's squared distance to its closest triangle (`n nᵀ` on a face, the
+//! projector across an edge, `I` at a vertex; the rotation's own curvature is left out); a step that does not lower D is retried with 8× the damping up to
 //! [`IcpSettings::retries`] times and otherwise replaced by the point-to-point (Kabsch) ICP
 //! step, which never raises D. So D decreases monotonically and its fixed points are those of classical ICP. It stops
 //! when the relative decrease of D is ≤ [`IcpSettings::rel_tol`] and either the step
@@ -531,21 +531,23 @@ impl TargetDistance {
             let scaling = Matrix6::from_diagonal(&a.diagonal().map(|v| v + floor));
             let mut accepted = None;
             for _ in 0..=s.retries {
-                let d = (a + scaling * mu)
-                    .cholesky()
-                    .map(|c| -c.solve(&b))
-                    .unwrap_or_else(Vector6::zeros);
+                let Some(chol) = (a + scaling * mu).cholesky() else {
+                    mu *= 8.0;
+                    continue;
+                };
+                let d = -chol.solve(&b);
                 let rot = Rotation3::new(Vector3::new(d[0], d[1], d[2])).into_inner();
                 let tau = Vector3::new(d[3], d[4], d[5]);
                 let (r2, t2) = (rot * r, rot * (t - centre) + centre + tau);
                 let m2 = self.matches(shell, &r2, &t2, Some(&m));
-                if m2.value <= m.value {
+                if m2.value < m.value {
                     accepted = Some((r2, t2, m2));
                     mu = (mu / 3.0).max(1e-12);
                     break;
                 }
                 mu *= 8.0;
             }
+            let accepted_lm = accepted.is_some();
             let (r2, t2, m2) = match accepted {
                 Some(a) => a,
                 None => {
@@ -558,6 +560,9 @@ impl TargetDistance {
             let decrease = m.value - m2.value;
             let flat = decrease <= s.rel_tol * m.value + f64::MIN_POSITIVE;
             stalled = if flat { stalled + 1 } else { 0 };
+            if std::env::var_os("ICP_DEBUG").is_some() {
+                eprintln!("it {it} value {:.12e} decrease {decrease:.3e} step {step:.3e} mu {mu:.1e} lm {}", m.value, accepted_lm);
+            }
             let small = flat && (step <= s.step_tol || stalled >= s.stall);
             // Keep the lower value (Kabsch never raises D, up to round-off); when no step
             // lowers it, this is a fixed point to round-off.

@@ -48,6 +48,19 @@ pub struct Simulation {
     pub free_dofs: usize,
     /// Coarse levels that supplied the initial guess (`None`: solved from flat on this mesh).
     pub sequencing: Option<SequencingReport>,
+    /// Self-intersection check of the equilibrium ([`check_self_intersection`]).
+    pub self_intersection: kiri_mesh::SelfIntersection,
+}
+
+/// Self-intersection check of the state `x` (vertex positions first, mm) of `scene`: the
+/// triangle pairs that pass through each other and the clearance between parts far apart on
+/// the sheet ([`kiri_mesh::self_intersections`] defines both). An intersecting state is not
+/// a valid result: the shell model has no contact.
+pub fn check_self_intersection(scene: &Scene, x: &[f64]) -> kiri_mesh::SelfIntersection {
+    let positions: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
+        .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+        .collect();
+    kiri_mesh::self_intersections(&positions, &scene.mesh.faces, &scene.mesh.vertices)
 }
 
 /// How mesh sequencing went.
@@ -264,7 +277,10 @@ fn simulate_avoiding(
     } else {
         None
     };
+    let self_intersection = check_self_intersection(&scene, &x);
+    stamp("self-intersection check");
     Ok(Simulation {
+        self_intersection,
         shell: target_shell,
         sequencing,
         free_dofs: newton.n_free(),
@@ -357,6 +373,8 @@ impl Simulation {
                 amplitude: m.rim_fourier.amplitude.clone(),
             }),
             mode_k: self.metrics.as_ref().map(|m| m.mode_k),
+            self_intersections: self.self_intersection.intersecting_pairs,
+            min_clearance_mm: self.self_intersection.min_clearance_mm,
             units: "lengths mm, energy kPa·mm³ (µJ), moduli kPa, angles rad, time s",
         }
     }
@@ -442,6 +460,13 @@ pub struct Summary {
     pub rim_fourier: Option<RimFourierSummary>,
     /// Dominant rim mode k ≥ 2 when its amplitude exceeds 1% of R, else 0 (discs only).
     pub mode_k: Option<usize>,
+    /// Triangle pairs (sharing no vertex) that pass through each other: a state with any is
+    /// not physical (no contact in the model). Definition in [`kiri_mesh::self_intersections`].
+    pub self_intersections: usize,
+    /// Least distance (mm) from a vertex to a triangle more than
+    /// [`kiri_mesh::FAR_ON_SHEET_EDGES`] mean edge lengths from it on the flat sheet; 0 when
+    /// the sheet intersects itself, `null` when no such pair exists.
+    pub min_clearance_mm: Option<f64>,
     /// Units of every field.
     pub units: &'static str,
 }

@@ -2,7 +2,33 @@
 //! continuation from the flat state to λ = 1.05, 1.15, 1.25 (coarse mesh, edge 1.5 mm).
 
 use kiri_shell::design::Design;
-use kiri_shell::forward::simulate;
+use kiri_shell::forward::{simulate, Simulation};
+
+/// Checks the forward run's self-intersection report against a brute-force count over all
+/// vertex-disjoint face pairs, and that the summary carries it; returns the count.
+fn reported_intersections(sim: &Simulation) -> usize {
+    let x = sim.positions();
+    let faces = &sim.scene.mesh.faces;
+    let mut brute = 0;
+    for a in 0..faces.len() {
+        for b in a + 1..faces.len() {
+            if faces[a].iter().any(|v| faces[b].contains(v)) {
+                continue;
+            }
+            let (ta, tb) = (faces[a].map(|v| x[v]), faces[b].map(|v| x[v]));
+            brute += kiri_mesh::triangles_intersect(ta, tb) as usize;
+        }
+    }
+    let s = sim.summary();
+    assert_eq!(sim.self_intersection.intersecting_pairs, brute);
+    assert_eq!(s.self_intersections, brute);
+    if brute > 0 {
+        assert_eq!(s.min_clearance_mm, Some(0.0));
+    } else {
+        assert!(s.min_clearance_mm.is_some_and(|c| c > 0.0));
+    }
+    brute
+}
 
 fn paper_disc(lambda: f64) -> Design {
     let d: Design = serde_json::from_str(&format!(
@@ -43,6 +69,13 @@ fn paper_kirigami_disc_converges_by_continuation() {
             m.height_mm / 20.0,
             m.mode_k
         );
+        let crossings = reported_intersections(&sim);
+        eprintln!("λ = {lambda}: {crossings} intersecting face pairs");
+        // Up to λ = 1.15 the petals stay apart; at 1.25 the state may pass through itself
+        // (no contact in the model), which must then be reported, as checked above.
+        if lambda < 1.2 {
+            assert_eq!(crossings, 0, "λ = {lambda}");
+        }
         heights.push((lambda, m.height_mm / 20.0, m.mode_k));
     }
     // At λ = 1.05 the composite is an n_c-fold symmetric cup (no k ≥ 2 rim mode above 1% R)
@@ -56,7 +89,8 @@ fn paper_kirigami_disc_converges_by_continuation() {
 
 /// With neo-Hookean layers and a mesh that resolves the gaps (edge 0.87 mm: the gaps are
 /// 0.8–2 mm wide), continuation from flat reaches λ = 1.05, 1.15 and 1.25, each a minimizer
-/// by the inertia, and no bare gap face is squashed below half its rest area (the bottom
+/// of the contact-free model by the inertia (at 1.25 it may pass through itself, which must
+/// then be reported), and no bare gap face is squashed below half its rest area (the bottom
 /// layer's rest area is 1/λ² of the reference). St Venant–Kirchhoff layers on this mesh
 /// stall near λ ≈ 1.23 as gap faces collapse (README, known limitations).
 #[test]
@@ -102,5 +136,12 @@ fn neo_hookean_disc_converges_on_a_gap_resolving_mesh() {
             least > 0.5,
             "λ = {lambda}: a bare face squashed to {least:.3} of its rest area"
         );
+        // A minimizer of the contact-free model; whether it passes through itself is reported
+        // (brute force agrees); up to λ = 1.15 it does not.
+        let crossings = reported_intersections(&sim);
+        eprintln!("λ = {lambda}: {crossings} intersecting face pairs");
+        if lambda < 1.2 {
+            assert_eq!(crossings, 0, "λ = {lambda}");
+        }
     }
 }

@@ -21,10 +21,16 @@ use super::output::{write_json, write_simulation};
 ///                 line search, s), stable (no negative eigenvalue of the rigid-mode-free
 ///                 Hessian, from the LDLᵀ inertia), negative_eigenvalues, rim_fourier
 ///                 (cos/sin/amplitude of the rim's offsets from its best-fit plane, k = 0..8, mm),
-///                 mode_k (dominant k ≥ 2 with amplitude > 1% of R, else 0), model, units.
+///                 mode_k (dominant k ≥ 2 with amplitude > 1% of R, else 0), model, units,
+///                 self_intersections (triangle pairs, sharing no vertex, that pass through
+///                 each other), min_clearance_mm (least distance between parts of the sheet
+///                 more than 3 mean edge lengths apart on the flat sheet; 0 if it intersects).
 ///
 /// A failed solve writes summary.json with "converged": false and the error (where it
 /// failed: parameter value, step, residual), writes no shape files, and exits with status 1.
+/// A converged state whose sheet passes through itself (self_intersections > 0; the model has
+/// no contact) is not a valid result: summary.json, shape.obj and shape.vtk are still written
+/// for inspection, a message says so on stderr, and the exit status is 1.
 #[derive(Args)]
 #[command(verbatim_doc_comment)]
 pub struct SimulateArgs {
@@ -154,6 +160,16 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                             "neo-Hookean layers are in the continued (non-physical) range"
                         }
                     }
+                );
+            }
+            if s.self_intersections > 0 {
+                bail!(
+                    "the equilibrium at {name} = {} passes through itself: {} intersecting \
+                     triangle pairs (the shell model has no contact, so this state is not \
+                     physical); summary.json, shape.obj and shape.vtk in {} are for inspection only",
+                    design.param(),
+                    s.self_intersections,
+                    a.out.display()
                 );
             }
             if !quiet {
