@@ -77,6 +77,10 @@ pub enum MeshError {
         f1: usize,
     },
 
+    /// A target surface was rejected (see [`crate::TargetError`]).
+    #[error(transparent)]
+    Target(#[from] crate::target_error::TargetError),
+
     /// The boundary is not a single simple loop.
     #[error("boundary is not a single simple loop: {0}")]
     Boundary(String),

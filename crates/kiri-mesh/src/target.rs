@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::error::MeshError;
+use crate::target_error::TargetError;
 
 /// A triangulated target surface (mm).
 #[derive(Clone, Debug)]
@@ -87,46 +87,13 @@ pub fn closest_point(
 }
 
 impl TargetSurface {
-    /// Loads a triangulated OBJ (polygons are fan-triangulated by tobj). Errors on unreadable
-    /// files, no faces, or non-finite coordinates.
-    pub fn load_obj(path: &Path) -> Result<TargetSurface, MeshError> {
-        let opts = tobj::LoadOptions {
-            triangulate: true,
-            single_index: true,
-            ..Default::default()
-        };
-        let (models, _) = tobj::load_obj(path, &opts).map_err(|e| {
-            MeshError::InvalidMesh(format!("cannot read OBJ {}: {e}", path.display()))
-        })?;
-        let mut vertices = Vec::new();
-        let mut faces = Vec::new();
-        for m in models {
-            let base = vertices.len();
-            for p in m.mesh.positions.chunks_exact(3) {
-                let v = [p[0] as f64, p[1] as f64, p[2] as f64];
-                if !v.iter().all(|c| c.is_finite()) {
-                    return Err(MeshError::InvalidMesh(format!(
-                        "{}: non-finite vertex",
-                        path.display()
-                    )));
-                }
-                vertices.push(v);
-            }
-            for t in m.mesh.indices.chunks_exact(3) {
-                faces.push([
-                    base + t[0] as usize,
-                    base + t[1] as usize,
-                    base + t[2] as usize,
-                ]);
-            }
-        }
-        if faces.is_empty() {
-            return Err(MeshError::InvalidMesh(format!(
-                "{}: no faces",
-                path.display()
-            )));
-        }
-        Ok(TargetSurface { vertices, faces })
+    /// Loads a target surface from an OBJ file (mm): triangles and polygons (fan-triangulated),
+    /// coincident vertices merged. Rejects, naming the problem: a missing or unreadable file,
+    /// invalid OBJ, an empty file or one with no faces (only points or lines), face indices out
+    /// of range, NaN/infinite coordinates, zero-area triangles, edges shared by more than two
+    /// triangles, and several separate pieces (see [`TargetSurface::from_triangles`]).
+    pub fn load_obj(path: &Path) -> Result<TargetSurface, TargetError> {
+        crate::target_load::load_obj(path)
     }
 
     /// A hemisphere of radius `radius_mm` (pole at +z, rim in z = 0), `rings` latitude rings.
@@ -162,7 +129,10 @@ impl TargetSurface {
                     faces.push([s_out + a % n_out, s_out + (a + 1) % n_out, s_in + b % n_in]);
                     a += 1;
                 } else {
-                    faces.push([s_in + b % n_in, s_out + a % n_out, s_in + (b + 1) % n_in]);
+                    // The pole is a single vertex: no edge of its own, no triangle.
+                    if n_in > 1 {
+                        faces.push([s_in + b % n_in, s_out + a % n_out, s_in + (b + 1) % n_in]);
+                    }
                     b += 1;
                 }
             }

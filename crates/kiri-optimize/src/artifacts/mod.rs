@@ -1,1 +1,22 @@
-//! Files a design run hands back: the true-scale cut pattern, the report and its pictures.
+//! Files a design run hands back: the true-scale cut pattern (`cuts.svg`), the optimizer
+//! history (`history.csv`), and the report (`report.md` with the PNG pictures it shows).
+//!
+//! Everything is rendered in memory and written with [`kiri_mesh::write_atomic`] (temporary
+//! file and rename), so a failed run never leaves a partial file.
+
+mod colormap;
+pub mod cuts_svg;
+mod error;
+mod font;
+pub mod history;
+mod plots;
+mod raster;
+pub mod report;
+
+pub use cuts_svg::{cuts_svg, write_cuts_svg, CutPattern, CUTS_SVG};
+pub use error::ArtifactError;
+pub use history::{history_csv, write_history_csv, HistoryRow, HISTORY_CSV};
+pub use report::{
+    write_report, NcBest, ReportData, BEST_PER_NC_PNG, DISTANCE_MAP_PNG, HISTORY_PNG, REPORT_MD,
+    SHAPE_VIEWS_PNG,
+};
