@@ -44,7 +44,8 @@ fn find(parent: &mut [usize], mut x: usize) -> usize {
 }
 
 impl TargetSurface {
-    /// Builds a target from triangles, merging bit-identical vertices, dropping unused ones,
+    /// Builds a target from triangles, merging bit-identical vertices into the first (order
+    /// kept), dropping unused ones,
     /// and checking it is one connected, edge-manifold surface with finite coordinates and no
     /// zero-area triangles (module docs of `target_check`); `name` labels the errors (a path).
     pub fn from_triangles(
@@ -61,15 +62,11 @@ impl TargetSurface {
                 lines: 0,
             });
         }
-        // Indices, finiteness, and merging of coincident vertices (in order of first use).
-        let mut welded: Vec<[f64; 3]> = Vec::new();
-        let mut by_bits: HashMap<[u64; 3], usize> = HashMap::new();
-        let mut new_index: Vec<Option<usize>> = vec![None; vertices.len()];
-        let mut tris = Vec::with_capacity(faces.len());
+        // Indices in range; the vertices some face uses.
+        let mut used = vec![false; vertices.len()];
         for (f, face) in faces.iter().enumerate() {
-            let mut t = [0usize; 3];
-            for (k, &v) in face.iter().enumerate() {
-                let Some(p) = vertices.get(v).copied() else {
+            for &v in face {
+                if v >= vertices.len() {
                     return Err(TargetError::Parse {
                         path,
                         reason: format!(
@@ -77,31 +74,31 @@ impl TargetSurface {
                             vertices.len()
                         ),
                     });
-                };
-                t[k] = match new_index[v] {
-                    Some(i) => i,
-                    None => {
-                        if !p.iter().all(|c| c.is_finite()) {
-                            return Err(TargetError::NonFinite {
-                                path,
-                                x: p[0],
-                                y: p[1],
-                                z: p[2],
-                            });
-                        }
-                        // -0.0 and 0.0 are the same point.
-                        let key = p.map(|c| (c + 0.0).to_bits());
-                        let i = *by_bits.entry(key).or_insert_with(|| {
-                            welded.push(p);
-                            welded.len() - 1
-                        });
-                        new_index[v] = Some(i);
-                        i
-                    }
-                };
+                }
+                used[v] = true;
             }
-            tris.push(t);
         }
+        // Finite coordinates; coincident vertices merged into the first, order kept.
+        let mut welded: Vec<[f64; 3]> = Vec::new();
+        let mut by_bits: HashMap<[u64; 3], usize> = HashMap::new();
+        let mut new_index = vec![usize::MAX; vertices.len()];
+        for (v, p) in vertices.iter().enumerate().filter(|(v, _)| used[*v]) {
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(TargetError::NonFinite {
+                    path,
+                    x: p[0],
+                    y: p[1],
+                    z: p[2],
+                });
+            }
+            // -0.0 and 0.0 are the same point.
+            let key = p.map(|c| (c + 0.0).to_bits());
+            new_index[v] = *by_bits.entry(key).or_insert_with(|| {
+                welded.push(*p);
+                welded.len() - 1
+            });
+        }
+        let tris: Vec<[usize; 3]> = faces.iter().map(|f| f.map(|v| new_index[v])).collect();
 
         // Zero-area triangles.
         let mut degenerate = 0usize;

@@ -568,6 +568,10 @@ mod tests {
             std::fs::read_to_string(&path).unwrap(),
             cuts_svg(&paper(10))
         );
+        if let Some(keep) = std::env::var_os("KIRI_KEEP_REPORT") {
+            // For looking at it: KIRI_KEEP_REPORT=/some/dir cargo test ...
+            write_cuts_svg(&Path::new(&keep).join(CUTS_SVG), &paper(10)).unwrap();
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -31,6 +31,32 @@ const SHAPE_BLUE: RGBColor = RGBColor(20, 70, 200);
 /// Target edges in the views.
 const TARGET_GREY: RGBColor = RGBColor(175, 175, 175);
 
+/// Distinct series colours (matplotlib's "tab10"), repeated beyond ten series.
+const SERIES: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// A tick label: plain decimals between 10⁻³ and 10⁴, scientific notation outside.
+fn tick(y: f64) -> String {
+    let a = y.abs();
+    if a == 0.0 || (1e-3..1e4).contains(&a) {
+        let s = format!("{y:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{y:.1e}")
+    }
+}
+
 /// Unique undirected edges of `faces`.
 fn edges(faces: &[[usize; 3]]) -> Vec<[usize; 2]> {
     let mut e: Vec<[usize; 2]> = faces
@@ -131,6 +157,7 @@ pub(crate) fn shape_views(d: &ReportData) -> Result<Vec<u8>, ArtifactError> {
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue));
             chart
                 .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
                 .label_font((FONT, 14))
@@ -244,7 +271,7 @@ pub(crate) fn history(d: &ReportData) -> Result<Vec<u8>, ArtifactError> {
             .or_default()
             .push(i);
     }
-    let colour = |k: usize| Palette99::pick(k).to_rgba();
+    let colour = |k: usize| SERIES[k % SERIES.len()];
     render_png(HISTORY_PNG, HISTORY_SIZE, |root| {
         let root = root
             .titled("Optimizer history (one colour per n_c)", (FONT, 24))
@@ -294,7 +321,7 @@ pub(crate) fn history(d: &ReportData) -> Result<Vec<u8>, ArtifactError> {
                 .y_desc(ydesc)
                 .label_style((FONT, 14))
                 .x_label_formatter(&|x| format!("{x:.0}"))
-                .y_label_formatter(&|y| format!("{y:.3e}"))
+                .y_label_formatter(&|y| tick(*y))
                 .draw()
                 .map_err(pe)?;
             for (k, (n_c, starts)) in by_nc.iter().enumerate() {
@@ -348,7 +375,7 @@ pub(crate) fn best_per_nc(d: &ReportData) -> Result<Vec<u8>, ArtifactError> {
         .filter(|x| finite(*x))
         .fold(0.0f64, f64::max)
         .max(1e-6)
-        * 1.15;
+        * 1.4; // headroom for the legend
     let best = d
         .per_nc
         .iter()
@@ -448,7 +475,7 @@ pub(crate) fn best_per_nc(d: &ReportData) -> Result<Vec<u8>, ArtifactError> {
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font((FONT, 14))
@@ -470,6 +497,14 @@ mod tests {
         let sy = (y.end - y.start) / 250.0;
         assert!((sx - sy).abs() < 1e-12 * sx);
         assert!(x.start < 0.0 && x.end > 10.0 && y.start < 0.0 && y.end > 2.0);
+    }
+
+    #[test]
+    fn tick_labels() {
+        assert_eq!(tick(0.5), "0.5");
+        assert_eq!(tick(100.0), "100");
+        assert_eq!(tick(2.5e-5), "2.5e-5");
+        assert_eq!(tick(0.0), "0");
     }
 
     #[test]
