@@ -44,6 +44,10 @@ mod refine;
 mod self_intersection;
 mod strip;
 mod target;
+mod target_check;
+mod target_error;
+mod target_load;
+mod target_revolution;
 mod topology;
 mod trimesh;
 mod validate;
@@ -61,5 +65,7 @@ pub use self_intersection::{
 };
 pub use strip::strip_mesh;
 pub use target::{closest_point, closest_point_on_triangle, TargetSurface, TriangleIndex};
+pub use target_check::DEGENERATE_AREA_RATIO;
+pub use target_error::TargetError;
 pub use topology::Topology;
 pub use trimesh::TriMesh;
