@@ -547,7 +547,6 @@ impl TargetDistance {
                 }
                 mu *= 8.0;
             }
-            let accepted_lm = accepted.is_some();
             let (r2, t2, m2) = match accepted {
                 Some(a) => a,
                 None => {
@@ -560,9 +559,6 @@ impl TargetDistance {
             let decrease = m.value - m2.value;
             let flat = decrease <= s.rel_tol * m.value + f64::MIN_POSITIVE;
             stalled = if flat { stalled + 1 } else { 0 };
-            if std::env::var_os("ICP_DEBUG").is_some() {
-                eprintln!("it {it} value {:.12e} decrease {decrease:.3e} step {step:.3e} mu {mu:.1e} lm {}", m.value, accepted_lm);
-            }
             let small = flat && (step <= s.step_tol || stalled >= s.stall);
             // Keep the lower value (Kabsch never raises D, up to round-off); when no step
             // lowers it, this is a fixed point to round-off.

@@ -36,7 +36,13 @@ fn alignment_versus_one_coarse_solve() {
         .x
         .iter()
         .enumerate()
-        .map(|(i, v)| if i < 3 * nv && i % 3 == 2 { v * 1.02 } else { *v })
+        .map(|(i, v)| {
+            if i < 3 * nv && i % 3 == 2 {
+                v * 1.02
+            } else {
+                *v
+            }
+        })
         .collect();
     let t = Instant::now();
     let mut warm = j.align_from(&moved, faces, nv, Some(&cold));
@@ -58,7 +64,10 @@ fn alignment_versus_one_coarse_solve() {
         nv,
         j.target().faces.len()
     );
-    eprintln!("one coarse forward solve (simulate wall): {:.3} s", sim.wall_s);
+    eprintln!(
+        "one coarse forward solve (simulate wall): {:.3} s",
+        sim.wall_s
+    );
     eprintln!("target index build (load + BVH): {t_index:.4} s");
     eprintln!(
         "cold alignment (4 starts): {t_cold:.4} s, {} iterations of the best start, converged {}, RMS {:.4} mm, max {:.4} mm",

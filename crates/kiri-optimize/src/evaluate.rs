@@ -193,8 +193,8 @@ impl<'t> Evaluator<'t> {
         let base = Scene::new(&design).map_err(numerics)?;
         let morph = Morph::new(&base.mesh, Space::geometry(p0), space.n_c, 0.0);
         let flat_shell = base.shell_at(1.0).map_err(numerics)?;
-        let mut newton =
-            NewtonSolver::new(&flat_shell, &base.pins, settings.newton.clone()).map_err(numerics)?;
+        let mut newton = NewtonSolver::new(&flat_shell, &base.pins, settings.newton.clone())
+            .map_err(numerics)?;
         let flat = flat_shell.flat_state();
         let pairs = newton
             .lowest_eigenpairs(&flat_shell, &flat, &eigen_settings())
@@ -364,9 +364,7 @@ impl<'t> Evaluator<'t> {
         let nv = scene.mesh.vertices.len();
         let n = shell.n_dofs();
         // Factorization at the equilibrium (the eigen-solver replaced the held one).
-        self.newton
-            .inertia_at(&shell, &state.x)
-            .map_err(numerics)?;
+        self.newton.inertia_at(&shell, &state.x).map_err(numerics)?;
         let (_, corr) = fit(
             self.target,
             &state.x,
@@ -409,7 +407,11 @@ impl<'t> Evaluator<'t> {
                     .zip(&dx_full[i])
                     .map(|(a, d)| a + t * h[i] * d)
                     .collect();
-                let values = self.newton.hessian_values(&s, &xt).map_err(numerics)?.to_vec();
+                let values = self
+                    .newton
+                    .hessian_values(&s, &xt)
+                    .map_err(numerics)?
+                    .to_vec();
                 let pattern = self.newton.hessian_pattern(&s).map_err(numerics)?;
                 for (k, v) in state.eigenvectors.iter().enumerate() {
                     sym_matvec(pattern, &values, v, &mut y);

@@ -321,7 +321,8 @@ pub fn run(
         .collect();
     feasible.sort_by(|&a, &b| {
         let v = |i: usize| outcomes[i].state().map_or(f64::INFINITY, |s| s.fit.value());
-        v(a).total_cmp(&v(b)).then(outcomes[a].n_c.cmp(&outcomes[b].n_c))
+        v(a).total_cmp(&v(b))
+            .then(outcomes[a].n_c.cmp(&outcomes[b].n_c))
     });
     let best = feasible.first().copied();
     let runner_up = feasible.get(1).copied();
@@ -332,10 +333,8 @@ pub fn run(
         let (space, _) = request.space(outcomes[i].n_c, &shape)?;
         verify(&space, &state.p, request.verify_edge_mm, &distance)
     };
-    let (verified, verified_runner_up) = rayon::join(
-        || best.map(verify_one),
-        || runner_up.map(verify_one),
-    );
+    let (verified, verified_runner_up) =
+        rayon::join(|| best.map(verify_one), || runner_up.map(verify_one));
     let verify_s = t_verify.elapsed().as_secs_f64();
     Ok(Outcome {
         shape,

@@ -109,13 +109,13 @@ pub fn optimize(
     let mut current = eval.evaluate(p0, None)?;
     let mut trials = Vec::new();
     let record = |trials: &mut Vec<Trial>,
-                      progress: &mut dyn FnMut(&Trial),
-                      iteration: usize,
-                      p: &Vars,
-                      s: Option<&State>,
-                      radius: f64,
-                      accepted: bool,
-                      note: String| {
+                  progress: &mut dyn FnMut(&Trial),
+                  iteration: usize,
+                  p: &Vars,
+                  s: Option<&State>,
+                  radius: f64,
+                  accepted: bool,
+                  note: String| {
         let t = Trial {
             iteration,
             p: *p,
@@ -150,7 +150,10 @@ pub fn optimize(
     let mut stop = format!("iteration cap {}", settings.max_iterations);
     for iteration in 1..=settings.max_iterations {
         if radius < settings.min_radius {
-            stop = format!("trust radius {radius:.1e} below {:.1e}", settings.min_radius);
+            stop = format!(
+                "trust radius {radius:.1e} below {:.1e}",
+                settings.min_radius
+            );
             break;
         }
         let d = match eval.derivatives(&current) {
@@ -162,7 +165,12 @@ pub fn optimize(
         };
         let r = &current.fit.residuals;
         let jac: Vec<Vec<f64>> = (0..N_VARS)
-            .map(|i| d.residual_jacobian[i].iter().map(|v| v * scale[i]).collect())
+            .map(|i| {
+                d.residual_jacobian[i]
+                    .iter()
+                    .map(|v| v * scale[i])
+                    .collect()
+            })
             .collect();
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let gradient: Vec<f64> = jac.iter().map(|c| dot(c, r)).collect();

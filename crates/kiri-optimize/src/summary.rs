@@ -126,7 +126,12 @@ pub struct ResultBlock {
     pub wall_s: f64,
 }
 
-fn distances(size: f64, edge: f64, faces: usize, a: &kiri_adjoint::target_distance::Alignment) -> Distances {
+fn distances(
+    size: f64,
+    edge: f64,
+    faces: usize,
+    a: &kiri_adjoint::target_distance::Alignment,
+) -> Distances {
     Distances {
         edge_mm: edge,
         faces,
@@ -165,10 +170,16 @@ pub fn binding(space: &Space, p: &Vars, margin_ratio: f64) -> Vec<String> {
     for i in 0..N_VARS {
         let span = space.upper[i] - space.lower[i];
         if span > 0.0 && p[i] - space.lower[i] <= 0.01 * span {
-            out.push(format!("{} at its lower bound {}", VAR_NAMES[i], space.lower[i]));
+            out.push(format!(
+                "{} at its lower bound {}",
+                VAR_NAMES[i], space.lower[i]
+            ));
         }
         if span > 0.0 && space.upper[i] - p[i] <= 0.01 * span {
-            out.push(format!("{} at its upper bound {}", VAR_NAMES[i], space.upper[i]));
+            out.push(format!(
+                "{} at its upper bound {}",
+                VAR_NAMES[i], space.upper[i]
+            ));
         }
     }
     for c in space.manufacturing(p) {

@@ -51,14 +51,16 @@ fn derivatives_match_finite_differences_of_the_morphed_mesh() {
             eval.evaluate(&p, Some(&s0)).unwrap()
         };
         let (sp, sm) = (at(&mut eval, h), at(&mut eval, -h));
-        assert!(!sp.from_flat && !sm.from_flat, "variable {i} left the branch");
+        assert!(
+            !sp.from_flat && !sm.from_flat,
+            "variable {i} left the branch"
+        );
         // Equilibrium derivative (positions and director angles).
-        let fd: Vec<f64> = sp
-            .x
-            .iter()
-            .zip(&sm.x)
-            .map(|(a, b)| (a - b) / (2.0 * h))
-            .collect();
+        let fd: Vec<f64> =
+            sp.x.iter()
+                .zip(&sm.x)
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect();
         let err = fd
             .iter()
             .zip(&d.dx[i])
@@ -66,9 +68,16 @@ fn derivatives_match_finite_differences_of_the_morphed_mesh() {
             .sum::<f64>()
             .sqrt();
         let norm = fd.iter().map(|a| a * a).sum::<f64>().sqrt();
-        assert!(err <= 1e-6 * norm, "dx/dp[{i}]: |error| {err:e} vs |dx| {norm:e}");
+        assert!(
+            err <= 1e-6 * norm,
+            "dx/dp[{i}]: |error| {err:e} vs |dx| {norm:e}"
+        );
         // Objective gradient (Gauss–Newton: Jᵀr) against D re-aligned at each point.
-        let g: f64 = d.residual_jacobian[i].iter().zip(r0).map(|(a, b)| a * b).sum();
+        let g: f64 = d.residual_jacobian[i]
+            .iter()
+            .zip(r0)
+            .map(|(a, b)| a * b)
+            .sum();
         let fd_d = (sp.fit.value() - sm.fit.value()) / (2.0 * h);
         assert!(rel(g, fd_d) < 1e-3, "dD/dp[{i}] = {g:e} vs FD {fd_d:e}");
         // Lowest eigenvalue.
@@ -91,7 +100,17 @@ fn morphed_mesh_agrees_with_a_fresh_conforming_mesh() {
     let mut fresh = Evaluator::new(space(2.0), &p1, &target, EvalSettings::default()).unwrap();
     let a = morphed.evaluate(&p1, None).unwrap();
     let b = fresh.evaluate(&p1, None).unwrap();
-    assert!(rel(a.energy, b.energy) < 0.02, "{} vs {}", a.energy, b.energy);
-    assert!(rel(a.height_mm, b.height_mm) < 0.02, "{} vs {}", a.height_mm, b.height_mm);
+    assert!(
+        rel(a.energy, b.energy) < 0.02,
+        "{} vs {}",
+        a.energy,
+        b.energy
+    );
+    assert!(
+        rel(a.height_mm, b.height_mm) < 0.02,
+        "{} vs {}",
+        a.height_mm,
+        b.height_mm
+    );
     assert_eq!(a.mode_k, b.mode_k);
 }
