@@ -1,4 +1,5 @@
-//! The whole design search: every cut count in the range screened from its start point, the
+//! The whole design search: every cut count in the range screened from its start point (on a
+//! coarse mesh), the
 //! most promising ones optimized by SQP in parallel, the winner and runner-up verified by a
 //! fresh conforming mesh at the fine edge length, solved from flat as the composite is
 //! released.
@@ -39,6 +40,8 @@ pub struct Request {
     pub edge_mm: f64,
     /// Verification mesh edge (mm) [0.62].
     pub verify_edge_mm: f64,
+    /// Mesh edge of the screening solves that rank the cut counts (mm) [3.2].
+    pub screen_edge_mm: f64,
     /// Cut counts optimized after screening [4].
     pub polish: usize,
     /// SQP settings.
@@ -56,6 +59,7 @@ impl Default for Request {
             min_petal_mm: 1.0,
             edge_mm: 1.6,
             verify_edge_mm: 0.62,
+            screen_edge_mm: 3.2,
             polish: 4,
             sqp: SqpSettings::default(),
         }
@@ -170,6 +174,7 @@ impl Request {
         for (name, v) in [
             ("--edge-mm", self.edge_mm),
             ("--verify-edge-mm", self.verify_edge_mm),
+            ("--screen-edge-mm", self.screen_edge_mm),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(format!("{name} {v} must be > 0"));
@@ -253,7 +258,9 @@ pub fn run(
                     };
                 }
             };
-            let screened = screen(&space, &start, &distance, &request.sqp);
+            let mut coarse = space.clone();
+            coarse.edge_mm = request.screen_edge_mm;
+            let screened = screen(&coarse, &start, &distance, &request.sqp);
             match screened {
                 Ok(v) => {
                     progress(Event::Screened(n_c, Ok(v)));
@@ -371,7 +378,12 @@ pub fn verify(
     edge_mm: f64,
     distance: &TargetDistance,
 ) -> Result<Verification, String> {
-    let design = space.design(p, edge_mm);
+    verify_design(space.design(p, edge_mm), distance)
+}
+
+/// Simulates `design` from flat (as `kiri-design simulate` does) and measures it against the
+/// target: alignment, per-vertex distances, lowest eigenvalue, self-intersections.
+pub fn verify_design(design: Design, distance: &TargetDistance) -> Result<Verification, String> {
     let sim = simulate(&design, &mut |_| {}).map_err(|e| e.to_string())?;
     let nv = sim.scene.mesh.vertices.len();
     let alignment = distance.align_from(&sim.x, &sim.scene.mesh.faces, nv, None);

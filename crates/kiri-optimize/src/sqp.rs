@@ -58,6 +58,12 @@ pub struct Trial {
     pub objective: f64,
     /// Two-way RMS distance (mm).
     pub rms_mm: f64,
+    /// Largest distance either way (mm).
+    pub max_mm: f64,
+    /// Lowest non-rigid eigenvalue (Hessian units, kPa·mm).
+    pub min_eigenvalue: f64,
+    /// Actual over predicted merit decrease (NaN at the start and for failed trials).
+    pub ratio: f64,
     /// Trust radius the step was taken in.
     pub trust_radius: f64,
     /// Lowest eigenvalue over μ_min (≥ 1 satisfies the margin).
@@ -115,12 +121,18 @@ pub fn optimize(
                   s: Option<&State>,
                   radius: f64,
                   accepted: bool,
+                  ratio: f64,
                   note: String| {
         let t = Trial {
             iteration,
             p: *p,
             objective: s.map_or(f64::NAN, |s| s.fit.value()),
             rms_mm: s.map_or(f64::NAN, |s| s.fit.alignment.rms_mm),
+            max_mm: s.map_or(f64::NAN, |s| s.fit.alignment.max_mm),
+            min_eigenvalue: s.map_or(f64::NAN, |s| {
+                s.eigenvalues.first().copied().unwrap_or(f64::NAN)
+            }),
+            ratio,
             trust_radius: radius,
             margin_ratio: s.map_or(f64::NAN, |s| {
                 s.eigenvalues.first().copied().unwrap_or(f64::NAN) / s.mu_min
@@ -144,6 +156,7 @@ pub fn optimize(
         Some(&current),
         settings.initial_radius,
         true,
+        f64::NAN,
         start_note,
     );
     let mut radius = settings.initial_radius;
@@ -258,6 +271,7 @@ pub fn optimize(
                     None,
                     radius,
                     false,
+                    f64::NAN,
                     format!("rejected: {e}"),
                 );
                 radius *= 0.25;
@@ -285,6 +299,7 @@ pub fn optimize(
                 Some(&trial),
                 radius,
                 false,
+                ratio,
                 format!("rejected: {why}"),
             );
             radius = 0.5 * step_norm.min(radius);
@@ -298,6 +313,7 @@ pub fn optimize(
             Some(&trial),
             radius,
             true,
+            ratio,
             format!(
                 "accepted: ratio {ratio:.2}{}",
                 match (remeshed.is_some(), trial.from_flat) {

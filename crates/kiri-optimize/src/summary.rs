@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use crate::artifacts::{CutPattern, HistoryRow, NcBest, ReportData};
 use crate::search::{CountOutcome, Outcome, Request, Verification};
 use crate::space::{Space, Vars, N_VARS, VAR_NAMES};
 
@@ -46,6 +47,17 @@ pub struct Verified {
     pub newton_iterations: usize,
     /// Wall time (s).
     pub wall_s: f64,
+}
+
+/// A reference design measured against the target like the result (fine mesh, from flat).
+#[derive(Clone, Debug, Serialize)]
+pub struct Reference {
+    /// Where the design came from.
+    pub design: String,
+    /// The prestretch it was simulated at.
+    pub lambda: f64,
+    /// Its fine figures, or why the simulation failed.
+    pub verified: Result<Verified, String>,
 }
 
 /// One cut count's line.
@@ -120,6 +132,8 @@ pub struct ResultBlock {
     pub runner_up: Option<(usize, Option<Verified>)>,
     /// Every cut count searched.
     pub counts: Vec<CountRow>,
+    /// Reference designs measured the same way (e.g. a hand design), filled by the caller.
+    pub references: Vec<Reference>,
     /// Wall time per phase (s).
     pub phases: Vec<(String, f64)>,
     /// Total wall time (s).
@@ -205,10 +219,10 @@ fn count_row(c: &CountOutcome) -> CountRow {
         objective: st.map(|s| s.fit.value()),
         rms_mm: st.map(|s| s.fit.alignment.rms_mm),
         feasible: st.is_some_and(|s| s.feasible()),
-        note: c
-            .failure
-            .clone()
-            .or_else(|| st.and_then(|s| s.infeasibility())),
+        note: c.failure.clone().or_else(|| match st {
+            Some(s) => s.infeasibility(),
+            None => Some("screened only (its start ranked below the --polish best)".into()),
+        }),
         trials: c.sqp.as_ref().map_or(0, |s| s.trials.len()),
         stop: c.sqp.as_ref().map(|s| s.stop.clone()),
     }
@@ -276,6 +290,7 @@ pub fn result_block(
             )
         }),
         counts: outcome.counts.iter().map(count_row).collect(),
+        references: Vec::new(),
         phases: outcome
             .phases
             .iter()
@@ -290,32 +305,214 @@ pub fn count_rows(outcome: &Outcome) -> Vec<CountRow> {
     outcome.counts.iter().map(count_row).collect()
 }
 
-/// Every SQP trial of every cut count, as CSV with a header naming each column's unit.
-pub fn history_csv(outcome: &Outcome) -> String {
-    let mut s = String::from(
-        "n_c,iteration,gap_rad,inner_ratio,lambda,radius_mm,objective,rms_mm,trust_radius,margin_ratio,violation_mm,accepted,wall_s,note\n",
-    );
+/// Every SQP trial of every cut count, in order, as history rows.
+pub fn history_rows(outcome: &Outcome) -> Vec<HistoryRow> {
+    let mut rows = Vec::new();
     for c in &outcome.counts {
         let Some(sqp) = &c.sqp else { continue };
         for t in &sqp.trials {
-            s.push_str(&format!(
-                "{},{},{:.6},{:.6},{:.6},{:.4},{:.6e},{:.5},{:.4},{:.4},{:.4},{},{:.2},\"{}\"\n",
-                c.n_c,
-                t.iteration,
-                t.p[0],
-                t.p[1],
-                t.p[2],
-                t.p[3],
-                t.objective,
-                t.rms_mm,
-                t.trust_radius,
-                t.margin_ratio,
-                t.violation_mm,
-                t.accepted,
-                t.wall_s,
-                t.note.replace('"', "'")
-            ));
+            rows.push(HistoryRow {
+                iteration: t.iteration,
+                n_c: c.n_c,
+                start: 0,
+                dtheta_rad: t.p[0],
+                inner_ratio: t.p[1],
+                lambda: t.p[2],
+                radius_mm: t.p[3],
+                objective: t.objective,
+                rms_mm: t.rms_mm,
+                max_mm: t.max_mm,
+                trust_radius: t.trust_radius,
+                min_eigenvalue: t.min_eigenvalue,
+                constraint_violation: t.violation_mm,
+                ratio: t.ratio,
+                accepted: t.accepted,
+                wall_s: t.wall_s,
+                note: t.note.clone(),
+            });
         }
     }
-    s
+    rows
+}
+
+/// A words-and-numbers label of the layers, for the cut sheet.
+pub fn layers_label(layers: &kiri_shell::design::Layers) -> String {
+    match layers.resolve() {
+        Ok((b, t, _)) => {
+            let name = match layers {
+                kiri_shell::design::Layers::Preset(n) => format!("{n}: "),
+                _ => String::new(),
+            };
+            format!(
+                "{name}bottom {} mm, E {:.1} kPa (prestretched); top {} mm, E {:.1} kPa (cut)",
+                b.thickness_mm, b.youngs_kpa, t.thickness_mm, t.youngs_kpa
+            )
+        }
+        Err(e) => e,
+    }
+}
+
+/// The cut pattern of a result, for `cuts.svg`.
+pub fn cut_pattern(b: &ResultBlock, layers: &kiri_shell::design::Layers) -> CutPattern {
+    CutPattern {
+        radius_mm: b.radius_mm,
+        n_c: b.n_c,
+        gap_rad: b.gap_rad,
+        inner_ratio: b.inner_ratio,
+        phase_rad: 0.0,
+        lambda: b.lambda,
+        layers_label: layers_label(layers),
+        alpha: b.alpha,
+        title: format!("kiri-design for {}", b.target),
+    }
+}
+
+/// Everything `report.md` shows for a search with a winner.
+pub fn report_data(
+    b: &ResultBlock,
+    outcome: &Outcome,
+    target: &kiri_mesh::TargetSurface,
+) -> Option<ReportData> {
+    let v = outcome.verified.as_ref()?.as_ref().ok()?;
+    let sim = &v.simulation;
+    let nv = sim.scene.mesh.vertices.len();
+    let fine = b.verified.as_ref()?;
+    let pct = |mm: f64| {
+        format!(
+            "{mm:.3} mm ({:.1}% of L = {:.2} mm)",
+            100.0 * mm / b.target_size_mm,
+            b.target_size_mm
+        )
+    };
+    let mut table = vec![
+        ("cut count n_c".to_string(), b.n_c.to_string()),
+        (
+            "gap width dθ".into(),
+            format!("{:.4} rad ({:.2}°)", b.gap_rad, b.gap_rad.to_degrees()),
+        ),
+        (
+            "inner-radius ratio r̄".into(),
+            format!("{:.3}", b.inner_ratio),
+        ),
+        ("prestretch λ".into(), format!("{:.4}", b.lambda)),
+        ("disc radius R".into(), format!("{:.2} mm", b.radius_mm)),
+        ("removed fraction α".into(), format!("{:.3}", b.alpha)),
+        (
+            "narrowest gap / petal".into(),
+            format!("{:.2} / {:.2} mm", b.narrowest_gap_mm, b.narrowest_petal_mm),
+        ),
+        (
+            format!("RMS, design mesh ({} faces)", b.design_mesh.faces),
+            pct(b.design_mesh.rms_mm),
+        ),
+        (
+            format!("RMS, fine mesh ({} faces)", fine.distances.faces),
+            pct(fine.distances.rms_mm),
+        ),
+        (
+            "max (Hausdorff), fine mesh".into(),
+            pct(fine.distances.max_mm),
+        ),
+        (
+            "stable (fine mesh)".into(),
+            format!(
+                "{} (lowest eigenvalue {:.3e} kPa·mm)",
+                fine.stable, fine.lowest_eigenvalue
+            ),
+        ),
+        (
+            "stability margin μ/μ_min (design mesh)".into(),
+            format!("{:.2}", b.margin_ratio),
+        ),
+        ("rim mode k".into(), fine.mode_k.to_string()),
+        (
+            "self-intersecting triangle pairs".into(),
+            fine.self_intersections.to_string(),
+        ),
+        ("energy".into(), format!("{:.3} kPa·mm³", fine.energy)),
+        (
+            "reached (RMS ≤ tolerance)".into(),
+            format!("{} (tolerance {}% of L)", b.reached, b.tolerance_pct),
+        ),
+    ];
+    for r in &b.references {
+        let value = match &r.verified {
+            Ok(v) => format!(
+                "{}, stable {}, mode k = {}, self-intersecting pairs {}",
+                pct(v.distances.rms_mm),
+                v.stable,
+                v.mode_k,
+                v.self_intersections
+            ),
+            Err(e) => format!("failed: {e}"),
+        };
+        table.push((
+            format!("reference {} at λ = {}: RMS", r.design, r.lambda),
+            value,
+        ));
+    }
+    for (name, s) in &b.phases {
+        table.push((format!("wall time, {name}"), format!("{s:.1} s")));
+    }
+    table.push(("wall time, total".into(), format!("{:.1} s", b.wall_s)));
+    let mut notes = vec![format!("Model: {}.", b.model)];
+    if !b.reached {
+        notes.push(format!(
+            "The target is not reached within {}% of its size. What binds at the best design: {}.",
+            b.tolerance_pct,
+            if b.binding.is_empty() {
+                "no constraint or bound (a local optimum of the wedge-pattern family)".to_string()
+            } else {
+                b.binding.join("; ")
+            }
+        ));
+    }
+    let per_nc = outcome
+        .counts
+        .iter()
+        .map(|c| NcBest {
+            n_c: c.n_c,
+            rms_mm: c.state().map_or(f64::NAN, |s| s.fit.alignment.rms_mm),
+            feasible: c.state().is_some_and(|s| s.feasible()),
+            binding_constraint: c
+                .failure
+                .clone()
+                .or_else(|| c.state().and_then(|s| s.infeasibility())),
+        })
+        .collect();
+    Some(ReportData {
+        title: format!("Design for {}", b.target),
+        target_vertices: target.vertices.clone(),
+        target_faces: target.faces.clone(),
+        shape_vertices: v.alignment.apply(&sim.x, nv),
+        shape_faces: sim.scene.mesh.faces.clone(),
+        distances_mm: v.vertex_distances_mm.clone(),
+        history: history_rows(outcome),
+        per_nc,
+        table,
+        notes,
+        files: vec![
+            (
+                "design.json".into(),
+                "the design (for `kiri-design simulate --design`) and its result block".into(),
+            ),
+            (
+                "cuts.svg".into(),
+                "true-scale cut sheet (mm): top layer with its gaps, bottom layer outline".into(),
+            ),
+            (
+                "shape.obj".into(),
+                "fine equilibrium placed on the target (mm)".into(),
+            ),
+            (
+                "shape.vtk".into(),
+                "the same with per-vertex distance_mm (ParaView)".into(),
+            ),
+            ("history.csv".into(), "every SQP trial".into()),
+        ],
+        rms_reference_mm: Some((
+            format!("{}% of L", b.tolerance_pct),
+            0.01 * b.tolerance_pct * b.target_size_mm,
+        )),
+    })
 }

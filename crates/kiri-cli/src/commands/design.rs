@@ -8,18 +8,21 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use kiri_adjoint::target_distance::TargetDistance;
 use kiri_mesh::TargetSurface;
-use kiri_optimize::search::{run, Event, Outcome, Request};
-use kiri_optimize::summary::{count_rows, result_block};
-use kiri_shell::design::Layers;
+use kiri_optimize::search::{run, verify_design, Event, Outcome, Request};
+use kiri_optimize::summary::{count_rows, result_block, verified, Reference};
+use kiri_shell::design::{Design, Layers};
+use rayon::prelude::*;
 
 use super::output::{print_stdout, write_json};
 
 /// Design a kirigami composite whose released shape matches a target surface.
 ///
-/// For every cut count in --n-c, the wedge pattern (gap width dθ, inner-radius ratio r̄),
-/// the prestretch λ and the disc radius R are optimized by trust-region SQP on a coarse
-/// conforming mesh (--edge-mm): each step solves the released equilibrium (continuation from
+/// Every cut count in --n-c is screened from a laminate-theory start on a coarse mesh
+/// (--screen-edge-mm); for the --polish best, the wedge pattern (gap width dθ, inner-radius
+/// ratio r̄), the prestretch λ and the disc radius R are optimized by trust-region SQP on a
+/// conforming design mesh (--edge-mm): each step solves the released equilibrium (continuation from
 /// flat in λ, warm-started from the previous iterate on the same mesh), requires it to be
 /// stable with margin and free of self-intersection, and keeps the cuts manufacturable.
 /// The best design and the runner-up are then simulated again on a fresh fine mesh
@@ -36,7 +39,11 @@ use super::output::{print_stdout, write_json};
 ///                 constraints, every cut count's outcome, wall time per phase
 ///   shape.obj     the fine equilibrium placed onto the target (mm)
 ///   shape.vtk     the same with per-vertex `distance_mm` to the target and per-face coverage
+///   cuts.svg      true-scale cut sheet (mm): the top layer with its gaps, the bottom layer's
+///                 outline, labelled with n_c, α, r̄, dθ, R, λ and the layers
 ///   history.csv   every SQP trial
+///   report.md     the result table and pictures (shape over the target, distance map,
+///                 objective history, best RMS per cut count; PNG)
 /// Exit status: 0 when the fine RMS distance is within --tolerance-pct, 3 when the best
 /// feasible design is farther than that (reported, with what binds), 1 when no cut count
 /// gives a stable, intersection-free state, 2 for bad input (nothing is written).
@@ -75,6 +82,9 @@ pub struct DesignArgs {
     /// Edge length of the fine verification mesh (mm).
     #[arg(long, value_name = "H", default_value_t = 0.62)]
     pub verify_edge_mm: f64,
+    /// Edge length of the screening solves that rank the cut counts (mm).
+    #[arg(long, value_name = "H", default_value_t = 3.2)]
+    pub screen_edge_mm: f64,
     /// Cut counts optimized after screening every count's start point.
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub polish: usize,
@@ -94,6 +104,13 @@ pub struct DesignArgs {
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// A reference design (JSON, e.g. a hand design) to measure against the target the same
+    /// way as the result: on the verification mesh, from flat; repeatable.
+    #[arg(long, value_name = "DESIGN.json")]
+    pub compare: Vec<PathBuf>,
+    /// Prestretches at which each reference design is measured [the design's own λ].
+    #[arg(long, value_name = "L,L,...", value_delimiter = ',')]
+    pub compare_lambda: Vec<f64>,
 }
 
 /// A bad-input error: exit status 2, nothing written.
@@ -159,6 +176,7 @@ pub fn request(a: &DesignArgs) -> Result<Request, BadInput> {
         min_petal_mm: a.min_petal_mm,
         edge_mm: a.edge_mm,
         verify_edge_mm: a.verify_edge_mm,
+        screen_edge_mm: a.screen_edge_mm,
         polish: a.polish,
         ..Request::default()
     };
@@ -187,6 +205,23 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
     let req = request(&a)?;
     let target = TargetSurface::load_obj(&target_path)
         .map_err(|e| BadInput(format!("target {}: {e}", target_path.display())))?;
+    let mut references = Vec::new();
+    for path in &a.compare {
+        let d = Design::load(path).map_err(|e| BadInput(format!("--compare: {e}")))?;
+        let lambdas = if a.compare_lambda.is_empty() {
+            vec![d.param()]
+        } else {
+            a.compare_lambda.clone()
+        };
+        for l in lambdas {
+            let mut d = d.clone();
+            d.set_param(l);
+            d.mesh_mut().edge_mm = req.verify_edge_mm;
+            d.validate()
+                .map_err(|e| BadInput(format!("--compare {} at λ = {l}: {e}", path.display())))?;
+            references.push((path.display().to_string(), l, d));
+        }
+    }
     let stem = target_path
         .file_stem()
         .map(|s| s.to_string_lossy().to_string())
@@ -247,7 +282,7 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
     bar.finish_and_clear();
     let size = kiri_optimize::start::target_size_mm(&target);
     let wall = start.elapsed().as_secs_f64();
-    let block = result_block(
+    let mut block = result_block(
         &req,
         &target_path.display().to_string(),
         size,
@@ -255,6 +290,22 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
         &outcome,
         wall,
     );
+    if let Some(b) = block.as_mut() {
+        let distance = TargetDistance::new(target.clone()).map_err(|e| BadInput(e.to_string()))?;
+        b.references = pool.install(|| {
+            references
+                .par_iter()
+                .map(|(name, l, d)| {
+                    say(format!("measuring reference {name} at λ = {l}"));
+                    Reference {
+                        design: name.clone(),
+                        lambda: *l,
+                        verified: verify_design(d.clone(), &distance).map(|v| verified(size, &v)),
+                    }
+                })
+                .collect()
+        });
+    }
     write_outputs(&out, &req, &outcome, block.as_ref(), &target)?;
     if !a.quiet {
         print_table(&outcome, block.as_ref(), size);
@@ -306,12 +357,9 @@ fn write_outputs(
     block: Option<&kiri_optimize::summary::ResultBlock>,
     target: &TargetSurface,
 ) -> Result<()> {
-    let _ = target;
-    kiri_mesh::write_atomic(
-        &out.join("history.csv"),
-        kiri_optimize::summary::history_csv(outcome).as_bytes(),
-    )
-    .context("writing history.csv")?;
+    let history = kiri_optimize::summary::history_rows(outcome);
+    kiri_optimize::artifacts::write_history_csv(&out.join("history.csv"), &history)
+        .context("writing history.csv")?;
     let Some(b) = block else {
         write_json(
             &out.join("design.json"),
@@ -325,6 +373,11 @@ fn write_outputs(
         .map_err(anyhow::Error::msg)?;
     let state = best.state().expect("winner has a state");
     let design = space.design(&state.p, req.verify_edge_mm);
+    kiri_optimize::artifacts::write_cuts_svg(
+        &out.join("cuts.svg"),
+        &kiri_optimize::summary::cut_pattern(b, &req.layers),
+    )
+    .context("writing cuts.svg")?;
     let mut value = serde_json::to_value(&design)?;
     value["result"] = serde_json::to_value(b)?;
     write_json(&out.join("design.json"), &value)?;
@@ -345,6 +398,9 @@ fn write_outputs(
             &[],
         )
         .context("writing shape.vtk")?;
+    }
+    if let Some(data) = kiri_optimize::summary::report_data(b, outcome, target) {
+        kiri_optimize::artifacts::write_report(out, &data).context("writing report.md")?;
     }
     Ok(())
 }
