@@ -104,6 +104,8 @@ pub(crate) fn load_obj(path: &Path) -> Result<TargetSurface, TargetError> {
             lines: s.lines,
         });
     }
+    // tobj's optional features add fields to LoadOptions; keep the default for those.
+    #[allow(clippy::needless_update)]
     let opts = tobj::LoadOptions {
         triangulate: false,
         single_index: false,

@@ -187,7 +187,8 @@ fn top_layer_path(p: &CutPattern, cx: f64, cy: f64) -> String {
     d
 }
 
-/// The label block's lines.
+/// The label block's lines (each short enough that the block is not much wider than the
+/// two discs of the paper's size).
 fn label_lines(p: &CutPattern) -> Vec<String> {
     let r = p.radius_mm;
     let mut lines = Vec::new();
@@ -199,40 +200,48 @@ fn label_lines(p: &CutPattern) -> Vec<String> {
         lines.push("Top layer (left): unstretched sheet, uncut circle of radius R.".to_string());
     } else {
         lines.push(format!(
-            "Top layer (left): unstretched sheet, {} wedge gaps cut from r̄R = {} mm to R.",
+            "Top layer (left): unstretched sheet, {} wedge gaps from r̄R = {:.3} mm to R.",
             p.n_c,
-            num((p.inner_ratio * r * 1e3).round() / 1e3)
+            p.inner_ratio * r
         ));
     }
+    lines.push("Bottom layer (right): circle of radius R, cut while the sheet is".to_string());
     lines.push(format!(
-        "Bottom layer (right): circle of radius R, cut from the sheet while prestretched \
-         (equibiaxially) by λ = {:.4}: R is the bonded radius in the stretched state \
-         (R/λ = {:.3} mm unstretched).",
-        p.lambda,
+        "prestretched (equibiaxially) by λ = {:.4}: R is the bonded radius in the",
+        p.lambda
+    ));
+    lines.push(format!(
+        "stretched state (R/λ = {:.3} mm unstretched).",
         r / p.lambda
     ));
     lines.push(format!(
-        "n_c = {}   α = {:.4}   r̄ = {:.4}   dθ = {:.5} rad = {:.3}°   gap 0 at {:.3}°",
+        "n_c = {}, α = {:.4}, r̄ = {:.4}, gap 0 centred at {:.3}°",
         p.n_c,
         p.alpha,
         p.inner_ratio,
-        p.gap_rad,
-        p.gap_rad.to_degrees(),
         p.phase_rad.to_degrees()
     ));
-    lines.push(format!("R = {r:.3} mm   λ = {:.4}", p.lambda));
+    lines.push(format!(
+        "dθ = {:.5} rad = {:.3}°, R = {r:.3} mm, λ = {:.4}",
+        p.gap_rad,
+        p.gap_rad.to_degrees(),
+        p.lambda
+    ));
     if p.n_c > 0 {
         lines.push(format!(
-            "Narrowest gap r̄R·dθ = {:.3} mm   narrowest petal r̄R·(2π/n_c − dθ) = {:.3} mm \
-             (arc widths at r̄R)",
-            p.narrowest_gap_mm(),
+            "Narrowest gap r̄R·dθ = {:.3} mm; narrowest petal",
+            p.narrowest_gap_mm()
+        ));
+        lines.push(format!(
+            "r̄R·(2π/n_c − dθ) = {:.3} mm (arc widths at r̄R).",
             p.narrowest_petal_mm()
         ));
     }
     lines.push(format!(
-        "True scale: 1 unit = 1 mm. Cut: red {HAIRLINE_MM} mm hairlines (layers top-layer, \
-         bottom-layer). This text (layer labels) is not for cutting."
+        "True scale, 1 unit = 1 mm. Cut: red {HAIRLINE_MM} mm hairlines (layers"
     ));
+    lines
+        .push("top-layer, bottom-layer). This text (layer labels) is not for cutting.".to_string());
     lines
 }
 
@@ -477,6 +486,8 @@ mod tests {
         assert_eq!(vb, vec![0.0, 0.0, w, h], "one user unit is one mm");
         // Both discs and their margins fit.
         assert!(w >= 4.0 * 20.0 + 3.0 * MARGIN_MM && h > 2.0 * 20.0);
+        // The label block does not make the sheet much wider than the two discs.
+        assert!(w < 1.25 * (4.0 * 20.0 + 3.0 * MARGIN_MM), "{w} mm wide");
         assert_eq!(attr(&svg, "stroke-width"), "0.01");
         assert!(svg.contains(r##"fill="none" stroke="#ff0000""##));
     }

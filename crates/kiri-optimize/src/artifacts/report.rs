@@ -202,33 +202,23 @@ mod tests {
         BEST_PER_NC_SIZE, DISTANCE_MAP_SIZE, HISTORY_SIZE, SHAPE_VIEWS_SIZE,
     };
 
-    /// A cap-like grid surface z = f(x, y) on [−r, r]² (mm).
-    fn grid(r: f64, n: usize, f: impl Fn(f64, f64) -> f64) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
-        let mut v = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let (x, y) = (
-                    -r + 2.0 * r * i as f64 / n as f64,
-                    -r + 2.0 * r * j as f64 / n as f64,
-                );
-                v.push([x, y, f(x, y)]);
-            }
-        }
-        let mut t = Vec::new();
-        let id = |i: usize, j: usize| j * (n + 1) + i;
-        for j in 0..n {
-            for i in 0..n {
-                t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        (v, t)
-    }
-
+    /// A hemisphere target (ρ = 10 mm) and, as the "shape", a slightly larger, flatter cap
+    /// shifted by 0.3 mm, with true closest-point distances.
     fn data() -> ReportData {
-        let (tv, tf) = grid(10.0, 20, |x, y| 5.0 - 0.02 * (x * x + y * y));
-        let (sv, sf) = grid(9.0, 16, |x, y| 5.3 - 0.025 * (x * x + y * y));
-        let distances_mm = sv.iter().map(|p| (p[0] * 0.05).abs() + 0.01).collect();
+        let target = kiri_mesh::TargetSurface::hemisphere(10.0, 12);
+        let cap = kiri_mesh::TargetSurface::spherical_cap(11.0, 75f64.to_radians(), 10).unwrap();
+        let shape_vertices: Vec<[f64; 3]> = cap
+            .vertices
+            .iter()
+            .map(|p| [p[0] + 0.3, p[1], p[2]])
+            .collect();
+        let distances_mm = shape_vertices
+            .iter()
+            .map(|&p| {
+                let (_, q, _) = kiri_mesh::closest_point(&target.vertices, &target.faces, p);
+                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+            })
+            .collect();
         let mut history = Vec::new();
         for n_c in [6, 8, 10] {
             for it in 0..6 {
@@ -240,10 +230,10 @@ mod tests {
         history[2].rms_mm = f64::NAN; // a failed evaluation must not break the plot
         ReportData {
             title: "Design for test | target".into(),
-            target_vertices: tv,
-            target_faces: tf,
-            shape_vertices: sv,
-            shape_faces: sf,
+            target_vertices: target.vertices,
+            target_faces: target.faces,
+            shape_vertices,
+            shape_faces: cap.faces,
             distances_mm,
             history,
             per_nc: vec![
