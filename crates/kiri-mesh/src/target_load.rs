@@ -32,7 +32,20 @@ fn scan(path: &str, text: &str) -> Result<Scan, TargetError> {
     for (n, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         match words.next() {
-            Some("v") => s.vertices += 1,
+            Some("v") => {
+                let xyz: Vec<Option<f64>> = words.take(3).map(|w| w.parse().ok()).collect();
+                if xyz.len() < 3 || xyz.contains(&None) {
+                    return Err(TargetError::Parse {
+                        path: path.to_string(),
+                        reason: format!(
+                            "line {}: a vertex needs three numbers x y z, got `{}`",
+                            n + 1,
+                            line.trim()
+                        ),
+                    });
+                }
+                s.vertices += 1;
+            }
             Some("p") => {
                 s.points += words.count();
                 continue;
@@ -51,7 +64,13 @@ fn scan(path: &str, text: &str) -> Result<Scan, TargetError> {
                 }
                 for c in corners {
                     let Ok(index) = c.split('/').next().unwrap_or("").parse::<i64>() else {
-                        continue; // tobj reports the syntax error.
+                        return Err(TargetError::Parse {
+                            path: path.to_string(),
+                            reason: format!(
+                                "line {}: face corner `{c}` does not start with a vertex index",
+                                n + 1
+                            ),
+                        });
                     };
                     // Positive indices may refer ahead; negative ones count back from here.
                     let ok = if index > 0 {
@@ -235,8 +254,20 @@ mod tests {
         std::fs::write(&binary, [0x76u8, 0x20, 0xff, 0xfe, 0x00]).unwrap();
         let e = TargetSurface::load_obj(&binary).unwrap_err();
         assert!(matches!(e, TargetError::Parse { .. }), "{e}");
-        let e = load("garbage", "v 1 2\nf 1 1 1\n").unwrap_err();
-        assert!(matches!(e, TargetError::Parse { .. }), "{e}");
+        // Malformed lines are named with their line number, before any index check.
+        for (tag, text, line) in [
+            ("short-vertex", "v 1 2\nf 1 2 3\n", 1),
+            ("word-vertex", "v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n", 2),
+            ("word-face", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 a\n", 4),
+        ] {
+            let e = load(tag, text).unwrap_err();
+            assert!(matches!(e, TargetError::Parse { .. }), "{tag}: {e}");
+            let msg = e.to_string();
+            assert!(
+                msg.contains("OBJ") && msg.contains(&format!("line {line}:")),
+                "{msg}"
+            );
+        }
     }
 
     #[test]
