@@ -2,7 +2,7 @@
 //! fields (top-layer coverage), the rigid pins, and the shell's rest state at any value
 //! of the load parameter (λ for a bilayer, κ0 for a uniform layer).
 //!
-//! Thickness convention (DESIGN.md §2): thicknesses in a design are natural (unstretched).
+//! Thickness convention (docs/model.md): thicknesses in a design are natural (unstretched).
 //! The reference surface is the bonded interface; the prestretched layer occupies its
 //! natural thickness over λ² (incompressible, stretched equibiaxially by λ) on its side,
 //! the unstretched layer its natural thickness on the other. Energy is per unit reference

@@ -1,4 +1,4 @@
-//! Forward-solver checks against closed forms (DESIGN.md §3).
+//! Forward-solver checks against closed forms (docs/verification.md).
 
 use kiri_shell::analysis::bilayer_curvature;
 use kiri_shell::design::{paper_vhb, Design};
@@ -99,7 +99,7 @@ fn strip_with_natural_curvature_closes_into_ring() {
 
 /// Uniform disc R = 20 mm, h = 2.1 mm, E = 300 kPa, ν = 0.45, κ0 = 0.025/mm on four
 /// unstructured meshes: fit H(h) = H∞ + C·hᵖ to the four heights and check the order p.
-/// Measured (README): p ≈ 2, the mid-edge (Morley-type) element's displacement order.
+/// The mid-edge (Morley-type) element's displacement order is about 2.
 #[test]
 fn uniform_disc_height_converges_under_refinement() {
     let mut pts = Vec::new();

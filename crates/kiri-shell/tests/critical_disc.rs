@@ -1,6 +1,6 @@
 //! Free thin disc with isotropic natural curvature κ̄ (R/h = 50): the axisymmetric cap loses
 //! stability to the k = 2 mode at κ̄R²/h ≈ 4.60 (ν = 0.5) and ≈ 5.62 (ν = 0.3)
-//! (DESIGN.md §3, shallow FvK plates). Asserted to 3%.
+//! (shallow Föppl–von Kármán plates; docs/verification.md). Asserted to 3%.
 
 use kiri_shell::design::Design;
 use kiri_shell::stability::critical::{find_critical, CriticalSettings};

@@ -1,5 +1,5 @@
 //! `kiri-design paper-comparison`: our model next to the paper's observations
-//! (Zavodnik et al., DESIGN.md §1), written as Markdown.
+//! (Zavodnik et al., *Soft kirigami composites*), written as Markdown.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;

@@ -34,7 +34,7 @@ use super::output::{write_json, write_simulation};
 #[derive(Args)]
 #[command(verbatim_doc_comment)]
 pub struct SimulateArgs {
-    /// Design file (JSON; schema in README.md, examples in targets/).
+    /// Design file (JSON; schema in docs/formats.md, examples in targets/designs/).
     #[arg(long, value_name = "FILE.json")]
     pub design: PathBuf,
     /// Output directory (created if missing).

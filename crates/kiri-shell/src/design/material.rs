@@ -50,7 +50,7 @@ pub fn mooney_rivlin_small_strain(c1_kpa: f64, c2_kpa: f64, d1_per_mpa: f64) -> 
     (2.0 * g * (1.0 + nu), nu)
 }
 
-/// The paper's VHB bilayer (DESIGN.md §1): bottom VHB 4910, 1.0 mm, Mooney–Rivlin
+/// The paper's VHB bilayer (Zavodnik et al.; docs/model.md): bottom VHB 4910, 1.0 mm, Mooney–Rivlin
 /// C1 = 4.84 kPa, C2 = 14.536 kPa, D1 = 0.96 MPa⁻¹ (E ≈ 115.5 kPa, ν ≈ 0.491); top VHB 4950,
 /// 1.1 mm, C1 = 4.00 kPa, C2 = 78.7152 kPa, D1 = 4.1082 MPa⁻¹ (E ≈ 445.8 kPa, ν ≈ 0.347).
 /// Returns `(bottom, top)`.

@@ -3,7 +3,7 @@
 //! - `"bilayer"`: a prestretched layer bonded to an unstretched, possibly cut layer;
 //! - `"uniform"`: one layer with isotropic natural curvature κ0 (the closed-form checks).
 //!
-//! Units: mm, kPa, rad, 1/mm. See README.md for the schema with examples.
+//! Units: mm, kPa, rad, 1/mm. The schema, with examples, is in docs/formats.md.
 
 pub mod material;
 pub mod pattern;
@@ -139,15 +139,11 @@ pub struct SequencingSettings {
     pub ratio: f64,
     /// Edge-length ratio tried before `ratio` [4]: it skips a level, and is used when the
     /// coarser mesh keeps at least `min_coarse_faces` faces (estimated as this mesh's faces
-    /// over the ratio squared) and still resolves the gaps. The uniform disc on a 0.62 mm
-    /// mesh (8035 faces) solved from a 517-face level directly takes the same four fine
-    /// Newton iterations as through a 1995-face middle level and, with
-    /// [`crate::solve::newton::PCG_ENTRY`] at 0.2, 11% fewer instructions for the whole
-    /// run. No wide step when it is not above `ratio`.
+    /// over the ratio squared) and still resolves the gaps: one coarse level then gives the
+    /// fine solve as good a start as two. No wide step when it is not above `ratio`.
     pub wide_ratio: f64,
     /// Least faces (estimated) of a coarser mesh reached by a `wide_ratio` step [400]: a
-    /// 254-face start for the 4066-face disc took 7 fine Newton iterations, against 5 from
-    /// the 1004-face level a `ratio` step gives.
+    /// coarser start costs the fine mesh more Newton iterations than it saves.
     pub min_coarse_faces: usize,
     /// Relax the fine mesh's director angles (positions held) before its first full Newton
     /// iteration [true].
@@ -157,9 +153,7 @@ pub struct SequencingSettings {
     pub coarse_rel_tol: f64,
     /// A cut design's coarser level is solved only if its edge length is at most this many
     /// times the narrowest gap width r̄·R·dθ [2]: coarser, the soft bare strips along the
-    /// gaps are under-resolved and the coarse equilibrium can lie on another branch (paper
-    /// disc on a 0.62 mm mesh: a third level at 2.48 mm, 3.1 gap widths, led the
-    /// neo-Hookean solves at λ = 1.15 and 1.25 to other equilibria).
+    /// gaps are under-resolved and the coarse equilibrium can lie on another branch.
     pub max_edge_per_gap: f64,
 }
 

@@ -94,7 +94,7 @@ mod tests {
 
     #[test]
     fn paper_alpha() {
-        // DESIGN.md §1: n_c = 10, r̄ = 0.4, dθ = 0.1 → α = 10·0.1·0.84/(2π) = 0.13369.
+        // The paper's pattern: n_c = 10, r̄ = 0.4, dθ = 0.1 → α = 10·0.1·0.84/(2π) = 0.13369.
         let a = removed_fraction(10, 0.1, 0.4);
         assert!((a - 0.84 / (2.0 * std::f64::consts::PI)).abs() < 1e-15);
         assert!((a - 0.134).abs() < 5e-4);

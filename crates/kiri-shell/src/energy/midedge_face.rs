@@ -18,13 +18,11 @@
 //! `MidedgeAngleSin` / `MidedgeAngleTan`) to O(φ³), so all three have the same continuum
 //! limit; it is chosen because
 //! - the sine gives an edge folded flat (`δ = π`, faces back to back) at `θ = π/2` zero
-//!   bending energy on both sides (`sin π = sin 0 = 0`): compressed bare gap strips of the
-//!   kirigami disc fell into that spurious mode on fine meshes (edges at 3.12 rad,
-//!   λ = 1.21, edge 0.62 mm; 0.80 rad with this profile);
-//! - the tangent removes that mode with a barrier at `|φ| = π/2` that Newton crosses badly
-//!   (the same λ = 1.21 coarse solve took 7.6 s against 1.8 s here);
+//!   bending energy on both sides (`sin π = sin 0 = 0`), a spurious mode that compressed
+//!   bare gap strips of the kirigami disc fall into on fine meshes;
+//! - the tangent removes that mode with a barrier at `|φ| = π/2` that Newton crosses badly;
 //! - `τ` proportional to the turning angle closes a naturally curved strip into a ring
-//!   exactly in the limit (end gap 1e-4 mm against 4e-3 (sine) and 8e-3 (tangent) mm).
+//!   exactly in the limit.
 
 use nalgebra::{SMatrix, SVector, Vector3};
 

@@ -48,8 +48,8 @@ pub type StrainDerivatives = (f64, [f64; 6], Option<[[f64; 6]; 6]>);
 /// Below this `det C` (an area ratio of 0.1 to the layer's rest state) `ln det C` is continued
 /// by its second-order Taylor polynomial: the energy stays C² and finite for every state, so
 /// interpolated or overshooting trial states are admissible, while the barrier still rises
-/// steeply. The minimizers computed here stay far above it (least bare-face area ratio 0.71
-/// at λ = 1.25, det 0.5).
+/// steeply. Physical minimizers stay far above it; `least_layer_det_c` in the summary
+/// reports how close a solution came.
 pub const DET_FLOOR: f64 = 1e-2;
 
 /// `(L, L', L'')` of the continued logarithm `L(det)` (see [`DET_FLOOR`]).

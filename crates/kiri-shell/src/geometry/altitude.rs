@@ -46,10 +46,9 @@
 //!
 //! # Cost
 //!
-//! 0.45–0.74 µs per [`altitude`] call (value, gradient, 9×9 Hessian; three runs on the
-//! shared 2-core development machine, release): ignored test `bench_altitude_hessian`. The
-//! face energy does not call it: [`FaceAltitudes`](super::FaceAltitudes) gets a face's three
-//! altitudes from one area Hessian.
+//! The ignored test `bench_altitude_hessian` times one call (value, gradient, 9×9 Hessian).
+//! The face energy does not call it: [`FaceAltitudes`](super::FaceAltitudes) gets a face's
+//! three altitudes from one area Hessian.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 

@@ -50,10 +50,8 @@
 //!
 //! # Cost
 //!
-//! Measured in release on the shared 2-core development machine (single thread, three
-//! runs): one [`dihedral`] call (value, gradient and full 12×12 Hessian) 0.42–0.58 µs, i.e.
-//! 5–7 ms for 12k edges; [`dihedral_angle`] alone 78–105 ns. Re-measure with the ignored test
-//! `bench_dihedral_hessian`:
+//! The ignored test `bench_dihedral_hessian` times one [`dihedral`] call (value, gradient
+//! and full 12×12 Hessian) and [`dihedral_angle`] alone:
 //! `cargo test --release -p kiri-shell bench_ -- --ignored --nocapture --test-threads=1`.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};

@@ -9,10 +9,9 @@
 //! Dinic's algorithm). The mesh edges then follow their vertices (the separator takes
 //! those with vertex neighbours on both sides). Of the two axes the lighter separator is
 //! kept; both halves are dissected in turn and the separator is numbered after them, down
-//! to sets of at most `leaf_nodes` nodes, which keep their x order (minimum degree on
-//! them gave no less fill). A straight cut's separator zigzags across the mesh; the band
-//! lets the cut follow the mesh's own lines. On the 8k-face disc this needs 0.25 G
-//! multiply-adds against AMD's 0.41 G (README, *Speed*).
+//! to sets of at most `leaf_nodes` nodes, which keep their x order. A straight cut's
+//! separator zigzags across the mesh; the band lets the cut follow the mesh's own lines,
+//! which gives a sparser factor than approximate minimum degree on large meshes.
 
 use super::sparse_pattern::NodePattern;
 

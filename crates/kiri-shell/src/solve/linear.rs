@@ -112,10 +112,8 @@ impl PermutedPattern {
             col_ptr[i + 1] += col_ptr[i];
         }
         // By permuted row: the column (the upper triangle's row) and the source entry. The
-        // permuted position is recomputed rather than kept from the counting pass: a kept
-        // (row, column, entry) list is a 12-byte-per-entry temporary (3.8 MB on the 8k disc;
-        // with it and a separate transpose for the upper triangle the 8k run had 20.37k page
-        // faults instead of 19.37k).
+        // permuted position is recomputed rather than kept from the counting pass, which
+        // saves a large temporary (12 bytes per entry).
         let mut upper_idx = vec![0usize; nnz];
         let mut by_row_source = vec![0u32; nnz];
         let mut fill = row_ptr.clone();
@@ -189,8 +187,7 @@ impl LdltSolver {
     ///
     /// The numeric factorizations run sequentially whatever the thread pool: faer's parallel
     /// supernodal kernels split the dense updates by thread count, which changes the
-    /// rounding (the 8k-face disc's height moved in its last digit between 1 and 2 threads),
-    /// and gained nothing at these sizes (0.51 s vs 0.52 s of factorization for that solve).
+    /// rounding (results would depend on `--threads`), and gain little at these sizes.
     pub fn new(pattern: &SparsePattern) -> Result<LdltSolver, LinearError> {
         Self::with_ordering(pattern, NodeOrdering::Auto)
     }
@@ -424,8 +421,7 @@ impl LdltSolver {
 impl LdltSolver {
     /// Applies the inverse of the held factorization rounded to single precision to `rhs`
     /// (in place): a preconditioner for conjugate gradients, whose iterations it makes
-    /// cheaper (half the factor's bytes to stream: 12 ms instead of 21–24 ms per solve on the
-    /// 8k-face disc, `bench_factorization`). The rounding perturbs the preconditioner by
+    /// cheaper (half the factor's bytes to stream). The rounding perturbs the preconditioner by
     /// ~1e-7 relative, far below how much the Hessian moves between the factorization and
     /// the iterations it preconditions; Newton directions that are used as they are still
     /// come from [`Self::solve_in_place`]. The `f32` copy is made on first use after each
@@ -475,9 +471,8 @@ impl LdltSolver {
 /// (vertices and edges; about a sixth of the DOF graph's entries, so the ordering costs a
 /// fraction of AMD on the DOFs, for the same fill), each node's DOFs kept together.
 /// Returns the permutation and its inverse (`forward[new] = old`).
-/// Node graphs above this size are ordered by nested dissection, smaller ones by AMD
-/// (nested dissection leaves more fill than AMD on the 517-face disc's 1.1k nodes, less
-/// from the 2k-face disc's 4k nodes on: 0.032 vs 0.042 G multiply-adds).
+/// Node graphs above this size are ordered by nested dissection, smaller ones by AMD: on
+/// small meshes nested dissection leaves more fill than AMD, on large ones less.
 const DISSECTION_NODES: usize = 3000;
 
 /// Sets of at most this many nodes end the dissection.

@@ -24,17 +24,12 @@ use crate::energy::shell::{Shell, ShellError, NO_DOF};
 pub const ROUNDOFF_FACTOR: f64 = 1000.0;
 
 /// Relative residual to which PCG solves an inexact Newton step (or the tenth of what the
-/// tolerance needs, when that is looser). 1e-2 rather than 1e-3: on the 8k-face uniform disc
-/// the first fine PCG step takes 5 iterations instead of 6, and on its 517-face level two
-/// PCG runs that stopped after 8 iterations at 1.6e-3 and 1.9e-3 (then fell back to a
-/// factorization) now converge, 3 factorizations instead of 5; the same Newton iterations
-/// on every benchmark row, 2.550 → 2.498 G instructions for the 8k disc.
+/// tolerance needs, when that is looser): loose enough that PCG rarely gives up and falls
+/// back to a factorization, tight enough to keep Newton's iteration count.
 pub const PCG_FORCING: f64 = 1e-2;
 /// A full Newton step must have reduced the residual by this factor for its factorization
-/// to precondition the next step. 0.2 rather than 0.1: the uniform disc's full steps short
-/// of the quadratic regime contract by 0.10–0.12 (4066 faces: 1.70e-2 → 1.75e-3; 8035
-/// faces from a 517-face start: 8.6e-3 → 9.9e-4), and PCG on their factorization then
-/// converges in 3 iterations where a new factorization was made.
+/// to precondition the next step: full steps just short of the quadratic regime contract by
+/// about a tenth, and their factorization is then already a good preconditioner.
 pub const PCG_ENTRY: f64 = 0.2;
 /// A PCG step must reduce the residual by at least this factor for the next step to reuse
 /// the same preconditioner.

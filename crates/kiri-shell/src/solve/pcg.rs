@@ -27,8 +27,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// PCG gives up (`NotConverged`) once the residual has grown past `‖b‖` after this many
 /// iterations: the preconditioner is then too far from `A` for a few iterations to meet a
-/// Newton forcing term (paper disc at λ = 1.25, 8k faces: such runs ended all eight
-/// iterations at 1.8–2400 × `‖b‖`, 0.1 s each, before the full step they fall back to).
+/// Newton forcing term, and a new factorization is cheaper than more iterations.
 pub const GIVE_UP_AFTER: usize = 2;
 
 /// Solves `A p = b` from `p = 0` by PCG. `apply_a(v, out)` sets `out = A v`;
