@@ -16,8 +16,9 @@ use kiri_shell::forward::{simulate, Simulation};
 /// Forward-solver benchmark (build with --release). Single-threaded; writes a Markdown table.
 #[derive(Args)]
 pub struct BenchArgs {
-    /// Report file to write.
-    #[arg(long, default_value = "results/forward_benchmark.md")]
+    /// Report file to write (the committed copies are regenerated with `--out
+    /// results/forward_benchmark.md`, or `--adjoint-only --out results/adjoint_benchmark.md`).
+    #[arg(long, default_value = "out/forward_benchmark.md")]
     pub out: PathBuf,
     /// Mesh edge length (mm) of the kirigami runs.
     #[arg(long, default_value_t = 0.62)]
@@ -71,29 +72,40 @@ const UNIFORM_RUNS: usize = 5;
 
 /// Runs the benchmark.
 pub fn run(a: BenchArgs) -> Result<()> {
+    if let Some(dir) = a.out.parent() {
+        super::output::prepare_out_dir(dir)?;
+    }
     let mut md = String::new();
     if a.adjoint_only {
         writeln!(md, "# Adjoint-gradient benchmark\n")?;
         writeln!(
             md,
-            "Regenerate: `cargo run --release -p kiri-cli -- bench --adjoint-only --kirigami-edge-mm {} --out {}` (one thread).",
+            "Regenerate: `kiri-design bench --adjoint-only --kirigami-edge-mm {} --out {}` (one thread).",
             a.kirigami_edge_mm,
             a.out.display()
         )?;
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
         pool.install(|| adjoint_section(&mut md, a.kirigami_edge_mm))?;
-        if let Some(dir) = a.out.parent() {
-            std::fs::create_dir_all(dir).ok();
-        }
         write_atomic(&a.out, md.as_bytes())
             .with_context(|| format!("writing {}", a.out.display()))?;
         return super::output::print_stdout(&md);
     }
     writeln!(md, "# Forward-solver benchmark\n")?;
+    let mut flags = String::new();
+    if a.kirigami_edge_mm != 0.62 {
+        write!(flags, " --kirigami-edge-mm {}", a.kirigami_edge_mm)?;
+    }
+    if a.skip_kirigami {
+        flags.push_str(" --skip-kirigami");
+    }
+    if a.no_sequencing {
+        flags.push_str(" --no-sequencing");
+    }
     writeln!(
         md,
-        "Regenerate: `cargo run --release -p kiri-cli -- bench --out results/forward_benchmark.md` \
-         (one thread, this machine; numbers vary with load — compare ratios within one run).\n"
+        "Regenerate: `kiri-design bench{flags} --out {}` \
+         (one thread, this machine; numbers vary with load — compare ratios within one run).\n",
+        a.out.display()
     )?;
     let defaults = kiri_shell::design::SequencingSettings::default();
     writeln!(
@@ -203,9 +215,6 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if !a.skip_kirigami {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
         pool.install(|| adjoint_section(&mut md, a.kirigami_edge_mm))?;
-    }
-    if let Some(dir) = a.out.parent() {
-        std::fs::create_dir_all(dir).ok();
     }
     write_atomic(&a.out, md.as_bytes()).with_context(|| format!("writing {}", a.out.display()))?;
     super::output::print_stdout(&md)

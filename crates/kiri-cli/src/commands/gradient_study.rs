@@ -17,8 +17,8 @@ use kiri_shell::solve::newton::NewtonSolver;
 /// central differences (r̄ ± 0.02) of the cut-conforming model, remeshed each time.
 #[derive(Args)]
 pub struct GradientStudyArgs {
-    /// Report file.
-    #[arg(long, default_value = "results/pattern_gradient.md")]
+    /// Report file (the committed copy is regenerated with `--out results/pattern_gradient.md`).
+    #[arg(long, default_value = "out/pattern_gradient.md")]
     pub out: PathBuf,
     /// Mesh edge lengths (mm).
     #[arg(long, value_delimiter = ',', default_value = "1.0,0.7,0.5,0.35,0.25")]
@@ -39,6 +39,9 @@ fn design(edge: f64, inner: f64, cut: bool) -> Design {
 
 /// Runs the study.
 pub fn run(a: GradientStudyArgs) -> Result<()> {
+    if let Some(dir) = a.out.parent() {
+        super::output::prepare_out_dir(dir)?;
+    }
     let mut md = String::new();
     writeln!(
         md,
@@ -46,11 +49,16 @@ pub fn run(a: GradientStudyArgs) -> Result<()> {
     )?;
     writeln!(
         md,
-        "Regenerate: `cargo run --release -p kiri-cli -- gradient-study --out {}`.\n\n\
+        "Regenerate: `kiri-design gradient-study --edges {} --out {}`.\n\n\
          Paper kirigami disc (paper-vhb, R = 20 mm, n_c = 10, dθ = 0.1, r̄ = 0.4) at λ = 1.05, \
          objective: centre height H (mm). *Adjoint*: fixed uncut mesh, smooth top-layer coverage \
          (ramp half-width ε = edge), dH/dr̄ by one adjoint solve and the chain rule. *Conforming FD*: \
          cut-conforming meshes at r̄ = 0.38 and 0.42, each solved, (H₊ − H₋)/0.04.\n",
+        a.edges
+            .iter()
+            .map(|e| e.to_string())
+            .collect::<Vec<_>>()
+            .join(","),
         a.out.display()
     )?;
     writeln!(md, "| edge (mm) | faces | H smooth (mm) | H conforming (mm) | dH/dr̄ adjoint | dH/dr̄ conforming FD | relative difference |")?;
@@ -100,9 +108,6 @@ pub fn run(a: GradientStudyArgs) -> Result<()> {
             s.value,
             (d_r - fd).abs() / fd.abs()
         )?;
-    }
-    if let Some(dir) = a.out.parent() {
-        std::fs::create_dir_all(dir).ok();
     }
     kiri_mesh::write_atomic(&a.out, md.as_bytes())
         .with_context(|| format!("writing {}", a.out.display()))?;

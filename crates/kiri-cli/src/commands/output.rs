@@ -31,6 +31,34 @@ pub fn write_simulation<T: serde::Serialize>(
     write_json(&dir.join("summary.json"), summary)
 }
 
+/// Creates `dir` if needed and checks that a file can be written in it: run before any
+/// work, so that a bad output path is reported at once, not after a long solve.
+pub fn prepare_out_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("creating output directory {}", dir.display()))?;
+    let probe = dir.join(".kiri-design-write-check.tmp");
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("output directory {} is not writable", dir.display()))?;
+    std::fs::remove_file(&probe).ok();
+    Ok(())
+}
+
+/// Removes the shape files a previous run left in `dir`, so that a failed run's
+/// `summary.json` never sits beside another run's shapes.
+pub fn remove_stale_shapes(dir: &Path) -> Result<()> {
+    for name in ["shape.obj", "shape.vtk"] {
+        let path = dir.join(name);
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(e).with_context(|| format!("removing stale {}", path.display()))
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Serializes `value` as pretty JSON to `path` atomically.
 pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     let mut text = serde_json::to_string_pretty(value)?;

@@ -15,8 +15,8 @@ use kiri_shell::stability::critical::{find_critical, CriticalSettings};
 /// r̄ = 0.4, dθ = 0.1): branches, H/R and ΔE = E_k0 − E_k2 vs λ.
 #[derive(Args)]
 pub struct PaperArgs {
-    /// Report file.
-    #[arg(long, default_value = "results/paper_comparison.md")]
+    /// Report file (the committed copy is regenerated with `--out results/paper_comparison.md`).
+    #[arg(long, default_value = "out/paper_comparison.md")]
     pub out: PathBuf,
     /// Mesh edge length (mm).
     #[arg(long, default_value_t = 1.5)]
@@ -37,6 +37,9 @@ fn design(edge: f64, cut: bool) -> Design {
 
 /// Runs the command.
 pub fn run(a: PaperArgs) -> Result<()> {
+    if let Some(dir) = a.out.parent() {
+        super::output::prepare_out_dir(dir)?;
+    }
     let start = std::time::Instant::now();
     let mut md = String::new();
     writeln!(
@@ -45,12 +48,11 @@ pub fn run(a: PaperArgs) -> Result<()> {
     )?;
     writeln!(
         md,
-        "Regenerate: `cargo run --release -p kiri-cli -- paper-comparison --out {} --edge-mm {}`.\n\
+        "Regenerate: `kiri-design paper-comparison --edge-mm {edge} --out {out}`.\n\
          Model: discrete mid-edge shell, St Venant–Kirchhoff layers, exact prestrain law, \
-         paper-vhb preset, R = 20 mm, mesh edge {} mm. Energies in kPa·mm³.\n",
-        a.out.display(),
-        a.edge_mm,
-        a.edge_mm
+         paper-vhb preset, R = 20 mm, mesh edge {edge} mm. Energies in kPa·mm³.\n",
+        out = a.out.display(),
+        edge = a.edge_mm,
     )?;
     // Uncut disc.
     let uncut = design(a.edge_mm, false);
@@ -218,9 +220,6 @@ pub fn run(a: PaperArgs) -> Result<()> {
         "\nTotal wall time: {:.0} s.",
         start.elapsed().as_secs_f64()
     )?;
-    if let Some(dir) = a.out.parent() {
-        std::fs::create_dir_all(dir).ok();
-    }
     kiri_mesh::write_atomic(&a.out, md.as_bytes())
         .with_context(|| format!("writing {}", a.out.display()))?;
     super::output::print_stdout(&md)
