@@ -8,7 +8,7 @@ use clap::Args;
 use kiri_shell::design::Design;
 use kiri_shell::stability::branches::{trace_branches, BranchSettings};
 
-use super::output::write_json;
+use super::output::{prepare_out_dir, write_json};
 use super::plot::branch_diagram;
 
 /// Find the equilibrium branches of a design between two load values, follow them, and
@@ -72,8 +72,11 @@ pub fn run(a: BranchesArgs) -> Result<()> {
         modes: a.modes.clone(),
         ..Default::default()
     };
+    settings
+        .validate(design.param_rest())
+        .context("invalid --from/--to/--intervals/--at/--modes")?;
+    prepare_out_dir(&a.out)?;
     let report = trace_branches(&design, &settings)?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut csv = format!(
         "branch,{},energy_kpa_mm3,height_mm,mode_k,stable,min_eigenvalue\n",
         report.param

@@ -60,6 +60,15 @@ pub fn run(a: CriticalArgs) -> Result<()> {
             bail!("--step must be > 0 (got {s})");
         }
     }
+    if let Some(m) = a.max {
+        let rest = design.param_rest();
+        if !(m.is_finite() && m > rest) {
+            bail!(
+                "--max must be finite and above the stress-free {} = {rest} (got {m})",
+                design.param_name()
+            );
+        }
+    }
     let settings = CriticalSettings {
         step: a.step,
         max_param: a.max.unwrap_or(f64::INFINITY),

@@ -7,7 +7,7 @@ use clap::Args;
 use kiri_shell::design::Design;
 use kiri_shell::forward::simulate;
 
-use super::output::{write_json, write_simulation};
+use super::output::{prepare_out_dir, remove_stale_shapes, write_json, write_simulation};
 
 /// Solve the equilibrium shape of a design, starting flat at the stress-free load and
 /// continuing in λ (bilayer) or κ0 (uniform layer) to the design's value.
@@ -106,6 +106,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         ),
         None => None,
     };
+    prepare_out_dir(&a.out)?;
     let threads = a.threads.max(1);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -189,7 +190,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             Ok(())
         }
         Err(e) => {
-            std::fs::create_dir_all(&a.out).ok();
+            remove_stale_shapes(&a.out)?;
             let failure = serde_json::json!({
                 "converged": false,
                 "error": e.to_string(),

@@ -51,8 +51,10 @@ pub enum Stretched {
     Top,
 }
 
-/// The two layers: a named preset or explicit values.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// The two layers: a named preset or explicit values. Deserialized by hand (not as an
+/// untagged enum) so that an unknown or misspelt key in explicit layers is an error naming
+/// that key.
+#[derive(Clone, Debug, Serialize)]
 #[serde(untagged)]
 pub enum Layers {
     /// A preset name (`"paper-vhb"`).
@@ -64,9 +66,48 @@ pub enum Layers {
         /// Top layer (z > 0).
         top: LayerSpec,
         /// Which layer is prestretched [bottom].
-        #[serde(default)]
         prestretched: Stretched,
     },
+}
+
+/// Explicit layers as written in a design file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExplicitLayers {
+    bottom: LayerSpec,
+    top: LayerSpec,
+    #[serde(default)]
+    prestretched: Stretched,
+}
+
+impl<'de> Deserialize<'de> for Layers {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Layers, D::Error> {
+        struct LayersVisitor;
+        impl<'de> serde::de::Visitor<'de> for LayersVisitor {
+            type Value = Layers;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a layers preset name (\"paper-vhb\") or an object with \"bottom\", \"top\" \
+                     and optionally \"prestretched\"",
+                )
+            }
+            fn visit_str<E: serde::de::Error>(self, name: &str) -> Result<Layers, E> {
+                Ok(Layers::Preset(name.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Layers, A::Error> {
+                let e = ExplicitLayers::deserialize(serde::de::value::MapAccessDeserializer::new(
+                    map,
+                ))
+                .map_err(|e| serde::de::Error::custom(format!("layers: {e}")))?;
+                Ok(Layers::Explicit {
+                    bottom: e.bottom,
+                    top: e.top,
+                    prestretched: e.prestretched,
+                })
+            }
+        }
+        deserializer.deserialize_any(LayersVisitor)
+    }
 }
 
 impl Layers {
@@ -121,6 +162,62 @@ pub struct SolverSpec {
     pub continuation: ContinuationSettings,
     /// Mesh sequencing (coarse-mesh initial guess).
     pub sequencing: SequencingSettings,
+}
+
+impl SolverSpec {
+    /// Checks every setting is finite and in its range; the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let open_unit = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 && v < 1.0 {
+                Ok(())
+            } else {
+                Err(format!("solver.{name} must lie in (0, 1) (got {v})"))
+            }
+        };
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("solver.{name} must be > 0 (got {v})"))
+            }
+        };
+        let at_least_one = |name: &str, v: usize| {
+            if v >= 1 {
+                Ok(())
+            } else {
+                Err(format!("solver.{name} must be ≥ 1 (got {v})"))
+            }
+        };
+        let n = &self.newton;
+        open_unit("newton.rel_tol", n.rel_tol)?;
+        open_unit("newton.armijo", n.armijo)?;
+        at_least_one("newton.max_iterations", n.max_iterations)?;
+        let c = &self.continuation;
+        if let Some(s) = c.max_step {
+            positive("continuation.max_step", s)?;
+        }
+        positive("continuation.min_step", c.min_step)?;
+        if !(c.growth.is_finite() && c.growth >= 1.0) {
+            return Err(format!(
+                "solver.continuation.growth must be ≥ 1 (got {})",
+                c.growth
+            ));
+        }
+        at_least_one("continuation.step_iterations", c.step_iterations)?;
+        at_least_one("continuation.jump_after_failures", c.jump_after_failures)?;
+        at_least_one("continuation.jump_iterations", c.jump_iterations)?;
+        let q = &self.sequencing;
+        if !(q.ratio.is_finite() && q.ratio > 1.0) {
+            return Err(format!(
+                "solver.sequencing.ratio must be > 1 (got {})",
+                q.ratio
+            ));
+        }
+        positive("sequencing.wide_ratio", q.wide_ratio)?;
+        open_unit("sequencing.coarse_rel_tol", q.coarse_rel_tol)?;
+        positive("sequencing.max_edge_per_gap", q.max_edge_per_gap)?;
+        Ok(())
+    }
 }
 
 /// Mesh sequencing: solve on a mesh `wide_ratio` or `ratio` times coarser first
@@ -288,6 +385,7 @@ impl Design {
         if !(edge.is_finite() && edge > 0.0) {
             return Err(inv(format!("mesh.edge_mm must be > 0 (got {edge})")));
         }
+        self.solver().validate().map_err(inv)?;
         match self {
             Design::Bilayer(b) => {
                 if !(b.radius_mm.is_finite() && b.radius_mm > 0.0) {
@@ -462,6 +560,77 @@ mod tests {
         )
         .unwrap();
         assert!(u.narrowest_gap_mm().is_none());
+    }
+
+    /// Explicit layers: parsed with `prestretched` defaulting to the bottom layer; an unknown
+    /// or misspelt key beside `bottom`/`top` or inside a layer is an error naming it.
+    #[test]
+    fn explicit_layers_reject_unknown_keys_by_name() {
+        let parse = |layers: &str| -> Result<Design, String> {
+            serde_json::from_str(&format!(
+                r#"{{"kind":"bilayer","radius_mm":20,"lambda":1.1,"layers":{layers}}}"#
+            ))
+            .map_err(|e| e.to_string())
+        };
+        let layer = r#"{"thickness_mm":1.0,"youngs_kpa":100,"poisson":0.45}"#;
+        let d = parse(&format!(r#"{{"bottom":{layer},"top":{layer}}}"#)).unwrap();
+        let Design::Bilayer(b) = &d else { panic!() };
+        let (_, _, s) = b.layers.resolve().unwrap();
+        assert_eq!(s, Stretched::Bottom);
+        let d = parse(&format!(
+            r#"{{"bottom":{layer},"top":{layer},"prestretched":"top"}}"#
+        ))
+        .unwrap();
+        let Design::Bilayer(b) = &d else { panic!() };
+        assert_eq!(b.layers.resolve().unwrap().2, Stretched::Top);
+        let e = parse(&format!(
+            r#"{{"bottom":{layer},"top":{layer},"prestreched":"top"}}"#
+        ))
+        .unwrap_err();
+        assert!(e.contains("layers") && e.contains("prestreched"), "{e}");
+        let e = parse(&format!(
+            r#"{{"bottom":{{"thickness_mm":1.0,"youngs_kpa":100,"poison":0.45}},"top":{layer}}}"#
+        ))
+        .unwrap_err();
+        assert!(e.contains("poison"), "{e}");
+        let e = parse(&format!(r#"{{"top":{layer}}}"#)).unwrap_err();
+        assert!(e.contains("bottom"), "{e}");
+        let e = parse("3").unwrap_err();
+        assert!(e.contains("preset"), "{e}");
+        // The preset still parses, and round-trips through serialization.
+        let d = parse(r#""paper-vhb""#).unwrap();
+        let again: Design = serde_json::from_str(&serde_json::to_string(&d).unwrap()).unwrap();
+        let Design::Bilayer(b) = &again else { panic!() };
+        assert!(matches!(&b.layers, Layers::Preset(n) if n == "paper-vhb"));
+    }
+
+    /// Solver settings out of range are rejected with the field's name.
+    #[test]
+    fn solver_settings_are_validated() {
+        let with = |solver: &str| -> Result<(), String> {
+            let d: Design = serde_json::from_str(&format!(
+                r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1,
+                    "solver":{solver}}}"#
+            ))
+            .map_err(|e| e.to_string())?;
+            d.validate().map_err(|e| e.to_string())
+        };
+        with(r#"{"newton":{"rel_tol":1e-6},"continuation":{"max_step":0.05}}"#).unwrap();
+        for (solver, field) in [
+            (r#"{"newton":{"rel_tol":-1}}"#, "newton.rel_tol"),
+            (r#"{"newton":{"rel_tol":1.5}}"#, "newton.rel_tol"),
+            (r#"{"newton":{"armijo":0}}"#, "newton.armijo"),
+            (r#"{"newton":{"max_iterations":0}}"#, "newton.max_iterations"),
+            (r#"{"continuation":{"max_step":0}}"#, "continuation.max_step"),
+            (r#"{"continuation":{"min_step":-1e-4}}"#, "continuation.min_step"),
+            (r#"{"continuation":{"growth":0.5}}"#, "continuation.growth"),
+            (r#"{"sequencing":{"ratio":1}}"#, "sequencing.ratio"),
+            (r#"{"sequencing":{"coarse_rel_tol":0}}"#, "sequencing.coarse_rel_tol"),
+            (r#"{"newton":{"rel_tl":1e-6}}"#, "rel_tl"),
+        ] {
+            let e = with(solver).unwrap_err();
+            assert!(e.contains(field), "{solver}: {e}");
+        }
     }
 
     #[test]

@@ -37,7 +37,7 @@ pub const PCG_CONTRACTION: f64 = 0.25;
 
 /// Settings of the Newton solver (defaults in brackets).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct NewtonSettings {
     /// Relative tolerance on the free-DOF gradient norm [1e-8].
     pub rel_tol: f64,

@@ -262,30 +262,90 @@ fn perturb(scene: &Scene, x: &[f64], k: usize, amplitude: f64) -> Vec<f64> {
     y
 }
 
+/// Highest rim wavenumber a multi-start perturbation may have: the rim's Fourier analysis
+/// measures modes up to this k.
+pub const MAX_MODE: usize = 8;
+
+impl BranchSettings {
+    /// The load grid: `intervals + 1` equally spaced values from `from` to `to`.
+    pub fn grid(&self) -> Vec<f64> {
+        let n = self.intervals;
+        (0..=n)
+            .map(|i| self.from + (self.to - self.from) * i as f64 / n as f64)
+            .collect()
+    }
+
+    /// Checks the settings before any work, for a design whose stress-free load is `rest`:
+    /// finite `from < to` with `from ≥ rest`, at least one interval, multi-start values on
+    /// the grid, rim wavenumbers in 2..=[`MAX_MODE`], a perturbation amplitude in (0, 1).
+    pub fn validate(&self, rest: f64) -> Result<(), BranchError> {
+        let bad = |m: String| Err(BranchError::Settings(m));
+        if !(self.from.is_finite() && self.to.is_finite() && self.to > self.from) {
+            return bad(format!(
+                "need finite from < to (got from {}, to {})",
+                self.from, self.to
+            ));
+        }
+        if self.from < rest {
+            return bad(format!(
+                "from must be ≥ the stress-free value {rest} (got {})",
+                self.from
+            ));
+        }
+        if self.intervals == 0 {
+            return bad("need at least one interval".into());
+        }
+        let grid = self.grid();
+        for &v in &self.starts_at {
+            if grid_index(&grid, v).is_none() {
+                return bad(format!(
+                    "start value {v} is not a grid point (the grid is {})",
+                    grid.iter()
+                        .map(|g| format!("{g}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+        }
+        if self.modes.is_empty() {
+            return bad("need at least one rim wavenumber".into());
+        }
+        for &k in &self.modes {
+            if !(2..=MAX_MODE).contains(&k) {
+                return bad(format!(
+                    "rim wavenumber {k} out of range 2..={MAX_MODE} (k = 0 is the symmetric \
+                     state, k = 1 a rigid tilt)"
+                ));
+            }
+        }
+        if !(self.amplitude.is_finite() && self.amplitude > 0.0 && self.amplitude < 1.0) {
+            return bad(format!(
+                "perturbation amplitude must lie in (0, 1) of R (got {})",
+                self.amplitude
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Index of the grid point equal to `value` (to 1e-9 relative).
+fn grid_index(grid: &[f64], value: f64) -> Option<usize> {
+    grid.iter()
+        .position(|&g| (g - value).abs() <= 1e-9 * value.abs().max(1.0))
+}
+
 /// Runs a branch study of `design` in its load parameter.
 pub fn trace_branches(
     design: &Design,
     settings: &BranchSettings,
 ) -> Result<BranchReport, BranchError> {
     let start = std::time::Instant::now();
-    if !(settings.to > settings.from) || settings.intervals == 0 {
-        return Err(BranchError::Settings(
-            "need from < to and at least one interval".into(),
-        ));
-    }
     let rest = design.param_rest();
-    if settings.from < rest {
-        return Err(BranchError::Settings(format!(
-            "from must be ≥ the stress-free value {rest}"
-        )));
-    }
+    settings.validate(rest)?;
     let scene = Scene::new(design)?;
     let mut st = Study::new(design, &scene)?;
     let flat = st.flat.clone();
-    let n = settings.intervals;
-    let grid: Vec<f64> = (0..=n)
-        .map(|i| settings.from + (settings.to - settings.from) * i as f64 / n as f64)
-        .collect();
+    let grid = settings.grid();
     let mut points = Vec::new();
     let mut origins = Vec::new();
     // 1. Primary branch: minimizer continuation across the grid.
@@ -454,10 +514,7 @@ pub fn trace_branches(
         settings.starts_at.clone()
     };
     for &lam0 in &starts {
-        let Some(i0) = grid
-            .iter()
-            .position(|&g| (g - lam0).abs() <= 1e-9 * lam0.abs().max(1.0))
-        else {
+        let Some(i0) = grid_index(&grid, lam0) else {
             return Err(BranchError::Settings(format!(
                 "start value {lam0} is not a grid point"
             )));
