@@ -92,7 +92,7 @@ fn paper_kirigami_disc_converges_by_continuation() {
 /// of the contact-free model by the inertia (at 1.25 it may pass through itself, which must
 /// then be reported), and no bare gap face is squashed below half its rest area (the bottom
 /// layer's rest area is 1/λ² of the reference). St Venant–Kirchhoff layers on this mesh
-/// stall near λ ≈ 1.23 as gap faces collapse (README, limitations).
+/// stall near λ ≈ 1.23 as gap faces collapse (README, current limitations).
 #[test]
 fn neo_hookean_disc_converges_on_a_gap_resolving_mesh() {
     for lambda in [1.05, 1.15, 1.25] {

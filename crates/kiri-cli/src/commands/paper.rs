@@ -210,7 +210,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
          both branches were computed. Past λ ≈ 1.2 the minimizer reaches nearly flat k = 3 saddles \
          (H/R < 0.01), not the paper's near-hemispherical cap. The bare gap strips are strongly \
          compressed there: on meshes that resolve the gaps St Venant–Kirchhoff elements collapse and \
-         neo-Hookean layers are needed (README, known limitations); the model has no self-contact.\n\
+         neo-Hookean layers are needed (README, current limitations); the model has no self-contact.\n\
          - **Mesh.** Edge {} mm (coarse, to keep the study near a minute); which local minimum is reached \
          depends on the path, as the paper notes for its FE.\n",
         a.edge_mm
