@@ -37,7 +37,10 @@ fn readme_examples(readme: &str) -> (Vec<(Vec<String>, Check)>, Vec<String>) {
         if !t.starts_with("```") {
             continue;
         }
-        let block: Vec<&str> = lines.by_ref().take_while(|l| !l.trim().starts_with("```")).collect();
+        let block: Vec<&str> = lines
+            .by_ref()
+            .take_while(|l| !l.trim().starts_with("```"))
+            .collect();
         let m = marker.take().unwrap_or_default();
         if m == "output" {
             output = block.iter().map(|l| l.to_string()).collect();
@@ -110,7 +113,9 @@ fn readme_examples_run_and_match_their_quoted_output() {
             Check::Flags => check_flags(args),
             Check::Run => {
                 let scratch = scratch_dir("readme_quickstart");
-                let readme_out = out_arg(args).expect("the quickstart names --out").to_string();
+                let readme_out = out_arg(args)
+                    .expect("the quickstart names --out")
+                    .to_string();
                 let out: PathBuf = scratch.join(&readme_out);
                 let mut run = args.clone();
                 let i = run.iter().position(|a| a == "--out").unwrap();
@@ -121,13 +126,20 @@ fn readme_examples_run_and_match_their_quoted_output() {
                     .output()
                     .expect("running the quickstart");
                 let stderr = String::from_utf8_lossy(&o.stderr);
-                assert!(o.status.success(), "kiri-design {}: {stderr}", args.join(" "));
+                assert!(
+                    o.status.success(),
+                    "kiri-design {}: {stderr}",
+                    args.join(" ")
+                );
                 let got: Vec<String> = stderr
                     .lines()
                     .map(|l| shape(&l.replace(out.to_str().unwrap(), &readme_out)))
                     .collect();
                 let want: Vec<String> = quoted.iter().map(|l| shape(l)).collect();
-                assert_eq!(got, want, "the quickstart's output no longer has the README's shape");
+                assert_eq!(
+                    got, want,
+                    "the quickstart's output no longer has the README's shape"
+                );
                 for f in ["shape.obj", "shape.vtk", "summary.json"] {
                     assert!(out.join(f).is_file(), "quickstart wrote no {f}");
                 }
@@ -148,7 +160,11 @@ fn check_flags(args: &[String]) {
         .arg("--help")
         .output()
         .expect("running kiri-design --help");
-    assert!(o.status.success(), "kiri-design {} --help failed", sub.join(" "));
+    assert!(
+        o.status.success(),
+        "kiri-design {} --help failed",
+        sub.join(" ")
+    );
     let help = String::from_utf8_lossy(&o.stdout);
     for (i, a) in args.iter().enumerate() {
         if a.starts_with("--") {
@@ -156,11 +172,12 @@ fn check_flags(args: &[String]) {
                 !help[at + a.len()..]
                     .starts_with(|c: char| c.is_ascii_alphanumeric() || c == '-' || c == '_')
             });
-            assert!(listed, "kiri-design {}: `{a}` is not in its --help", args.join(" "));
-        } else if i > 0
-            && args[i - 1] != "--out"
-            && (a.ends_with(".json") || a.ends_with(".obj"))
-        {
+            assert!(
+                listed,
+                "kiri-design {}: `{a}` is not in its --help",
+                args.join(" ")
+            );
+        } else if i > 0 && args[i - 1] != "--out" && (a.ends_with(".json") || a.ends_with(".obj")) {
             assert!(
                 root().join(a).is_file(),
                 "kiri-design {}: input {a} does not exist",

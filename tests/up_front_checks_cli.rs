@@ -22,9 +22,15 @@ fn fails_up_front(args: &[&str], needle: &str) {
     let (o, took) = run(args);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "{args:?} should fail");
-    assert!(err.contains(needle), "{args:?}: stderr lacks '{needle}': {err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr lacks '{needle}': {err}"
+    );
     assert!(!err.contains("panicked"), "{args:?}: panic: {err}");
-    assert!(took < Duration::from_secs(10), "{args:?}: failed only after {took:?}");
+    assert!(
+        took < Duration::from_secs(10),
+        "{args:?}: failed only after {took:?}"
+    );
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
@@ -74,23 +80,31 @@ fn bad_settings_are_rejected_before_any_solve() {
         &["simulate", "--design", &growth, "--out", out],
         "solver.continuation.growth",
     );
-    // branches: rim wavenumbers, multi-start values off the grid.
+    // branches: rim wavenumbers, multi-start values off the grid (of 1.0, 1.05, …, 1.2), no
+    // interval.
     let branches = |extra: &[&str], needle: &str| {
         let mut args = vec![
-            "branches", "--design", &fine, "--from", "1.0", "--to", "1.2", "--intervals", "4",
-            "--out", out,
+            "branches", "--design", &fine, "--from", "1.0", "--to", "1.2", "--out", out,
         ];
         args.extend_from_slice(extra);
         fails_up_front(&args, needle);
     };
-    branches(&["--modes", "0,1"], "rim wavenumber 0");
-    branches(&["--modes", "2,9"], "rim wavenumber 9");
-    branches(&["--at", "1.17"], "1.17 is not a grid point");
+    branches(&["--intervals", "4", "--modes", "0,1"], "rim wavenumber 0");
+    branches(&["--intervals", "4", "--modes", "2,9"], "rim wavenumber 9");
+    branches(
+        &["--intervals", "4", "--at", "1.17"],
+        "1.17 is not a grid point",
+    );
     branches(&["--intervals", "0"], "at least one interval");
-    assert!(!Path::new(out).exists(), "a rejected run created its output folder");
+    assert!(
+        !Path::new(out).exists(),
+        "a rejected run created its output folder"
+    );
     // critical: a bound below the stress-free load.
     fails_up_front(
-        &["critical", "--design", &fine, "--param", "lambda", "--max", "0.9"],
+        &[
+            "critical", "--design", &fine, "--param", "lambda", "--max", "0.9",
+        ],
         "--max",
     );
 }
@@ -143,6 +157,12 @@ fn a_failed_run_leaves_no_stale_shapes() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["converged"], false);
     assert_eq!(summary["param"], 1.1);
-    assert!(!out.join("shape.obj").exists(), "stale shape.obj beside a failed summary");
-    assert!(!out.join("shape.vtk").exists(), "stale shape.vtk beside a failed summary");
+    assert!(
+        !out.join("shape.obj").exists(),
+        "stale shape.obj beside a failed summary"
+    );
+    assert!(
+        !out.join("shape.vtk").exists(),
+        "stale shape.vtk beside a failed summary"
+    );
 }

@@ -51,9 +51,7 @@ pub fn remove_stale_shapes(dir: &Path) -> Result<()> {
         match std::fs::remove_file(&path) {
             Ok(()) => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => {
-                return Err(e).with_context(|| format!("removing stale {}", path.display()))
-            }
+            Err(e) => return Err(e).with_context(|| format!("removing stale {}", path.display())),
         }
     }
     Ok(())

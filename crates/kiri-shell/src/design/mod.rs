@@ -95,10 +95,9 @@ impl<'de> Deserialize<'de> for Layers {
                 Ok(Layers::Preset(name.to_string()))
             }
             fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Layers, A::Error> {
-                let e = ExplicitLayers::deserialize(serde::de::value::MapAccessDeserializer::new(
-                    map,
-                ))
-                .map_err(|e| serde::de::Error::custom(format!("layers: {e}")))?;
+                let e =
+                    ExplicitLayers::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                        .map_err(|e| serde::de::Error::custom(format!("layers: {e}")))?;
                 Ok(Layers::Explicit {
                     bottom: e.bottom,
                     top: e.top,
@@ -620,12 +619,24 @@ mod tests {
             (r#"{"newton":{"rel_tol":-1}}"#, "newton.rel_tol"),
             (r#"{"newton":{"rel_tol":1.5}}"#, "newton.rel_tol"),
             (r#"{"newton":{"armijo":0}}"#, "newton.armijo"),
-            (r#"{"newton":{"max_iterations":0}}"#, "newton.max_iterations"),
-            (r#"{"continuation":{"max_step":0}}"#, "continuation.max_step"),
-            (r#"{"continuation":{"min_step":-1e-4}}"#, "continuation.min_step"),
+            (
+                r#"{"newton":{"max_iterations":0}}"#,
+                "newton.max_iterations",
+            ),
+            (
+                r#"{"continuation":{"max_step":0}}"#,
+                "continuation.max_step",
+            ),
+            (
+                r#"{"continuation":{"min_step":-1e-4}}"#,
+                "continuation.min_step",
+            ),
             (r#"{"continuation":{"growth":0.5}}"#, "continuation.growth"),
             (r#"{"sequencing":{"ratio":1}}"#, "sequencing.ratio"),
-            (r#"{"sequencing":{"coarse_rel_tol":0}}"#, "sequencing.coarse_rel_tol"),
+            (
+                r#"{"sequencing":{"coarse_rel_tol":0}}"#,
+                "sequencing.coarse_rel_tol",
+            ),
             (r#"{"newton":{"rel_tl":1e-6}}"#, "rel_tl"),
         ] {
             let e = with(solver).unwrap_err();
