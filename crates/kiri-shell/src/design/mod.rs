@@ -3,7 +3,7 @@
 //! - `"bilayer"`: a prestretched layer bonded to an unstretched, possibly cut layer;
 //! - `"uniform"`: one layer with isotropic natural curvature κ0 (the closed-form checks).
 //!
-//! Units: mm, kPa, rad, 1/mm. See README.md for the schema with examples.
+//! Units: mm, kPa, rad, 1/mm. The schema, with examples, is in docs/formats.md.
 
 pub mod material;
 pub mod pattern;
@@ -51,8 +51,10 @@ pub enum Stretched {
     Top,
 }
 
-/// The two layers: a named preset or explicit values.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// The two layers: a named preset or explicit values. Deserialized by hand (not as an
+/// untagged enum) so that an unknown or misspelt key in explicit layers is an error naming
+/// that key.
+#[derive(Clone, Debug, Serialize)]
 #[serde(untagged)]
 pub enum Layers {
     /// A preset name (`"paper-vhb"`).
@@ -64,9 +66,47 @@ pub enum Layers {
         /// Top layer (z > 0).
         top: LayerSpec,
         /// Which layer is prestretched [bottom].
-        #[serde(default)]
         prestretched: Stretched,
     },
+}
+
+/// Explicit layers as written in a design file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExplicitLayers {
+    bottom: LayerSpec,
+    top: LayerSpec,
+    #[serde(default)]
+    prestretched: Stretched,
+}
+
+impl<'de> Deserialize<'de> for Layers {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Layers, D::Error> {
+        struct LayersVisitor;
+        impl<'de> serde::de::Visitor<'de> for LayersVisitor {
+            type Value = Layers;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a layers preset name (\"paper-vhb\") or an object with \"bottom\", \"top\" \
+                     and optionally \"prestretched\"",
+                )
+            }
+            fn visit_str<E: serde::de::Error>(self, name: &str) -> Result<Layers, E> {
+                Ok(Layers::Preset(name.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Layers, A::Error> {
+                let e =
+                    ExplicitLayers::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                        .map_err(|e| serde::de::Error::custom(format!("layers: {e}")))?;
+                Ok(Layers::Explicit {
+                    bottom: e.bottom,
+                    top: e.top,
+                    prestretched: e.prestretched,
+                })
+            }
+        }
+        deserializer.deserialize_any(LayersVisitor)
+    }
 }
 
 impl Layers {
@@ -123,6 +163,62 @@ pub struct SolverSpec {
     pub sequencing: SequencingSettings,
 }
 
+impl SolverSpec {
+    /// Checks every setting is finite and in its range; the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let open_unit = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 && v < 1.0 {
+                Ok(())
+            } else {
+                Err(format!("solver.{name} must lie in (0, 1) (got {v})"))
+            }
+        };
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("solver.{name} must be > 0 (got {v})"))
+            }
+        };
+        let at_least_one = |name: &str, v: usize| {
+            if v >= 1 {
+                Ok(())
+            } else {
+                Err(format!("solver.{name} must be ≥ 1 (got {v})"))
+            }
+        };
+        let n = &self.newton;
+        open_unit("newton.rel_tol", n.rel_tol)?;
+        open_unit("newton.armijo", n.armijo)?;
+        at_least_one("newton.max_iterations", n.max_iterations)?;
+        let c = &self.continuation;
+        if let Some(s) = c.max_step {
+            positive("continuation.max_step", s)?;
+        }
+        positive("continuation.min_step", c.min_step)?;
+        if !(c.growth.is_finite() && c.growth >= 1.0) {
+            return Err(format!(
+                "solver.continuation.growth must be ≥ 1 (got {})",
+                c.growth
+            ));
+        }
+        at_least_one("continuation.step_iterations", c.step_iterations)?;
+        at_least_one("continuation.jump_after_failures", c.jump_after_failures)?;
+        at_least_one("continuation.jump_iterations", c.jump_iterations)?;
+        let q = &self.sequencing;
+        if !(q.ratio.is_finite() && q.ratio > 1.0) {
+            return Err(format!(
+                "solver.sequencing.ratio must be > 1 (got {})",
+                q.ratio
+            ));
+        }
+        positive("sequencing.wide_ratio", q.wide_ratio)?;
+        open_unit("sequencing.coarse_rel_tol", q.coarse_rel_tol)?;
+        positive("sequencing.max_edge_per_gap", q.max_edge_per_gap)?;
+        Ok(())
+    }
+}
+
 /// Mesh sequencing: solve on a mesh `wide_ratio` or `ratio` times coarser first
 /// (recursively) and start the fine Newton solve from its interpolated equilibrium; if the
 /// coarse solve or the fine solve from it fails, the next level in that order, then
@@ -139,15 +235,11 @@ pub struct SequencingSettings {
     pub ratio: f64,
     /// Edge-length ratio tried before `ratio` [4]: it skips a level, and is used when the
     /// coarser mesh keeps at least `min_coarse_faces` faces (estimated as this mesh's faces
-    /// over the ratio squared) and still resolves the gaps. The uniform disc on a 0.62 mm
-    /// mesh (8035 faces) solved from a 517-face level directly takes the same four fine
-    /// Newton iterations as through a 1995-face middle level and, with
-    /// [`crate::solve::newton::PCG_ENTRY`] at 0.2, 11% fewer instructions for the whole
-    /// run. No wide step when it is not above `ratio`.
+    /// over the ratio squared) and still resolves the gaps: one coarse level then gives the
+    /// fine solve as good a start as two. No wide step when it is not above `ratio`.
     pub wide_ratio: f64,
     /// Least faces (estimated) of a coarser mesh reached by a `wide_ratio` step [400]: a
-    /// 254-face start for the 4066-face disc took 7 fine Newton iterations, against 5 from
-    /// the 1004-face level a `ratio` step gives.
+    /// coarser start costs the fine mesh more Newton iterations than it saves.
     pub min_coarse_faces: usize,
     /// Relax the fine mesh's director angles (positions held) before its first full Newton
     /// iteration [true].
@@ -157,9 +249,7 @@ pub struct SequencingSettings {
     pub coarse_rel_tol: f64,
     /// A cut design's coarser level is solved only if its edge length is at most this many
     /// times the narrowest gap width r̄·R·dθ [2]: coarser, the soft bare strips along the
-    /// gaps are under-resolved and the coarse equilibrium can lie on another branch (paper
-    /// disc on a 0.62 mm mesh: a third level at 2.48 mm, 3.1 gap widths, led the
-    /// neo-Hookean solves at λ = 1.15 and 1.25 to other equilibria).
+    /// gaps are under-resolved and the coarse equilibrium can lie on another branch.
     pub max_edge_per_gap: f64,
 }
 
@@ -294,6 +384,7 @@ impl Design {
         if !(edge.is_finite() && edge > 0.0) {
             return Err(inv(format!("mesh.edge_mm must be > 0 (got {edge})")));
         }
+        self.solver().validate().map_err(inv)?;
         match self {
             Design::Bilayer(b) => {
                 if !(b.radius_mm.is_finite() && b.radius_mm > 0.0) {
@@ -468,6 +559,89 @@ mod tests {
         )
         .unwrap();
         assert!(u.narrowest_gap_mm().is_none());
+    }
+
+    /// Explicit layers: parsed with `prestretched` defaulting to the bottom layer; an unknown
+    /// or misspelt key beside `bottom`/`top` or inside a layer is an error naming it.
+    #[test]
+    fn explicit_layers_reject_unknown_keys_by_name() {
+        let parse = |layers: &str| -> Result<Design, String> {
+            serde_json::from_str(&format!(
+                r#"{{"kind":"bilayer","radius_mm":20,"lambda":1.1,"layers":{layers}}}"#
+            ))
+            .map_err(|e| e.to_string())
+        };
+        let layer = r#"{"thickness_mm":1.0,"youngs_kpa":100,"poisson":0.45}"#;
+        let d = parse(&format!(r#"{{"bottom":{layer},"top":{layer}}}"#)).unwrap();
+        let Design::Bilayer(b) = &d else { panic!() };
+        let (_, _, s) = b.layers.resolve().unwrap();
+        assert_eq!(s, Stretched::Bottom);
+        let d = parse(&format!(
+            r#"{{"bottom":{layer},"top":{layer},"prestretched":"top"}}"#
+        ))
+        .unwrap();
+        let Design::Bilayer(b) = &d else { panic!() };
+        assert_eq!(b.layers.resolve().unwrap().2, Stretched::Top);
+        let e = parse(&format!(
+            r#"{{"bottom":{layer},"top":{layer},"prestreched":"top"}}"#
+        ))
+        .unwrap_err();
+        assert!(e.contains("layers") && e.contains("prestreched"), "{e}");
+        let e = parse(&format!(
+            r#"{{"bottom":{{"thickness_mm":1.0,"youngs_kpa":100,"poison":0.45}},"top":{layer}}}"#
+        ))
+        .unwrap_err();
+        assert!(e.contains("poison"), "{e}");
+        let e = parse(&format!(r#"{{"top":{layer}}}"#)).unwrap_err();
+        assert!(e.contains("bottom"), "{e}");
+        let e = parse("3").unwrap_err();
+        assert!(e.contains("preset"), "{e}");
+        // The preset still parses, and round-trips through serialization.
+        let d = parse(r#""paper-vhb""#).unwrap();
+        let again: Design = serde_json::from_str(&serde_json::to_string(&d).unwrap()).unwrap();
+        let Design::Bilayer(b) = &again else { panic!() };
+        assert!(matches!(&b.layers, Layers::Preset(n) if n == "paper-vhb"));
+    }
+
+    /// Solver settings out of range are rejected with the field's name.
+    #[test]
+    fn solver_settings_are_validated() {
+        let with = |solver: &str| -> Result<(), String> {
+            let d: Design = serde_json::from_str(&format!(
+                r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1,
+                    "solver":{solver}}}"#
+            ))
+            .map_err(|e| e.to_string())?;
+            d.validate().map_err(|e| e.to_string())
+        };
+        with(r#"{"newton":{"rel_tol":1e-6},"continuation":{"max_step":0.05}}"#).unwrap();
+        for (solver, field) in [
+            (r#"{"newton":{"rel_tol":-1}}"#, "newton.rel_tol"),
+            (r#"{"newton":{"rel_tol":1.5}}"#, "newton.rel_tol"),
+            (r#"{"newton":{"armijo":0}}"#, "newton.armijo"),
+            (
+                r#"{"newton":{"max_iterations":0}}"#,
+                "newton.max_iterations",
+            ),
+            (
+                r#"{"continuation":{"max_step":0}}"#,
+                "continuation.max_step",
+            ),
+            (
+                r#"{"continuation":{"min_step":-1e-4}}"#,
+                "continuation.min_step",
+            ),
+            (r#"{"continuation":{"growth":0.5}}"#, "continuation.growth"),
+            (r#"{"sequencing":{"ratio":1}}"#, "sequencing.ratio"),
+            (
+                r#"{"sequencing":{"coarse_rel_tol":0}}"#,
+                "sequencing.coarse_rel_tol",
+            ),
+            (r#"{"newton":{"rel_tl":1e-6}}"#, "rel_tl"),
+        ] {
+            let e = with(solver).unwrap_err();
+            assert!(e.contains(field), "{solver}: {e}");
+        }
     }
 
     #[test]
