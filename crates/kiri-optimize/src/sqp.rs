@@ -160,6 +160,10 @@ pub fn optimize(
         start_note,
     );
     let mut radius = settings.initial_radius;
+    // Scale of the Gauss–Newton curvature JᵀJ in the model: the residuals' own curvature can
+    // cancel much of it (an interior step then achieves about twice its predicted decrease),
+    // so it is halved after such a step and restored as the model over-predicts again.
+    let mut curvature = 1.0f64;
     let mut stop = format!("iteration cap {}", settings.max_iterations);
     for iteration in 1..=settings.max_iterations {
         if radius < settings.min_radius {
@@ -188,7 +192,11 @@ pub fn optimize(
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let gradient: Vec<f64> = jac.iter().map(|c| dot(c, r)).collect();
         let hessian: Vec<Vec<f64>> = (0..N_VARS)
-            .map(|i| (0..N_VARS).map(|j| dot(&jac[i], &jac[j])).collect())
+            .map(|i| {
+                (0..N_VARS)
+                    .map(|j| curvature * dot(&jac[i], &jac[j]))
+                    .collect()
+            })
             .collect();
         let value = current.fit.value();
         let rho = 100.0 * value.max(1e-10);
@@ -303,6 +311,9 @@ pub fn optimize(
                 format!("rejected: {why}"),
             );
             radius = 0.5 * step_norm.min(radius);
+            if !worse_physics {
+                curvature = (2.0 * curvature).min(1.0);
+            }
             continue;
         }
         record(
@@ -327,6 +338,11 @@ pub fn optimize(
             radius = (2.0 * radius).min(settings.max_radius);
         } else if ratio < 0.25 {
             radius *= 0.5;
+        }
+        if ratio > 1.5 {
+            curvature = (0.5 * curvature).max(1e-3);
+        } else if ratio < 0.5 {
+            curvature = (2.0 * curvature).min(1.0);
         }
         if let Some(fresh) = remeshed {
             eval = fresh;
