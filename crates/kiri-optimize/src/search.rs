@@ -258,8 +258,13 @@ pub fn run(
                     };
                 }
             };
+            // The mesher needs gaps at least half an edge wide at the rim: many narrow gaps
+            // are screened on a finer mesh than `screen_edge_mm`, never finer than the design's.
             let mut coarse = space.clone();
-            coarse.edge_mm = request.screen_edge_mm;
+            coarse.edge_mm = request
+                .screen_edge_mm
+                .min(1.9 * start[3] * start[0])
+                .max(request.edge_mm);
             let screened = screen(&coarse, &start, &distance, &request.sqp);
             match screened {
                 Ok(v) => {
