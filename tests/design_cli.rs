@@ -99,6 +99,9 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = json(&sim_out.join("summary.json"));
+    // The summary echoes the design that ran.
+    assert_eq!(s["design"]["pattern"]["n_c"], 8);
+    assert_eq!(s["design"]["lambda"].as_f64(), Some(lambda));
     let e_design = r["verified"]["energy"].as_f64().unwrap();
     let e_sim = s["energy"].as_f64().unwrap();
     assert!(

@@ -376,6 +376,7 @@ impl Simulation {
             self_intersections: self.self_intersection.intersecting_pairs,
             min_clearance_mm: self.self_intersection.min_clearance_mm,
             units: "lengths mm, energy kPa·mm³ (µJ), moduli kPa, angles rad, time s",
+            design: self.scene.design.clone(),
         }
     }
 }
@@ -469,6 +470,9 @@ pub struct Summary {
     pub min_clearance_mm: Option<f64>,
     /// Units of every field.
     pub units: &'static str,
+    /// The design that ran, with every default and override applied (a design file
+    /// `simulate --design` accepts as is).
+    pub design: Design,
 }
 
 #[cfg(test)]
