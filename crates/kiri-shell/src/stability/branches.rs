@@ -307,8 +307,8 @@ impl BranchSettings {
                 ));
             }
         }
-        if self.modes.is_empty() {
-            return bad("need at least one rim wavenumber".into());
+        if self.modes.is_empty() && !self.starts_at.is_empty() {
+            return bad("multi-start values need at least one rim wavenumber".into());
         }
         for &k in &self.modes {
             if !(2..=MAX_MODE).contains(&k) {
