@@ -39,6 +39,7 @@ impl Aabb {
     }
 
     /// Enlarges the box to contain `p`.
+    #[allow(clippy::needless_range_loop)] // the three axes index three arrays alike
     pub fn grow(&mut self, p: [f64; 3]) {
         for k in 0..3 {
             self.lo[k] = self.lo[k].min(p[k]);
@@ -57,6 +58,7 @@ impl Aabb {
     }
 
     /// Squared distance from `p` to the box (0 inside, mm²).
+    #[allow(clippy::needless_range_loop)] // the three axes index three arrays alike
     pub fn distance2(&self, p: [f64; 3]) -> f64 {
         let mut d = 0.0;
         for k in 0..3 {
