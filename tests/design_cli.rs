@@ -116,7 +116,8 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
     );
 }
 
-/// A missing, an empty and a NaN target each exit 2, name the problem, and write nothing.
+/// Missing, empty, NaN, non-manifold, zero-area, disconnected and points-and-lines-only
+/// targets each exit 2, name the target, and write nothing.
 #[test]
 fn bad_targets_exit_2_and_write_nothing() {
     let dir = scratch_dir("design-bad-targets");
@@ -124,10 +125,32 @@ fn bad_targets_exit_2_and_write_nothing() {
     std::fs::write(&empty, "").unwrap();
     let nan = dir.join("nan.obj");
     std::fs::write(&nan, "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n").unwrap();
+    // Three triangles on one edge (non-manifold), a zero-area triangle, two separate
+    // triangles (not one surface), points and lines only (not a surface).
+    let nonmanifold = dir.join("nonmanifold.obj");
+    std::fs::write(
+        &nonmanifold,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
+    )
+    .unwrap();
+    let degenerate = dir.join("degenerate.obj");
+    std::fs::write(&degenerate, "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n").unwrap();
+    let disconnected = dir.join("disconnected.obj");
+    std::fs::write(
+        &disconnected,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 0\nv 6 5 0\nv 5 6 0\nf 1 2 3\nf 4 5 6\n",
+    )
+    .unwrap();
+    let lines = dir.join("lines.obj");
+    std::fs::write(&lines, "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n").unwrap();
     for (file, word) in [
         (dir.join("missing.obj"), "missing"),
         (empty, "empty"),
         (nan, "nan"),
+        (nonmanifold, "nonmanifold"),
+        (degenerate, "degenerate"),
+        (disconnected, "disconnected"),
+        (lines, "lines"),
     ] {
         let out = dir.join(format!("out-{word}"));
         let o = run(&[
