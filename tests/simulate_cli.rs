@@ -227,3 +227,33 @@ fn material_law_override_is_applied_and_agrees_at_small_strain() {
     );
     assert!(!bad.status.success(), "an unknown law is refused");
 }
+
+/// The stress-free load is its own equilibrium: λ = 1 (and κ0 = 0) converge at once, flat and
+/// stable, instead of chasing a tolerance below round-off.
+#[test]
+fn stress_free_load_converges_flat_at_once() {
+    let out = scratch_dir("simulate-stress-free");
+    let o = simulate_uncut(&out, &["--lambda", "1.0", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = read_summary(&out);
+    assert_eq!(s["converged"], true);
+    assert_eq!(s["newton_iterations"], 0);
+    assert_eq!(s["stable"], true);
+    assert!(s["height_mm"].as_f64().unwrap().abs() < 1e-9);
+    let design = root().join("targets/designs/uniform-disc.json");
+    let out = scratch_dir("simulate-zero-curvature");
+    let o = run(&[
+        "simulate",
+        "--design",
+        design.to_str().unwrap(),
+        "--kappa0",
+        "0",
+        "--edge-mm",
+        "2.0",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read_summary(&out)["newton_iterations"], 0);
+}

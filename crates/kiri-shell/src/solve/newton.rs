@@ -23,6 +23,12 @@ use crate::energy::shell::{Shell, ShellError, NO_DOF};
 /// magnitude of the per-face gradient contributions (the round-off level of the gradient).
 pub const ROUNDOFF_FACTOR: f64 = 1000.0;
 
+/// Nor less than this many machine epsilons times the largest coordinate (mm) times the norm
+/// of the Newton matrix's diagonal: the residual that rounding the positions alone leaves.
+/// It matters only where the load vanishes (λ = 1, κ0 = 0), whose reference residual is
+/// itself round-off.
+pub const ABSOLUTE_FLOOR_FACTOR: f64 = 100.0;
+
 /// Relative residual to which PCG solves an inexact Newton step (or the tenth of what the
 /// tolerance needs, when that is looser): loose enough that PCG rarely gives up and falls
 /// back to a factorization, tight enough to keep Newton's iteration count.
@@ -409,6 +415,24 @@ impl NewtonSolver {
                 .sqrt()
     }
 
+    /// Absolute floor of the free-DOF gradient norm (see [`ABSOLUTE_FLOOR_FACTOR`]), from the
+    /// assembled Newton matrix and the state `x`.
+    fn absolute_floor(&self, shell: &Shell, x: &[f64]) -> f64 {
+        let n3 = 3 * shell.n_vertices();
+        let size = x[..n3.min(x.len())]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let diag: f64 = self
+            .system
+            .pattern
+            .diag_pos
+            .iter()
+            .map(|&p| self.system.values[p] * self.system.values[p])
+            .sum::<f64>()
+            .sqrt();
+        ABSOLUTE_FLOOR_FACTOR * f64::EPSILON * size * diag
+    }
+
     /// Inertia of the assembled Newton matrix (that of the Hessian: see the type's docs): a
     /// successful Cholesky proves it positive definite; otherwise the LDLᵀ pivots are
     /// counted (an exact zero pivot counts as one zero eigenvalue).
@@ -522,7 +546,9 @@ impl NewtonSolver {
                 return Err(NewtonError::NonFinite { iteration });
             }
             let g_ref = *reference.get_or_insert(residual);
-            let target = (s.rel_tol * g_ref).max(self.residual_floor());
+            let target = (s.rel_tol * g_ref)
+                .max(self.residual_floor())
+                .max(self.absolute_floor(shell, x));
             if residual <= target {
                 let t1 = Instant::now();
                 let inertia = self.inertia_of_current();
