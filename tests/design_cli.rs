@@ -3,20 +3,8 @@
 //! and bad targets that exit 2 with nothing written.
 
 use std::path::Path;
-use std::process::Command;
 
-use kiri_design_e2e::{kiri_design, scratch_dir};
-
-fn run(args: &[&str]) -> std::process::Output {
-    Command::new(kiri_design())
-        .args(args)
-        .output()
-        .expect("running kiri-design")
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use kiri_design_e2e::{root, run, scratch_dir};
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()

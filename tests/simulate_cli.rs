@@ -2,20 +2,8 @@
 //! errors on bad input without partial output.
 
 use std::path::Path;
-use std::process::Command;
 
-use kiri_design_e2e::{kiri_design, scratch_dir};
-
-fn run(args: &[&str]) -> std::process::Output {
-    Command::new(kiri_design())
-        .args(args)
-        .output()
-        .expect("running kiri-design")
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use kiri_design_e2e::{root, run, scratch_dir};
 
 /// `kiri-design simulate` on the uncut paper disc (`targets/designs/paper-uncut.json`) at
 /// edge 2 mm, writing to `out`, with `extra` flags appended.

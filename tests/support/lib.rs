@@ -39,3 +39,16 @@ pub fn scratch_dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("creating scratch dir");
     dir
 }
+
+/// Runs `kiri-design` with `args` and returns its output.
+pub fn run(args: &[&str]) -> std::process::Output {
+    Command::new(kiri_design())
+        .args(args)
+        .output()
+        .expect("running kiri-design")
+}
+
+/// The repository's root (where `targets/` and `README.md` are).
+pub fn root() -> &'static std::path::Path {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+}
