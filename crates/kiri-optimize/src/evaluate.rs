@@ -371,13 +371,10 @@ impl<'t> Evaluator<'t> {
         let n = shell.n_dofs();
         // Factorization at the equilibrium (the eigen-solver replaced the held one).
         self.newton.inertia_at(&shell, &state.x).map_err(numerics)?;
-        let (_, corr) = fit(
-            self.target,
-            &state.x,
-            &scene.mesh.faces,
-            nv,
-            Some(&state.fit.alignment),
-        );
+        // The state's alignment is already optimal: linearize at it, no new alignment.
+        let corr =
+            self.target
+                .correspondences(&state.x, &scene.mesh.faces, nv, &state.fit.alignment);
         let h = Self::steps(p);
         let free = self.newton.free_dofs.clone();
         let mut dx_full: Vec<Vec<f64>> = Vec::with_capacity(N_VARS);
