@@ -11,10 +11,12 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod artifacts;
+pub mod diagnose;
 pub mod distance;
 pub mod evaluate;
 pub mod morph;
 pub mod qp;
+pub mod schedule;
 pub mod search;
 pub mod space;
 pub mod sqp;

@@ -13,11 +13,10 @@ use kiri_shell::design::{Design, Layers, MaterialLaw};
 use kiri_shell::forward::{simulate, Simulation};
 use kiri_shell::solve::eigen::EigenSettings;
 use kiri_shell::solve::newton::NewtonSolver;
-use rayon::prelude::*;
 
 use crate::evaluate::{EvalError, State};
 use crate::space::{Space, Vars};
-use crate::sqp::{optimize, SqpResult, SqpSettings, Trial};
+use crate::sqp::{SqpResult, SqpRun, SqpSettings, Trial};
 use crate::start::{laminate_lambda, target_shape, TargetShape};
 
 /// What the user asks for (defaults in brackets, as the CLI states them).
@@ -42,8 +41,13 @@ pub struct Request {
     pub verify_edge_mm: f64,
     /// Mesh edge of the screening solves that rank the cut counts (mm) [3.2].
     pub screen_edge_mm: f64,
-    /// Cut counts optimized after screening [4].
+    /// Cut counts optimized after screening [6].
     pub polish: usize,
+    /// SQP iterations every polished count takes before the ranking that keeps the
+    /// finalists going [5].
+    pub first_round: usize,
+    /// Cut counts whose SQP continues to `sqp.max_iterations` after the first round [2].
+    pub finalists: usize,
     /// SQP settings.
     pub sqp: SqpSettings,
 }
@@ -60,8 +64,13 @@ impl Default for Request {
             edge_mm: 1.6,
             verify_edge_mm: 0.62,
             screen_edge_mm: 3.2,
-            polish: 4,
-            sqp: SqpSettings::default(),
+            polish: 6,
+            first_round: 5,
+            finalists: 2,
+            sqp: SqpSettings {
+                max_iterations: 30,
+                ..SqpSettings::default()
+            },
         }
     }
 }
@@ -118,7 +127,8 @@ pub struct Outcome {
     pub shape: TargetShape,
     /// Per cut count, in order.
     pub counts: Vec<CountOutcome>,
-    /// Index into `counts` of the winner (best feasible objective), if any.
+    /// Index into `counts` of the winner: of the two best feasible objectives on the design
+    /// mesh, the one whose fine verification is valid and closer to the target.
     pub best: Option<usize>,
     /// Index of the runner-up, if any.
     pub runner_up: Option<usize>,
@@ -126,14 +136,17 @@ pub struct Outcome {
     pub verified: Option<Result<Verification, String>>,
     /// Fine-mesh verification of the runner-up.
     pub verified_runner_up: Option<Result<Verification, String>>,
+    /// The physics around the winner on the design mesh (other stable states at its λ, the
+    /// symmetric state's loss of stability).
+    pub diagnosis: Option<crate::diagnose::Diagnosis>,
     /// Wall time per phase (s): screening, optimization, verification.
     pub phases: [(&'static str, f64); 3],
 }
 
 /// Progress events of a search.
 pub enum Event<'a> {
-    /// A cut count's start point was evaluated.
-    Screened(usize, Result<f64, &'a str>),
+    /// A cut count's start point was evaluated (its merit or why not; wall s).
+    Screened(usize, Result<f64, &'a str>, f64),
     /// An SQP trial of a cut count.
     Trial(usize, &'a Trial),
     /// A cut count's SQP finished.
@@ -183,6 +196,9 @@ impl Request {
         if self.polish == 0 {
             return bad("--polish must be ≥ 1".into());
         }
+        if self.finalists == 0 {
+            return bad("--finalists must be ≥ 1".into());
+        }
         self.layers
             .resolve()
             .map_err(RequestError::Invalid)
@@ -200,6 +216,8 @@ impl Request {
         let sector = 2.0 * PI / n_c as f64;
         let lower = [1e-3, 0.1, 1.0 + 1e-3, r_lo];
         let upper = [0.8 * sector, 0.8, self.lambda_max, r_hi];
+        // The start pattern: a narrow-gap disc like the paper's (α = 0.15, r̄ = 0.4); the
+        // SQP widens the gaps (the designs found remove 25–45% of the disc).
         let rb0 = 0.4;
         let alpha0 = 0.15;
         let gap_min = self.min_gap_mm / (rb0 * r0);
@@ -242,13 +260,15 @@ pub fn run(
     let counts: Vec<usize> = (request.n_c.0..=request.n_c.1).collect();
     // Screening: each count's start point, solved from flat.
     let t_screen = Instant::now();
-    let mut outcomes: Vec<CountOutcome> = counts
-        .par_iter()
-        .map(|&n_c| {
+    // Screening cost grows with the count (narrower gaps need finer meshes): longest first.
+    let mut outcomes: Vec<CountOutcome> = crate::schedule::map_longest_first(
+        counts,
+        |&n_c| n_c as f64,
+        |n_c| {
             let (space, start) = match request.space(n_c, &shape) {
                 Ok(v) => v,
                 Err(e) => {
-                    progress(Event::Screened(n_c, Err(&e)));
+                    progress(Event::Screened(n_c, Err(&e), 0.0));
                     return CountOutcome {
                         n_c,
                         start: [f64::NAN; 4],
@@ -261,14 +281,13 @@ pub fn run(
             // The mesher needs gaps at least half an edge wide at the rim: many narrow gaps
             // are screened on a finer mesh than `screen_edge_mm`, never finer than the design's.
             let mut coarse = space.clone();
-            coarse.edge_mm = request
-                .screen_edge_mm
-                .min(1.9 * start[3] * start[0])
-                .max(request.edge_mm);
+            coarse.edge_mm = screening_edge(request, &start);
+            let t = Instant::now();
             let screened = screen(&coarse, &start, &distance, &request.sqp);
+            let secs = t.elapsed().as_secs_f64();
             match screened {
                 Ok(v) => {
-                    progress(Event::Screened(n_c, Ok(v)));
+                    progress(Event::Screened(n_c, Ok(v), secs));
                     CountOutcome {
                         n_c,
                         start,
@@ -279,7 +298,7 @@ pub fn run(
                 }
                 Err(e) => {
                     let msg = e.to_string();
-                    progress(Event::Screened(n_c, Err(&msg)));
+                    progress(Event::Screened(n_c, Err(&msg), secs));
                     CountOutcome {
                         n_c,
                         start,
@@ -289,41 +308,90 @@ pub fn run(
                     }
                 }
             }
-        })
-        .collect();
+        },
+    );
     let screen_s = t_screen.elapsed().as_secs_f64();
-    // Optimize the most promising counts (lowest start merit; ties by n_c).
+    // Optimize the most promising counts: the start merit predicts the optimized one only
+    // roughly, so the best of each band of a log-spaced partition of the range is taken.
     let t_opt = Instant::now();
-    let mut ranked: Vec<usize> = (0..outcomes.len())
-        .filter(|&i| outcomes[i].start_objective.is_finite())
+    let merits: Vec<(usize, f64)> = outcomes
+        .iter()
+        .map(|c| (c.n_c, c.start_objective))
         .collect();
-    ranked.sort_by(|&a, &b| {
-        outcomes[a]
-            .start_objective
-            .total_cmp(&outcomes[b].start_objective)
-            .then(outcomes[a].n_c.cmp(&outcomes[b].n_c))
-    });
-    ranked.truncate(request.polish);
-    let results: Vec<(usize, Result<SqpResult, String>)> = ranked
-        .par_iter()
-        .map(|&i| {
+    let ranked = polish_picks(&merits, request.polish);
+    // Successive halving: every polished count takes `first_round` iterations; the best
+    // `finalists` of them (feasible first, by objective) continue to the iteration cap.
+    let cap = request.sqp.max_iterations;
+    let first = request.first_round.min(cap);
+    let mut runs: Vec<(usize, Result<SqpRun, String>)> = crate::schedule::map_longest_first(
+        ranked,
+        |&i| outcomes[i].n_c as f64,
+        |i| {
             let n_c = outcomes[i].n_c;
-            let (space, start) = request.space(n_c, &shape).expect("screened");
-            let r = optimize(&space, &start, &distance, &request.sqp, &mut |t| {
-                progress(Event::Trial(n_c, t))
-            })
-            .map_err(|e| e.to_string());
-            match &r {
-                Ok(s) => progress(Event::Finished(n_c, &s.stop)),
-                Err(e) => progress(Event::Finished(n_c, e)),
-            }
-            (i, r)
-        })
-        .collect();
-    for (i, r) in results {
+            let run = request
+                .space(n_c, &shape)
+                .map_err(EvalError::Solve)
+                .and_then(|(space, start)| {
+                    let mut tell = |t: &Trial| progress(Event::Trial(n_c, t));
+                    let mut run =
+                        SqpRun::start(&space, &start, &distance, &request.sqp, &mut tell)?;
+                    run.advance(first, &mut tell);
+                    Ok(run)
+                })
+                .map_err(|e| e.to_string());
+            (i, run)
+        },
+    );
+    let mut order: Vec<usize> = (0..runs.len()).filter(|&k| runs[k].1.is_ok()).collect();
+    let rank = |r: &Result<SqpRun, String>| r.as_ref().map_or(f64::INFINITY, |r| r.rank_value());
+    order.sort_by(|&a, &b| {
+        rank(&runs[a].1)
+            .total_cmp(&rank(&runs[b].1))
+            .then(outcomes[runs[a].0].n_c.cmp(&outcomes[runs[b].0].n_c))
+    });
+    let finalists: Vec<usize> = order.into_iter().take(request.finalists).collect();
+    let mut keep: Vec<(usize, Result<SqpRun, String>)> = Vec::new();
+    let mut rest: Vec<(usize, Result<SqpRun, String>)> = Vec::new();
+    for (k, r) in runs.drain(..).enumerate() {
+        if finalists.contains(&k) {
+            keep.push(r);
+        } else {
+            rest.push(r);
+        }
+    }
+    let continued = crate::schedule::map_longest_first(
+        keep,
+        |(i, _)| outcomes[*i].n_c as f64,
+        |(i, run)| {
+            let n_c = outcomes[i].n_c;
+            let run = run.map(|mut r| {
+                r.advance(cap, &mut |t: &Trial| progress(Event::Trial(n_c, t)));
+                r
+            });
+            (i, run)
+        },
+    );
+    let halted = format!(
+        "stopped after the first round ({first} iterations): ranked below the {} finalist(s)",
+        request.finalists
+    );
+    let rest = rest.into_iter().map(|(i, r)| (i, r, false));
+    for (i, r, finalist) in continued.into_iter().map(|(i, r)| (i, r, true)).chain(rest) {
+        let n_c = outcomes[i].n_c;
         match r {
-            Ok(s) => outcomes[i].sqp = Some(s),
-            Err(e) => outcomes[i].failure = Some(e),
+            Ok(run) => {
+                let halted_here = !finalist && !run.stopped();
+                let mut s = run.finish();
+                if halted_here {
+                    s.stop = halted.clone();
+                }
+                progress(Event::Finished(n_c, &s.stop));
+                outcomes[i].sqp = Some(s);
+            }
+            Err(e) => {
+                progress(Event::Finished(n_c, &e));
+                outcomes[i].failure = Some(e);
+            }
         }
     }
     let opt_s = t_opt.elapsed().as_secs_f64();
@@ -336,8 +404,8 @@ pub fn run(
         v(a).total_cmp(&v(b))
             .then(outcomes[a].n_c.cmp(&outcomes[b].n_c))
     });
-    let best = feasible.first().copied();
-    let runner_up = feasible.get(1).copied();
+    let mut best = feasible.first().copied();
+    let mut runner_up = feasible.get(1).copied();
     let t_verify = Instant::now();
     let verify_one = |i: usize| -> Result<Verification, String> {
         progress(Event::Verifying(outcomes[i].n_c));
@@ -345,8 +413,31 @@ pub fn run(
         let (space, _) = request.space(outcomes[i].n_c, &shape)?;
         verify(&space, &state.p, request.verify_edge_mm, &distance)
     };
-    let (verified, verified_runner_up) =
+    let (mut verified, mut verified_runner_up) =
         rayon::join(|| best.map(verify_one), || runner_up.map(verify_one));
+    // The fine figures are the ones to trust: the runner-up wins when its fine state is
+    // valid and closer (the fine mesh, solved from flat, may find another state than the
+    // design mesh did).
+    let fine_rms = |v: &Option<Result<Verification, String>>| match v {
+        Some(Ok(v)) if v.valid() => v.alignment.rms_mm,
+        _ => f64::INFINITY,
+    };
+    if runner_up.is_some() && fine_rms(&verified_runner_up) < fine_rms(&verified) {
+        std::mem::swap(&mut best, &mut runner_up);
+        std::mem::swap(&mut verified, &mut verified_runner_up);
+    }
+    let diagnosis = best.and_then(|i| {
+        let state = outcomes[i].state()?;
+        let (mut space, _) = request.space(outcomes[i].n_c, &shape).ok()?;
+        // On the screening mesh: the physics, not the figures, is what is asked of it.
+        space.edge_mm = screening_edge(request, &state.p);
+        Some(crate::diagnose::diagnose(
+            &space,
+            &state.p,
+            shape.sphere_radius_mm,
+            request.lambda_max,
+        ))
+    });
     let verify_s = t_verify.elapsed().as_secs_f64();
     Ok(Outcome {
         shape,
@@ -355,12 +446,67 @@ pub fn run(
         runner_up,
         verified,
         verified_runner_up,
+        diagnosis,
         phases: [
             ("screening", screen_s),
             ("optimization", opt_s),
             ("verification", verify_s),
         ],
     })
+}
+
+/// Edge of the screening mesh at `p`: `screen_edge_mm`, but at most 1.9 rim gap widths (the
+/// mesher needs gaps at least half an edge wide) and never finer than the design mesh.
+fn screening_edge(request: &Request, p: &Vars) -> f64 {
+    request
+        .screen_edge_mm
+        .min(1.9 * p[3] * p[0])
+        .max(request.edge_mm)
+}
+
+/// Which screened counts to optimize: `(n_c, start merit)` per count (NaN = failed), `polish`
+/// picks. The range is cut into `polish` bands of log-spaced n_c; each band gives its best
+/// start merit; slots of empty bands go to the best of the rest. Indices into `merits`, in
+/// order of merit (ties by n_c).
+pub fn polish_picks(merits: &[(usize, f64)], polish: usize) -> Vec<usize> {
+    let valid: Vec<usize> = (0..merits.len())
+        .filter(|&i| merits[i].1.is_finite())
+        .collect();
+    let by_merit = |a: &usize, b: &usize| {
+        merits[*a]
+            .1
+            .total_cmp(&merits[*b].1)
+            .then(merits[*a].0.cmp(&merits[*b].0))
+    };
+    let (Some(lo), Some(hi)) = (
+        valid.iter().map(|&i| merits[i].0).min(),
+        valid.iter().map(|&i| merits[i].0).max(),
+    ) else {
+        return Vec::new();
+    };
+    let bands = polish.max(1);
+    let ratio = (hi as f64 / lo as f64).powf(1.0 / bands as f64);
+    let band_of = |n: usize| {
+        let b = ((n as f64 / lo as f64).ln() / ratio.ln().max(1e-12)).floor();
+        (b.max(0.0) as usize).min(bands - 1)
+    };
+    let mut picks: Vec<usize> = Vec::new();
+    for band in 0..bands {
+        let best = valid
+            .iter()
+            .copied()
+            .filter(|&i| band_of(merits[i].0) == band)
+            .min_by(by_merit);
+        if let Some(i) = best {
+            picks.push(i);
+        }
+    }
+    let mut rest: Vec<usize> = valid.into_iter().filter(|i| !picks.contains(i)).collect();
+    rest.sort_by(by_merit);
+    picks.extend(rest.into_iter().take(polish.saturating_sub(picks.len())));
+    picks.truncate(polish);
+    picks.sort_by(by_merit);
+    picks
 }
 
 /// Merit of a start point: its objective, or infinity if its state is not feasible.
@@ -373,6 +519,14 @@ fn screen(
     let mut eval = crate::evaluate::Evaluator::new(space.clone(), p, distance, sqp.eval.clone())?;
     let s = eval.evaluate(p, None)?;
     Ok(s.fit.value())
+}
+
+impl Verification {
+    /// Stable (no negative or zero eigenvalue) and free of self-intersection.
+    pub fn valid(&self) -> bool {
+        let i = &self.simulation.inertia;
+        i.negative == 0 && i.zero == 0 && self.self_intersections == 0
+    }
 }
 
 /// Simulates design `p` on a fresh conforming mesh of edge `edge_mm`, from flat, and measures
@@ -419,4 +573,32 @@ pub fn verify_design(design: Design, distance: &TargetDistance) -> Result<Verifi
         vertex_distances_mm,
         simulation: sim,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::polish_picks;
+
+    #[test]
+    fn polish_takes_the_best_of_each_log_band_then_fills_by_merit() {
+        // n_c 4..=24 with merits falling with n_c: plain ranking would take only 19..24.
+        let merits: Vec<(usize, f64)> = (4..=24).map(|n| (n, 1.0 / n as f64)).collect();
+        let picks: Vec<usize> = polish_picks(&merits, 6)
+            .iter()
+            .map(|&i| merits[i].0)
+            .collect();
+        // Bands of ratio 6^(1/6): {4,5}, {6,7}, {8,9}, {10..13}, {14..17}, {18..24}.
+        let mut sorted = picks.clone();
+        sorted.sort();
+        assert_eq!(sorted, vec![5, 7, 9, 13, 17, 24]);
+        assert_eq!(picks[0], 24, "ordered by merit");
+        // Failed screens are never picked; a single count range gives that count.
+        let m = vec![(8, f64::NAN), (9, 0.5)];
+        assert_eq!(polish_picks(&m, 3), vec![1]);
+        // More slots than bands with counts: the rest filled by merit.
+        let m = vec![(4, 3.0), (5, 2.0), (6, 1.0)];
+        let p = polish_picks(&m, 3);
+        assert_eq!(p.len(), 3);
+        assert_eq!(p[0], 2);
+    }
 }

@@ -101,7 +101,25 @@ fn merit(space: &Space, s: &State, rho: f64) -> f64 {
     s.fit.value() + rho * (space.violation(&s.p) + shortfall)
 }
 
-/// Runs the SQP from `p0` with n_c and bounds of `space`.
+/// An SQP run that can be advanced in rounds (successive halving keeps only the promising
+/// cut counts going): its evaluator, current state, trust radius and history.
+pub struct SqpRun<'t> {
+    space: Space,
+    scale: Vars,
+    target: &'t TargetDistance,
+    settings: SqpSettings,
+    eval: Evaluator<'t>,
+    current: State,
+    trials: Vec<Trial>,
+    radius: f64,
+    curvature: f64,
+    iteration: usize,
+    stop: Option<String>,
+    t0: Instant,
+}
+
+/// Runs the SQP from `p0` with n_c and bounds of `space`, to its own stop or the iteration
+/// cap of `settings`.
 pub fn optimize(
     space: &Space,
     p0: &Vars,
@@ -109,22 +127,108 @@ pub fn optimize(
     settings: &SqpSettings,
     progress: &mut dyn FnMut(&Trial),
 ) -> Result<SqpResult, EvalError> {
-    let t0 = Instant::now();
-    let scale: Vars = std::array::from_fn(|i| space.upper[i] - space.lower[i]);
-    let mut eval = Evaluator::new(space.clone(), p0, target, settings.eval.clone())?;
-    let mut current = eval.evaluate(p0, None)?;
-    let mut trials = Vec::new();
-    let record = |trials: &mut Vec<Trial>,
-                  progress: &mut dyn FnMut(&Trial),
-                  iteration: usize,
-                  p: &Vars,
-                  s: Option<&State>,
-                  radius: f64,
-                  accepted: bool,
-                  ratio: f64,
-                  note: String| {
+    let mut run = SqpRun::start(space, p0, target, settings, progress)?;
+    run.advance(settings.max_iterations, progress);
+    Ok(run.finish())
+}
+
+impl<'t> SqpRun<'t> {
+    /// Evaluates the start point `p0` (iteration 0).
+    pub fn start(
+        space: &Space,
+        p0: &Vars,
+        target: &'t TargetDistance,
+        settings: &SqpSettings,
+        progress: &mut dyn FnMut(&Trial),
+    ) -> Result<SqpRun<'t>, EvalError> {
+        let t0 = Instant::now();
+        let scale: Vars = std::array::from_fn(|i| space.upper[i] - space.lower[i]);
+        let mut eval = Evaluator::new(space.clone(), p0, target, settings.eval.clone())?;
+        let current = eval.evaluate(p0, None)?;
+        let mut run = SqpRun {
+            space: space.clone(),
+            scale,
+            target,
+            settings: settings.clone(),
+            eval,
+            current,
+            trials: Vec::new(),
+            radius: settings.initial_radius,
+            // Scale of the Gauss–Newton curvature JᵀJ in the model: the residuals' own
+            // curvature can cancel much of it (an interior step then achieves about twice its
+            // predicted decrease), so it is halved after such a step and restored as the
+            // model over-predicts again.
+            curvature: 1.0,
+            iteration: 0,
+            stop: None,
+            t0,
+        };
+        let note = run
+            .current
+            .infeasibility()
+            .unwrap_or_else(|| "start (feasible)".into());
+        let (p, r) = (*p0, run.radius);
+        run.record(progress, &p, true, Some(None), r, true, f64::NAN, note);
+        Ok(run)
+    }
+
+    /// The current (last accepted) state.
+    pub fn state(&self) -> &State {
+        &self.current
+    }
+
+    /// Merit of the current state for ranking runs against each other: its objective when
+    /// feasible, infinity otherwise.
+    pub fn rank_value(&self) -> f64 {
+        if self.current.feasible() {
+            self.current.fit.value()
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Whether the run has stopped on its own (converged, region collapsed, failure).
+    pub fn stopped(&self) -> bool {
+        self.stop.is_some()
+    }
+
+    /// Iterations taken so far (accepted and rejected trials).
+    pub fn iterations(&self) -> usize {
+        self.iteration
+    }
+
+    /// Ends the run: the result with the stop reason (the iteration cap if none).
+    pub fn finish(self) -> SqpResult {
+        SqpResult {
+            stop: self
+                .stop
+                .unwrap_or_else(|| format!("iteration cap {}", self.iteration)),
+            solves: (self.eval.solves_from_flat, self.eval.warm_solves),
+            faces: self.eval.faces().len(),
+            state: self.current,
+            trials: self.trials,
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        progress: &mut dyn FnMut(&Trial),
+        p: &Vars,
+        current: bool,
+        trial: Option<Option<&State>>,
+        radius: f64,
+        accepted: bool,
+        ratio: f64,
+        note: String,
+    ) {
+        let s = match trial {
+            Some(Some(t)) => Some(t),
+            Some(None) if current => Some(&self.current),
+            _ => None,
+        };
         let t = Trial {
-            iteration,
+            iteration: self.iteration,
             p: *p,
             objective: s.map_or(f64::NAN, |s| s.fit.value()),
             rms_mm: s.map_or(f64::NAN, |s| s.fit.alignment.rms_mm),
@@ -137,48 +241,40 @@ pub fn optimize(
             margin_ratio: s.map_or(f64::NAN, |s| {
                 s.eigenvalues.first().copied().unwrap_or(f64::NAN) / s.mu_min
             }),
-            violation_mm: space.violation(p),
+            violation_mm: self.space.violation(p),
             accepted,
             note,
-            wall_s: t0.elapsed().as_secs_f64(),
+            wall_s: self.t0.elapsed().as_secs_f64(),
         };
         progress(&t);
-        trials.push(t);
-    };
-    let start_note = current
-        .infeasibility()
-        .unwrap_or_else(|| "start (feasible)".into());
-    record(
-        &mut trials,
-        progress,
-        0,
-        p0,
-        Some(&current),
-        settings.initial_radius,
-        true,
-        f64::NAN,
-        start_note,
-    );
-    let mut radius = settings.initial_radius;
-    // Scale of the Gauss–Newton curvature JᵀJ in the model: the residuals' own curvature can
-    // cancel much of it (an interior step then achieves about twice its predicted decrease),
-    // so it is halved after such a step and restored as the model over-predicts again.
-    let mut curvature = 1.0f64;
-    let mut stop = format!("iteration cap {}", settings.max_iterations);
-    for iteration in 1..=settings.max_iterations {
+        self.trials.push(t);
+    }
+
+    /// Takes iterations until `max_iterations` in all have been taken or the run stops.
+    pub fn advance(&mut self, max_iterations: usize, progress: &mut dyn FnMut(&Trial)) {
+        while self.stop.is_none() && self.iteration < max_iterations {
+            self.iteration += 1;
+            if let Some(why) = self.step(progress) {
+                self.stop = Some(why);
+            }
+        }
+    }
+
+    /// One iteration; `Some(reason)` when the run stops.
+    fn step(&mut self, progress: &mut dyn FnMut(&Trial)) -> Option<String> {
+        let settings = &self.settings;
+        let (space, scale, target) = (&self.space, self.scale, self.target);
+        let radius = self.radius;
         if radius < settings.min_radius {
-            stop = format!(
+            return Some(format!(
                 "trust radius {radius:.1e} below {:.1e}",
                 settings.min_radius
-            );
-            break;
+            ));
         }
-        let d = match eval.derivatives(&current) {
+        let current = &self.current;
+        let d = match self.eval.derivatives(current) {
             Ok(d) => d,
-            Err(e) => {
-                stop = format!("derivatives failed: {e}");
-                break;
-            }
+            Err(e) => return Some(format!("derivatives failed: {e}")),
         };
         let r = &current.fit.residuals;
         let jac: Vec<Vec<f64>> = (0..N_VARS)
@@ -191,6 +287,7 @@ pub fn optimize(
             .collect();
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let gradient: Vec<f64> = jac.iter().map(|c| dot(c, r)).collect();
+        let curvature = self.curvature;
         let hessian: Vec<Vec<f64>> = (0..N_VARS)
             .map(|i| {
                 (0..N_VARS)
@@ -233,27 +330,23 @@ pub fn optimize(
         };
         let sol = match qp.solve() {
             Ok(s) => s,
-            Err(e) => {
-                stop = format!("step QP failed: {e}");
-                break;
-            }
+            Err(e) => return Some(format!("step QP failed: {e}")),
         };
         let violation0: f64 = rows.iter().map(|r| (-r.value).max(0.0)).sum();
         let predicted =
             sol.predicted_decrease + rho * (violation0 - sol.slacks.iter().sum::<f64>());
         if predicted <= settings.rel_decrease * value {
-            stop = format!(
+            return Some(format!(
                 "converged: predicted decrease {predicted:.2e} ≤ {:.0e}·D",
                 settings.rel_decrease
-            );
-            break;
+            ));
         }
         let p_trial: Vars = std::array::from_fn(|i| current.p[i] + sol.step[i] * scale[i]);
         let p_trial = space.clamp(&p_trial);
         // A trial the morph distorts too far is solved on a mesh made at the trial point;
         // that mesh replaces the current one if the step is accepted.
         let mut remeshed = None;
-        let trial = match eval.evaluate(&p_trial, Some(&current)) {
+        let trial = match self.eval.evaluate(&p_trial, Some(current)) {
             Err(EvalError::Distorted(angle)) => {
                 match Evaluator::new(space.clone(), &p_trial, target, settings.eval.clone()) {
                     Ok(mut fresh) => {
@@ -271,26 +364,26 @@ pub fn optimize(
         let trial = match trial {
             Ok(s) => s,
             Err(e) => {
-                record(
-                    &mut trials,
+                self.record(
                     progress,
-                    iteration,
                     &p_trial,
+                    false,
                     None,
                     radius,
                     false,
                     f64::NAN,
                     format!("rejected: {e}"),
                 );
-                radius *= 0.25;
-                continue;
+                self.radius *= 0.25;
+                return None;
             }
         };
-        let actual = merit(space, &current, rho) - merit(space, &trial, rho);
+        let actual = merit(space, current, rho) - merit(space, &trial, rho);
         let ratio = actual / predicted;
         let worse_physics = (trial.inertia.negative > current.inertia.negative)
             || (trial.self_intersections > current.self_intersections);
         let step_norm = sol.step.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let max_radius = settings.max_radius;
         if worse_physics || !(ratio >= 0.1) {
             let why = if worse_physics {
                 trial
@@ -299,61 +392,54 @@ pub fn optimize(
             } else {
                 format!("ratio {ratio:.2}")
             };
-            record(
-                &mut trials,
+            self.record(
                 progress,
-                iteration,
                 &p_trial,
-                Some(&trial),
+                false,
+                Some(Some(&trial)),
                 radius,
                 false,
                 ratio,
                 format!("rejected: {why}"),
             );
-            radius = 0.5 * step_norm.min(radius);
+            self.radius = 0.5 * step_norm.min(radius);
             if !worse_physics {
-                curvature = (2.0 * curvature).min(1.0);
+                self.curvature = (2.0 * self.curvature).min(1.0);
             }
-            continue;
+            return None;
         }
-        record(
-            &mut trials,
+        let note = format!(
+            "accepted: ratio {ratio:.2}{}",
+            match (remeshed.is_some(), trial.from_flat) {
+                (true, _) => ", remeshed",
+                (false, true) => ", solved from flat",
+                _ => "",
+            }
+        );
+        self.record(
             progress,
-            iteration,
             &p_trial,
-            Some(&trial),
+            false,
+            Some(Some(&trial)),
             radius,
             true,
             ratio,
-            format!(
-                "accepted: ratio {ratio:.2}{}",
-                match (remeshed.is_some(), trial.from_flat) {
-                    (true, _) => ", remeshed",
-                    (false, true) => ", solved from flat",
-                    _ => "",
-                }
-            ),
+            note,
         );
         if ratio > 0.75 && step_norm >= 0.9 * radius {
-            radius = (2.0 * radius).min(settings.max_radius);
+            self.radius = (2.0 * radius).min(max_radius);
         } else if ratio < 0.25 {
-            radius *= 0.5;
+            self.radius *= 0.5;
         }
         if ratio > 1.5 {
-            curvature = (0.5 * curvature).max(1e-3);
+            self.curvature = (0.5 * self.curvature).max(1e-3);
         } else if ratio < 0.5 {
-            curvature = (2.0 * curvature).min(1.0);
+            self.curvature = (2.0 * self.curvature).min(1.0);
         }
         if let Some(fresh) = remeshed {
-            eval = fresh;
+            self.eval = fresh;
         }
-        current = trial;
+        self.current = trial;
+        None
     }
-    Ok(SqpResult {
-        state: current,
-        trials,
-        stop,
-        solves: (eval.solves_from_flat, eval.warm_solves),
-        faces: eval.faces().len(),
-    })
 }

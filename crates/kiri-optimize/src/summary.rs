@@ -128,6 +128,11 @@ pub struct ResultBlock {
     pub discretization_error_mm: Option<f64>,
     /// Constraints and bounds active at the result.
     pub binding: Vec<String>,
+    /// The physics around the design on the design mesh: every state found at its λ with
+    /// its energy (is the design the lowest one?), where its symmetric state loses stability.
+    pub physics: Option<crate::diagnose::Diagnosis>,
+    /// Why the target is out of this pattern's reach, when the physics says so.
+    pub physics_note: Option<String>,
     /// The runner-up's cut count and fine figures.
     pub runner_up: Option<(usize, Option<Verified>)>,
     /// Every cut count searched.
@@ -221,7 +226,10 @@ fn count_row(c: &CountOutcome) -> CountRow {
         feasible: st.is_some_and(|s| s.feasible()),
         note: c.failure.clone().or_else(|| match st {
             Some(s) => s.infeasibility(),
-            None => Some("screened only (its start ranked below the --polish best)".into()),
+            None if c.start_objective.is_finite() => {
+                Some("screened only (not the best start of its --polish band)".into())
+            }
+            None => None,
         }),
         trials: c.sqp.as_ref().map_or(0, |s| s.trials.len()),
         stop: c.sqp.as_ref().map(|s| s.stop.clone()),
@@ -279,6 +287,11 @@ pub fn result_block(
             .as_ref()
             .and_then(|r| r.as_ref().err().cloned()),
         binding: binding(&space, &p, margin_ratio),
+        physics_note: outcome
+            .diagnosis
+            .as_ref()
+            .and_then(|d| d.physics_sentence(p[2])),
+        physics: outcome.diagnosis.clone(),
         runner_up: outcome.runner_up.map(|i| {
             (
                 outcome.counts[i].n_c,
@@ -455,15 +468,73 @@ pub fn report_data(
         table.push((format!("wall time, {name}"), format!("{s:.1} s")));
     }
     table.push(("wall time, total".into(), format!("{:.1} s", b.wall_s)));
+    if let Some(d) = &b.physics {
+        if !d.states.is_empty() {
+            let lowest = d.states[0].energy;
+            let list: Vec<String> = d
+                .states
+                .iter()
+                .map(|o| {
+                    format!(
+                        "k = {}: E = {:.2} kPa·mm³ ({:+.2}%), H = {:.2} mm{}{}",
+                        o.mode_k,
+                        o.energy,
+                        100.0 * (o.energy - lowest) / lowest.abs(),
+                        o.height_mm,
+                        if o.stable { "" } else { ", unstable" },
+                        if o.released {
+                            ", the released state"
+                        } else {
+                            ""
+                        }
+                    )
+                })
+                .collect();
+            table.push((
+                format!(
+                    "states at λ = {:.4} ({} mm mesh; energies relative to the lowest)",
+                    b.lambda, d.edge_mm
+                ),
+                list.join("; "),
+            ));
+        }
+        if let Some(e) = &d.states_error {
+            table.push(("states at λ".into(), format!("search failed: {e}")));
+        }
+        table.push((
+            format!(
+                "on the way from flat, the {}-fold symmetric state first loses stability at",
+                b.n_c
+            ),
+            match (&d.symmetric_limit, &d.symmetric_limit_error) {
+                (Some(l), _) => {
+                    format!("λ = {:.3} (to a k = {} mode)", l.lambda_critical, l.mode_k)
+                }
+                (None, Some(e)) => format!("search failed: {e}"),
+                (None, None) => format!("stable up to the design's λ = {:.4}", b.lambda),
+            },
+        ));
+        table.push((
+            "λ at which the laminate curls to the target's sphere (Timoshenko)".into(),
+            format!(
+                "{:.3} (ρ = {:.2} mm)",
+                d.lambda_laminate, b.target_sphere_radius_mm
+            ),
+        ));
+    }
     let mut notes = vec![format!("Model: {}.", b.model)];
     if !b.reached {
         notes.push(format!(
-            "The target is not reached within {}% of its size. What binds at the best design: {}.",
+            "The target is not reached within {}% of its size. What binds at the best design: {}.{}",
             b.tolerance_pct,
             if b.binding.is_empty() {
-                "no constraint or bound (a local optimum of the wedge-pattern family)".to_string()
+                "no constraint or bound".to_string()
             } else {
                 b.binding.join("; ")
+            },
+            match &b.physics_note {
+                Some(n) => format!(" The physics: {n}."),
+                None => String::new(),
             }
         ));
     }
@@ -474,6 +545,9 @@ pub fn report_data(
             n_c: c.n_c,
             rms_mm: c.state().map_or(f64::NAN, |s| s.fit.alignment.rms_mm),
             feasible: c.state().is_some_and(|s| s.feasible()),
+            optimized: c.sqp.is_some(),
+            start_objective: c.start_objective,
+            stop: c.sqp.as_ref().map(|s| s.stop.clone()),
             binding_constraint: c
                 .failure
                 .clone()

@@ -20,9 +20,11 @@ use super::output::{print_stdout, write_json};
 /// Design a kirigami composite whose released shape matches a target surface.
 ///
 /// Every cut count in --n-c is screened from a laminate-theory start on a coarse mesh
-/// (--screen-edge-mm); for the --polish best, the wedge pattern (gap width dθ, inner-radius
+/// (--screen-edge-mm); for --polish of them (the best start of each band of a log-spaced
+/// split of the range), the wedge pattern (gap width dθ, inner-radius
 /// ratio r̄), the prestretch λ and the disc radius R are optimized by trust-region SQP on a
-/// conforming design mesh (--edge-mm): each step solves the released equilibrium (continuation from
+/// conforming design mesh (--edge-mm), --first-round iterations each, after which the
+/// --finalists best continue to --max-iterations: each step solves the released equilibrium (continuation from
 /// flat in λ, warm-started from the previous iterate on the same mesh), requires it to be
 /// stable with margin and free of self-intersection, and keeps the cuts manufacturable.
 /// The best design and the runner-up are then simulated again on a fresh fine mesh
@@ -85,11 +87,18 @@ pub struct DesignArgs {
     /// Edge length of the screening solves that rank the cut counts (mm).
     #[arg(long, value_name = "H", default_value_t = 3.2)]
     pub screen_edge_mm: f64,
-    /// Cut counts optimized after screening every count's start point.
-    #[arg(long, value_name = "N", default_value_t = 4)]
+    /// Cut counts optimized after screening: the best start of each of this many log-spaced
+    /// bands of the range.
+    #[arg(long, value_name = "N", default_value_t = 6)]
     pub polish: usize,
-    /// SQP iterations per cut count.
-    #[arg(long, value_name = "N", default_value_t = 14)]
+    /// SQP iterations of each polished count before the ranking that keeps the finalists.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub first_round: usize,
+    /// Polished counts whose SQP continues to --max-iterations after the first round.
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    pub finalists: usize,
+    /// SQP iterations in all of a finalist (accepted and rejected steps).
+    #[arg(long, value_name = "N", default_value_t = 30)]
     pub max_iterations: usize,
     /// Fine RMS distance (% of the target's size L = √(area/2π), which is ρ for a hemisphere of
     /// radius ρ) that counts as reaching the target.
@@ -178,6 +187,8 @@ pub fn request(a: &DesignArgs) -> Result<Request, BadInput> {
         verify_edge_mm: a.verify_edge_mm,
         screen_edge_mm: a.screen_edge_mm,
         polish: a.polish,
+        first_round: a.first_round,
+        finalists: a.finalists,
         ..Request::default()
     };
     r.sqp.max_iterations = a.max_iterations;
@@ -258,11 +269,11 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
     };
     let progress = |e: Event| {
         match e {
-        Event::Screened(n, r) => {
+        Event::Screened(n, r, secs) => {
             bar.inc(1);
             match r {
-                Ok(v) => say(format!("[n_c = {n:2}] start point: D = {v:.4e}")),
-                Err(m) => say(format!("[n_c = {n:2}] no start: {m}")),
+                Ok(v) => say(format!("[n_c = {n:2}] start point: D = {v:.4e} ({secs:.1} s)")),
+                Err(m) => say(format!("[n_c = {n:2}] no start: {m} ({secs:.1} s)")),
             }
         }
         Event::Trial(n, t) => say(format!(
@@ -331,7 +342,7 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
         Some(b) if !b.reached => Err(NotReached(
             3,
             format!(
-                "the best design (n_c = {}) is {} from the target, above the {}% tolerance; binding: {}",
+                "the best design (n_c = {}) is {} from the target, above the {}% tolerance; binding: {} (SQP: {}){}",
                 b.n_c,
                 b.verified.as_ref().map_or("unverified".to_string(), |v| format!(
                     "{:.3} mm RMS ({:.1}%)",
@@ -339,10 +350,18 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
                 )),
                 b.tolerance_pct,
                 if b.binding.is_empty() {
-                    "nothing (a local optimum of this pattern family)".to_string()
+                    "no constraint or bound".to_string()
                 } else {
                     b.binding.join("; ")
-                }
+                },
+                b.counts
+                    .iter()
+                    .find(|c| c.n_c == b.n_c)
+                    .and_then(|c| c.stop.clone())
+                    .unwrap_or_default(),
+                b.physics_note
+                    .as_ref()
+                    .map_or(String::new(), |n| format!("; physics: {n}"))
             ),
         )
         .into()),

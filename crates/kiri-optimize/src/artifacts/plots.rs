@@ -362,9 +362,9 @@ pub(crate) fn history(d: &ReportData) -> Result<Vec<u8>, ArtifactError> {
     })
 }
 
-/// Best two-way RMS per n_c: a bar per n_c, blue when a feasible design was found (the best
-/// one dark), grey with a red cross when not (the binding constraint is in the report's
-/// table); optionally a dashed reference line (e.g. the acceptance bound).
+/// Best two-way RMS per optimized n_c: a bar per n_c, blue when a feasible design was found
+/// (the best one dark), grey with a red cross when not (the reason is in the report's
+/// table); counts only screened get no bar; optionally a dashed reference line (e.g. the acceptance bound).
 pub(crate) fn best_per_nc(d: &ReportData) -> Result<Vec<u8>, ArtifactError> {
     let finite = |x: f64| x.is_finite() && x >= 0.0;
     let ymax = d
@@ -432,7 +432,11 @@ pub(crate) fn best_per_nc(d: &ReportData) -> Result<Vec<u8>, ArtifactError> {
             .map_err(pe)?
             .label("feasible (best: dark)")
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], blue.filled()));
-        let infeasible: Vec<_> = d.per_nc.iter().filter(|b| !b.feasible).collect();
+        let infeasible: Vec<_> = d
+            .per_nc
+            .iter()
+            .filter(|b| b.optimized && !b.feasible)
+            .collect();
         chart
             .draw_series(
                 infeasible

@@ -27,6 +27,12 @@ pub struct NcBest {
     pub rms_mm: f64,
     /// Whether that design satisfies every constraint.
     pub feasible: bool,
+    /// Whether this count was optimized (false: only its start point was screened).
+    pub optimized: bool,
+    /// Objective D of its screened start point (NaN if it failed).
+    pub start_objective: f64,
+    /// Why its SQP stopped, if it ran.
+    pub stop: Option<String>,
     /// The constraint that binds (or is violated) at it, e.g. "stability margin μ ≥ μ_min".
     pub binding_constraint: Option<String>,
 }
@@ -145,19 +151,32 @@ fn markdown(d: &ReportData) -> String {
     if !d.per_nc.is_empty() {
         let _ = writeln!(
             s,
-            "| n_c | best two-way RMS (mm) | feasible | binding constraint |\n|---|---|---|---|"
+            "| n_c | start D (screening) | best two-way RMS (mm) | status | SQP stop | infeasible because |\n|---|---|---|---|---|---|"
         );
         for b in &d.per_nc {
-            let rms = if b.rms_mm.is_finite() {
-                format!("{:.4}", b.rms_mm)
-            } else {
-                "—".to_string()
+            let num = |v: f64, digits: usize| {
+                if v.is_finite() {
+                    format!("{v:.digits$}")
+                } else {
+                    "—".to_string()
+                }
+            };
+            let status = match (b.optimized, b.feasible) {
+                (false, _) => "screened only",
+                (true, true) => "optimized, feasible",
+                (true, false) => "optimized, **infeasible**",
             };
             let _ = writeln!(
                 s,
-                "| {} | {rms} | {} | {} |",
+                "| {} | {} | {} | {status} | {} | {} |",
                 b.n_c,
-                if b.feasible { "yes" } else { "**no**" },
+                if b.start_objective.is_finite() {
+                    format!("{:.3e}", b.start_objective)
+                } else {
+                    "—".to_string()
+                },
+                num(b.rms_mm, 4),
+                cell(b.stop.as_deref().unwrap_or("—")),
                 cell(b.binding_constraint.as_deref().unwrap_or("—"))
             );
         }
@@ -241,24 +260,36 @@ mod tests {
                     n_c: 6,
                     rms_mm: 0.9,
                     feasible: true,
+                    optimized: true,
+                    start_objective: 1e-3,
+                    stop: None,
                     binding_constraint: None,
                 },
                 NcBest {
                     n_c: 8,
                     rms_mm: 0.5,
                     feasible: true,
+                    optimized: true,
+                    start_objective: 1e-3,
+                    stop: None,
                     binding_constraint: Some("min gap 0.5 mm".into()),
                 },
                 NcBest {
                     n_c: 10,
                     rms_mm: 0.4,
                     feasible: false,
+                    optimized: true,
+                    start_objective: 1e-3,
+                    stop: None,
                     binding_constraint: Some("stability margin μ ≥ μ_min".into()),
                 },
                 NcBest {
                     n_c: 12,
                     rms_mm: f64::NAN,
                     feasible: false,
+                    optimized: false,
+                    start_objective: f64::NAN,
+                    stop: None,
                     binding_constraint: None,
                 },
             ],
@@ -313,8 +344,10 @@ mod tests {
         }
         assert!(md.starts_with("# Design for test | target\n"));
         assert!(md.contains("| RMS distance | 0.500 mm (3.9 % of ρ) |"));
-        assert!(md.contains("| 10 | 0.4000 | **no** | stability margin μ ≥ μ_min |"));
-        assert!(md.contains("| 12 | — | **no** | — |"));
+        assert!(md.contains(
+            "| 10 | 1.000e-3 | 0.4000 | optimized, **infeasible** | — | stability margin μ ≥ μ_min |"
+        ));
+        assert!(md.contains("| 12 | — | — | screened only | — | — |"));
         assert!(md.contains("[`cuts.svg`](cuts.svg)"));
         assert!(md.contains("18 steps recorded, 15 accepted"));
         // Only the report and its pictures, no temporary files.

@@ -627,6 +627,17 @@ pub fn equilibria_at(
     modes: &[usize],
     amplitude: f64,
 ) -> Result<Vec<BranchPoint>, BranchError> {
+    equilibria_with_release(design, param, modes, amplitude).map(|(found, _)| found)
+}
+
+/// [`equilibria_at`], and the index of the state continuation from flat reaches (the one a
+/// released composite takes) in the sorted list.
+pub fn equilibria_with_release(
+    design: &Design,
+    param: f64,
+    modes: &[usize],
+    amplitude: f64,
+) -> Result<(Vec<BranchPoint>, usize), BranchError> {
     let rest = design.param_rest();
     let scene = Scene::new(design)?;
     let mut st = Study::new(design, &scene)?;
@@ -660,11 +671,14 @@ pub fn equilibria_at(
             found.push(p);
         }
     }
+    // The released state is tagged before sorting (branch 1, the rest 0), then renumbered.
+    found[0].branch = 1;
     found.sort_by(|a, b| a.energy.total_cmp(&b.energy));
+    let released = found.iter().position(|p| p.branch == 1).unwrap_or(0);
     for (i, p) in found.iter_mut().enumerate() {
         p.branch = i;
     }
-    Ok(found)
+    Ok((found, released))
 }
 
 #[cfg(test)]
