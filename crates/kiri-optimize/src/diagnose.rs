@@ -75,6 +75,13 @@ impl Diagnosis {
         let Some(lim) = &self.symmetric_limit else {
             return None;
         };
+        // A released state that is itself symmetric (k = 0 or a multiple of n_c) has found a
+        // stable symmetric shape past the loss of stability: this is not what limits it.
+        let symmetric = |k: usize| k == 0 || k % self.n_c.max(1) == 0;
+        let released = self.states.iter().find(|s| s.released);
+        if released.is_none_or(|s| symmetric(s.mode_k)) {
+            return None;
+        }
         if lim.lambda_critical < self.lambda_laminate {
             Some(format!(
                 "this pattern's {}-fold symmetric cap loses stability to a k = {} mode at λ = {:.3}, below the λ = {:.3} at which the laminate curls to the target's sphere, so at λ = {lambda:.3} the disc takes a less symmetric shape",

@@ -228,7 +228,10 @@ impl Request {
                 self.min_gap_mm, self.min_petal_mm
             ));
         }
+        // Gaps at least 1/1.9 of the screening edge wide at the rim, so that many-gap
+        // patterns are screened on the coarse mesh too (narrower ones need finer meshes).
         let dt0 = (2.0 * PI * alpha0 / (n_c as f64 * (1.0 - rb0 * rb0)))
+            .max(self.screen_edge_mm / (1.9 * r0))
             .clamp(1.05 * gap_min, 0.95 * gap_max)
             .clamp(lower[0], upper[0]);
         let lam0 = laminate_lambda(&bottom, &top, shape.sphere_radius_mm, self.lambda_max)
