@@ -104,8 +104,23 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
     );
 }
 
+/// The error message `err` (lower case) of a bad target states its cause once: one
+/// `error:` line, and the OS's words for a missing file once.
+fn assert_once(err: &str, word: &str) {
+    assert_eq!(err.matches("error:").count(), 1, "{word}: {err}");
+    assert!(err.matches("no such file").count() <= 1, "{word}: {err}");
+    if word == "missing" {
+        assert_eq!(err.matches("no such file").count(), 1, "{word}: {err}");
+    }
+    if word == "degenerate" {
+        assert!(err.contains("zero-area"), "{word}: {err}");
+    }
+}
+
 /// Missing, empty, NaN, non-manifold, zero-area, disconnected and points-and-lines-only
-/// targets each exit 2, name the target, and write nothing.
+/// targets each exit 2, name the target, print their cause once, and write nothing; the
+/// same for `simulate --target` (issue 21, defect 9: a one-triangle target of zero area was
+/// accepted, and causes were printed twice).
 #[test]
 fn bad_targets_exit_2_and_write_nothing() {
     let dir = scratch_dir("design-bad-targets");
@@ -150,7 +165,28 @@ fn bad_targets_exit_2_and_write_nothing() {
         assert_eq!(o.status.code(), Some(2), "{word}: {o:?}");
         let err = String::from_utf8_lossy(&o.stderr).to_lowercase();
         assert!(err.contains("target"), "{word}: {err}");
+        assert_once(&err, word);
         assert!(!out.exists(), "{word}: output directory was created");
+        let o = run(&[
+            "simulate",
+            "--design",
+            root()
+                .join("targets/designs/paper-uncut.json")
+                .to_str()
+                .unwrap(),
+            "--target",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "simulate, {word}: {o:?}");
+        let err = String::from_utf8_lossy(&o.stderr).to_lowercase();
+        assert!(err.contains("target"), "simulate, {word}: {err}");
+        assert_once(&err, word);
+        assert!(
+            !out.exists(),
+            "simulate, {word}: output directory was created"
+        );
     }
     // Impossible options are bad input too.
     let o = run(&[

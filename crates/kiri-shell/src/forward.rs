@@ -294,14 +294,28 @@ fn simulate_avoiding(
 }
 
 impl Simulation {
-    /// Deformed vertex positions (mm).
+    /// Deformed vertex positions in the solver's pin frame (mm).
     pub fn positions(&self) -> Vec<[f64; 3]> {
         (0..self.scene.mesh.vertices.len())
             .map(|v| [self.x[3 * v], self.x[3 * v + 1], self.x[3 * v + 2]])
             .collect()
     }
 
-    /// Per-vertex displacement from the flat reference (mm).
+    /// The equilibrium in the canonical frame (centre of mass at the origin, rim plane
+    /// horizontal, apex up, the reference +x direction along +x) with its rigid-motion-free
+    /// displacement: what every written shape uses ([`crate::analysis::canonical_shape`]).
+    pub fn canonical_shape(&self) -> Result<crate::analysis::CanonicalShape, ForwardError> {
+        Ok(crate::analysis::canonical_shape(
+            &self.positions(),
+            &self.scene.mesh.vertices,
+            &self.scene.mesh.faces,
+            &self.scene.rim,
+            self.scene.center_vertex,
+        )?)
+    }
+
+    /// Per-vertex displacement from the flat reference in the solver's pin frame (mm),
+    /// rigid motion included; see [`Simulation::canonical_shape`] for the written one.
     pub fn displacements(&self) -> Vec<[f64; 3]> {
         self.scene
             .mesh
@@ -326,7 +340,21 @@ impl Simulation {
             Design::Uniform(_) => (0.0, None),
         };
         let last = &self.continuation.last;
+        let max_bending_angle_rad = self.shell.max_bending_angle(&self.x);
+        let least_layer_det_c = crate::analysis::compression::least_stretch_det(
+            &self.scene,
+            &self.shell,
+            &self.x,
+            self.scene.design.param(),
+        );
+        let diagnosis = crate::analysis::validity::diagnose(
+            least_layer_det_c,
+            max_bending_angle_rad,
+            self.self_intersection.intersecting_pairs,
+        );
         Summary {
+            valid: diagnosis.is_none(),
+            diagnosis,
             converged: true,
             model: model(self.scene.design.material_law()).to_string(),
             scene: match d {
@@ -359,13 +387,8 @@ impl Simulation {
             wall_s: self.wall_s,
             timings: self.continuation.timings,
             stable: self.inertia.negative == 0 && self.inertia.zero == 0,
-            max_bending_angle_rad: self.shell.max_bending_angle(&self.x),
-            least_layer_det_c: crate::analysis::compression::least_stretch_det(
-                &self.scene,
-                &self.shell,
-                &self.x,
-                self.scene.design.param(),
-            ),
+            max_bending_angle_rad,
+            least_layer_det_c,
             negative_eigenvalues: self.inertia.negative,
             rim_fourier: self.metrics.as_ref().map(|m| RimFourierSummary {
                 cos: m.rim_fourier.cos.clone(),
@@ -397,6 +420,11 @@ pub struct RimFourierSummary {
 pub struct Summary {
     /// The solve converged to the tolerance.
     pub converged: bool,
+    /// The equilibrium is a physical state: no inverted layer, no folded edge, no
+    /// self-intersection ([`crate::analysis::validity`]). An invalid state is never a result.
+    pub valid: bool,
+    /// Why the state is not valid (`null` when it is).
+    pub diagnosis: Option<String>,
     /// The model that ran.
     pub model: String,
     /// `"bilayer"` or `"uniform"`.

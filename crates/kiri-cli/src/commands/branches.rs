@@ -3,13 +3,16 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use kiri_shell::design::Design;
 use kiri_shell::stability::branches::{trace_branches, BranchSettings};
 
+use super::input::{bad, check_loads};
 use super::output::{prepare_out_dir, write_json};
 use super::plot::branch_diagram;
+use super::progress::spinner;
+use super::size_check::check_size;
 
 /// Find the equilibrium branches of a design between two load values, follow them, and
 /// classify them.
@@ -52,18 +55,28 @@ pub struct BranchesArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Run even when the mesh is estimated to need more memory than this machine has
+    /// available (otherwise refused with exit status 2 before any work).
+    #[arg(long)]
+    pub allow_large_mesh: bool,
 }
 
 /// Runs the command.
 pub fn run(a: BranchesArgs) -> Result<()> {
-    let mut design = Design::load(&a.design)?;
+    let mut design = Design::load(&a.design).map_err(bad)?;
     if let Some(h) = a.edge_mm {
         design.mesh_mut().edge_mm = h;
     }
-    design.validate()?;
+    design.validate().map_err(bad)?;
+    let size = check_size(&design, a.allow_large_mesh)?;
     for v in [a.from, a.to].iter().chain(&a.at) {
-        anyhow::ensure!(v.is_finite(), "parameter values must be finite");
+        if !v.is_finite() {
+            return Err(bad("parameter values must be finite"));
+        }
     }
+    check_loads(&design, "--from", &[a.from])?;
+    check_loads(&design, "--to", &[a.to])?;
+    check_loads(&design, "--at", &a.at)?;
     let settings = BranchSettings {
         from: a.from,
         to: a.to,
@@ -74,9 +87,12 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     };
     settings
         .validate(design.param_rest())
-        .context("invalid --from/--to/--intervals/--at/--modes")?;
-    prepare_out_dir(&a.out)?;
-    let report = trace_branches(&design, &settings)?;
+        .map_err(|e| bad(format!("invalid --from/--to/--intervals/--at/--modes: {e}")))?;
+    prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
+    let bar = spinner(false, format!("tracing branches on ~{} faces", size.faces));
+    let report = trace_branches(&design, &settings);
+    bar.finish_and_clear();
+    let report = report?;
     let mut csv = format!(
         "branch,{},energy_kpa_mm3,height_mm,mode_k,stable,min_eigenvalue\n",
         report.param

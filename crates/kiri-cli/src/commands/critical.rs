@@ -2,10 +2,14 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
 use kiri_shell::design::Design;
 use kiri_shell::stability::critical::{find_critical, CriticalSettings};
+
+use super::input::{bad, check_loads};
+use super::progress::spinner;
+use super::size_check::check_size;
 
 /// The load parameter to search in.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -41,39 +45,51 @@ pub struct CriticalArgs {
     /// Search no further than this parameter value.
     #[arg(long)]
     pub max: Option<f64>,
+    /// Run even when the mesh is estimated to need more memory than this machine has
+    /// available (otherwise refused with exit status 2 before any work).
+    #[arg(long)]
+    pub allow_large_mesh: bool,
 }
 
 /// Runs the command.
 pub fn run(a: CriticalArgs) -> Result<()> {
-    let mut design = Design::load(&a.design)?;
+    let mut design = Design::load(&a.design).map_err(bad)?;
     match (a.param, &design) {
         (Param::Lambda, Design::Bilayer(_)) | (Param::Kappa0, Design::Uniform(_)) => {}
-        (Param::Lambda, _) => bail!("--param lambda needs a bilayer design"),
-        (Param::Kappa0, _) => bail!("--param kappa0 needs a uniform design"),
+        (Param::Lambda, _) => return Err(bad("--param lambda needs a bilayer design")),
+        (Param::Kappa0, _) => return Err(bad("--param kappa0 needs a uniform design")),
     }
     if let Some(h) = a.edge_mm {
         design.mesh_mut().edge_mm = h;
     }
-    design.validate()?;
+    design.validate().map_err(bad)?;
+    let size = check_size(&design, a.allow_large_mesh)?;
     if let Some(s) = a.step {
         if !(s.is_finite() && s > 0.0) {
-            bail!("--step must be > 0 (got {s})");
+            return Err(bad(format!("--step must be > 0 (got {s})")));
         }
     }
     if let Some(m) = a.max {
         let rest = design.param_rest();
         if !(m.is_finite() && m > rest) {
-            bail!(
+            return Err(bad(format!(
                 "--max must be finite and above the stress-free {} = {rest} (got {m})",
                 design.param_name()
-            );
+            )));
         }
+        check_loads(&design, "--max", &[m])?;
     }
     let settings = CriticalSettings {
         step: a.step,
         max_param: a.max.unwrap_or(f64::INFINITY),
         ..Default::default()
     };
-    let c = find_critical(&design, &settings)?;
+    let bar = spinner(
+        false,
+        format!("searching for the critical load on ~{} faces", size.faces),
+    );
+    let c = find_critical(&design, &settings);
+    bar.finish_and_clear();
+    let c = c?;
     super::output::print_stdout(&(serde_json::to_string_pretty(&c)? + "\n"))
 }

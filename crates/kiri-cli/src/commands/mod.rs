@@ -1,12 +1,16 @@
-//! One module per subcommand.
+//! One module per subcommand, and the helpers they share: input checks, the mesh size
+//! check, progress display, output files and plots.
 
 pub mod bench;
 pub mod branches;
 pub mod critical;
 pub mod design;
 pub mod gradient_study;
+pub mod input;
 pub mod make_target;
 pub mod output;
 pub mod paper;
 pub mod plot;
+pub mod progress;
 pub mod simulate;
+pub mod size_check;

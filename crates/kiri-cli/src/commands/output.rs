@@ -6,8 +6,9 @@ use anyhow::{Context, Result};
 use kiri_mesh::{write_atomic, write_obj, write_vtk};
 use kiri_shell::forward::Simulation;
 
-/// Writes `shape.obj` and `shape.vtk` of `sim` and `summary` as `summary.json` into `dir`
-/// (created if needed).
+/// Writes `shape.obj` and `shape.vtk` of `sim` (in the canonical frame, with the
+/// rigid-motion-free displacement; docs/formats.md) and `summary` as `summary.json` into
+/// `dir` (created if needed).
 pub fn write_simulation<T: serde::Serialize>(
     dir: &Path,
     sim: &Simulation,
@@ -15,17 +16,19 @@ pub fn write_simulation<T: serde::Serialize>(
 ) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating output directory {}", dir.display()))?;
-    let pos = sim.positions();
+    let shape = sim
+        .canonical_shape()
+        .context("placing the shape in the canonical frame")?;
+    let (pos, disp) = (&shape.positions, &shape.displacements);
     let faces = &sim.scene.mesh.faces;
-    write_obj(&dir.join("shape.obj"), &pos, faces).context("writing shape.obj")?;
-    let disp = sim.displacements();
+    write_obj(&dir.join("shape.obj"), pos, faces).context("writing shape.obj")?;
     write_vtk(
         &dir.join("shape.vtk"),
         "kiri-design equilibrium shape (mm)",
-        &pos,
+        pos,
         faces,
         &[("top_layer_coverage", &sim.scene.coverage)],
-        &[("displacement_mm", &disp)],
+        &[("displacement_mm", disp)],
     )
     .context("writing shape.vtk")?;
     write_json(&dir.join("summary.json"), summary)

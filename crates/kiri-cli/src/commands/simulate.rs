@@ -7,7 +7,10 @@ use clap::Args;
 use kiri_shell::design::Design;
 use kiri_shell::forward::simulate;
 
+use super::input::bad;
 use super::output::{prepare_out_dir, remove_stale_shapes, write_json, write_simulation};
+use super::progress::spinner;
+use super::size_check::check_size;
 
 /// Solve the equilibrium shape of a design, starting flat at the stress-free load and
 /// continuing in λ (bilayer) or κ0 (uniform layer) to the design's value.
@@ -26,11 +29,17 @@ use super::output::{prepare_out_dir, remove_stale_shapes, write_json, write_simu
 ///                 each other), min_clearance_mm (least distance between parts of the sheet
 ///                 more than 3 mean edge lengths apart on the flat sheet; 0 if it intersects).
 ///
+/// Before any work the mesh is sized from the domain's area and the edge length: a warning
+/// on stderr from about 100000 faces (≈ 1 GB); a mesh estimated to need more than 80% of the
+/// machine's available memory is refused with exit status 2 unless --allow-large-mesh. Long
+/// solves (from about 20000 faces) show a spinner with the elapsed time on a terminal.
+///
 /// A failed solve writes summary.json with "converged": false and the error (where it
 /// failed: parameter value, step, residual), writes no shape files, and exits with status 1.
-/// A converged state whose sheet passes through itself (self_intersections > 0; the model has
-/// no contact) is not a valid result: summary.json, shape.obj and shape.vtk are still written
-/// for inspection, a message says so on stderr, and the exit status is 1.
+/// A converged state that is not physical ("valid": false: a layer inverted, det C ≤ 0; an
+/// edge folded beyond π/2; or the sheet passing through itself, the model having no contact)
+/// is not a result: summary.json (with the "diagnosis"), shape.obj and shape.vtk are still
+/// written for inspection, the diagnosis is printed on stderr, and the exit status is 1.
 #[derive(Args)]
 #[command(verbatim_doc_comment)]
 pub struct SimulateArgs {
@@ -49,8 +58,9 @@ pub struct SimulateArgs {
     /// Override the mesh's target edge length (mm).
     #[arg(long, value_name = "H")]
     pub edge_mm: Option<f64>,
-    /// Override the layers' material law: `stvk` (St Venant–Kirchhoff, exact through the
-    /// thickness; cheapest) or `neo_hookean` (resists collapse under strong compression).
+    /// Override the layers' material law: `neo_hookean` (the default: resists collapse under
+    /// strong compression, accurate at finite strain) or `stvk` (St Venant–Kirchhoff, exact
+    /// through the thickness; cheapest, for small strains).
     #[arg(long, value_name = "LAW", value_parser = ["stvk", "neo_hookean"])]
     pub material_law: Option<String>,
     /// Relative Newton tolerance on the gradient norm (default 1e-8).
@@ -63,24 +73,36 @@ pub struct SimulateArgs {
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
+    /// Run even when the mesh is estimated to need more memory than this machine has
+    /// available (otherwise refused with exit status 2 before any work).
+    #[arg(long)]
+    pub allow_large_mesh: bool,
     /// Target surface (OBJ, mm): adds `target_distance` (two-way, after optimal rigid
     /// alignment: RMS and max/Hausdorff in mm, and the normalized objective) to the summary.
     #[arg(long, value_name = "TARGET.obj")]
     pub target: Option<PathBuf>,
 }
 
+/// Meshes with at least this many faces (estimated) show a spinner with the elapsed time
+/// and the load reached (on a terminal): their solves take long enough to need one.
+const PROGRESS_FACES: usize = 20_000;
+
 /// Runs the command.
 pub fn run(a: SimulateArgs) -> Result<()> {
-    let mut design = Design::load(&a.design)?;
+    let mut design = Design::load(&a.design).map_err(bad)?;
     if let Some(l) = a.lambda {
         if !matches!(design, Design::Bilayer(_)) {
-            bail!("--lambda applies to bilayer designs; this design is a uniform layer (use --kappa0)");
+            return Err(bad(
+                "--lambda applies to bilayer designs; this design is a uniform layer (use --kappa0)",
+            ));
         }
         design.set_param(l);
     }
     if let Some(k) = a.kappa0 {
         if !matches!(design, Design::Uniform(_)) {
-            bail!("--kappa0 applies to uniform designs; this design is a bilayer (use --lambda)");
+            return Err(bad(
+                "--kappa0 applies to uniform designs; this design is a bilayer (use --lambda)",
+            ));
         }
         design.set_param(k);
     }
@@ -88,25 +110,29 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         design.mesh_mut().edge_mm = h;
     }
     if let Some(law) = &a.material_law {
-        design.set_material_law(serde_json::from_value(serde_json::Value::String(
-            law.clone(),
-        ))?);
+        design.set_material_law(
+            serde_json::from_value(serde_json::Value::String(law.clone())).map_err(bad)?,
+        );
     }
     if let Some(t) = a.tol {
         if !(t.is_finite() && t > 0.0 && t < 1.0) {
-            bail!("--tol must lie in (0, 1) (got {t})");
+            return Err(bad(format!("--tol must lie in (0, 1) (got {t})")));
         }
         design.solver_mut().newton.rel_tol = t;
     }
-    design.validate()?;
+    design.validate().map_err(bad)?;
+    let size = check_size(&design, a.allow_large_mesh)?;
     let target = match &a.target {
         Some(p) => Some(
-            kiri_adjoint::TargetDistance::new(kiri_mesh::TargetSurface::load_obj(p)?)
-                .with_context(|| format!("target {}", p.display()))?,
+            kiri_adjoint::TargetDistance::new(
+                kiri_mesh::TargetSurface::load_obj(p)
+                    .map_err(|e| bad(format!("target {}: {e}", p.display())))?,
+            )
+            .map_err(|e| bad(format!("target {}: {e}", p.display())))?,
         ),
         None => None,
     };
-    prepare_out_dir(&a.out)?;
+    prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
     let threads = a.threads.max(1);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -114,16 +140,31 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         .context("starting the thread pool")?;
     let quiet = a.quiet;
     let name = design.param_name();
+    let target_param = design.param();
+    let bar = spinner(
+        quiet || size.faces < PROGRESS_FACES,
+        format!(
+            "meshing and solving ~{} faces to {name} = {target_param}",
+            size.faces
+        ),
+    );
     let result = pool.install(|| {
         simulate(&design, &mut |s| {
             if !quiet {
-                eprintln!(
-                    "  [{} faces] {name} = {:.6}: {} Newton iterations, energy {:.6e} kPa·mm³, {} negative eigenvalues",
-                    s.faces, s.param, s.iterations, s.energy, s.negative_eigenvalues
-                );
+                bar.suspend(|| {
+                    eprintln!(
+                        "  [{} faces] {name} = {:.6}: {} Newton iterations, energy {:.6e} kPa·mm³, {} negative eigenvalues",
+                        s.faces, s.param, s.iterations, s.energy, s.negative_eigenvalues
+                    )
+                });
+                bar.set_message(format!(
+                    "solving: {name} = {:.6} of {target_param} reached on {} faces",
+                    s.param, s.faces
+                ));
             }
         })
     });
+    bar.finish_and_clear();
     match result {
         Ok(sim) => {
             let s = sim.summary();
@@ -163,13 +204,12 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     }
                 );
             }
-            if s.self_intersections > 0 {
+            if let Some(why) = &s.diagnosis {
                 bail!(
-                    "the equilibrium at {name} = {} passes through itself: {} intersecting \
-                     triangle pairs (the shell model has no contact, so this state is not \
-                     physical); summary.json, shape.obj and shape.vtk in {} are for inspection only",
+                    "the equilibrium at {name} = {} is {why}; it is not a result (summary.json \
+                     says \"valid\": false; summary.json, shape.obj and shape.vtk in {} are for \
+                     inspection only)",
                     design.param(),
-                    s.self_intersections,
                     a.out.display()
                 );
             }

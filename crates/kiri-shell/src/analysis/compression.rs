@@ -11,13 +11,14 @@ use crate::energy::shell::Shell;
 use crate::scene::Scene;
 
 /// The least `det C` over every face, every layer present on it and the layer's bottom,
-/// middle and top, at state `x` of `shell` (the scene's shell at load `param`); NaN if no
-/// face could be evaluated.
+/// middle and top, at state `x` of `shell` (the scene's shell at load `param`); a face
+/// collapsed to zero area counts as 0; NaN if no face could be evaluated.
 pub fn least_stretch_det(scene: &Scene, shell: &Shell, x: &[f64], param: f64) -> f64 {
     let laws = scene.layer_laws(param);
     let mut least = f64::NAN;
     for f in 0..shell.faces.len() {
         let Ok(s) = shell.face_state(x, f).strains() else {
+            least = least.min(0.0);
             continue;
         };
         let Some((basis, _)) = mixed_basis(scene.reference_l2(f)) else {

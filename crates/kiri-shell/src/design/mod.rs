@@ -284,7 +284,7 @@ pub struct BilayerDesign {
     /// Prestrain law [exact].
     #[serde(default)]
     pub prestrain_law: PrestrainLaw,
-    /// Layer material law [stvk]: `stvk` (St Venant–Kirchhoff) or `neo_hookean`.
+    /// Layer material law [neo_hookean]: `neo_hookean` or `stvk` (St Venant–Kirchhoff).
     #[serde(default)]
     pub material_law: MaterialLaw,
     /// Mesh size.
@@ -327,7 +327,7 @@ pub struct UniformDesign {
     pub layer: LayerSpec,
     /// Natural curvature κ0 (1/mm).
     pub kappa0_per_mm: f64,
-    /// Layer material law [stvk].
+    /// Layer material law [neo_hookean].
     #[serde(default)]
     pub material_law: MaterialLaw,
     /// Mesh size.

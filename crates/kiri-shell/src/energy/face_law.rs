@@ -10,10 +10,12 @@ use super::neo_hookean::{FaceNeoHookean, StrainDerivatives};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MaterialLaw {
-    /// St Venant–Kirchhoff, integrated through the thickness exactly (default).
-    #[default]
+    /// St Venant–Kirchhoff, integrated through the thickness exactly (cheapest, but its cup
+    /// heights drift above a finite-strain solid's as λ grows; docs/model.md).
     Stvk,
-    /// Compressible neo-Hookean with the same small-strain moduli (resists collapse).
+    /// Compressible neo-Hookean with the same small-strain moduli (resists collapse, and
+    /// stays close to a finite-strain solid): the default.
+    #[default]
     NeoHookean,
 }
 
