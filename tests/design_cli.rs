@@ -104,13 +104,17 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
     );
 }
 
-/// The error message `err` (lower case) of a bad target states its cause once: one
-/// `error:` line, and the OS's words for a missing file once.
+/// The error message `err` (lower case) of the bad target `<word>.obj` states its cause once:
+/// one `error:` line naming the file once, and for a missing file "not found" once.
 fn assert_once(err: &str, word: &str) {
     assert_eq!(err.matches("error:").count(), 1, "{word}: {err}");
-    assert!(err.matches("no such file").count() <= 1, "{word}: {err}");
+    assert_eq!(
+        err.matches(&format!("{word}.obj")).count(),
+        1,
+        "{word}: {err}"
+    );
     if word == "missing" {
-        assert_eq!(err.matches("no such file").count(), 1, "{word}: {err}");
+        assert_eq!(err.matches("not found").count(), 1, "{word}: {err}");
     }
     if word == "degenerate" {
         assert!(err.contains("zero-area"), "{word}: {err}");

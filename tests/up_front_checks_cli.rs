@@ -166,3 +166,62 @@ fn a_failed_run_leaves_no_stale_shapes() {
         "stale shape.vtk beside a failed summary"
     );
 }
+
+/// Issue 21, defects 3 and 6: `branches` and `critical` check their loads against the
+/// design's range (λ ≤ 3) as `simulate` checks the design's own, and a mesh estimated to need
+/// more memory than the machine has (edge 0.001 mm on R = 20 mm: ~3·10⁹ faces, ~30 TB) is
+/// refused naming `--edge-mm`; each exits 2 at once and creates no output folder.
+#[test]
+fn out_of_range_loads_and_oversized_meshes_exit_2() {
+    let dir = scratch_dir("up_front_range");
+    let fine = write(&dir, "fine.json", FINE);
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    let exits_2 = |args: &[&str], needle: &str| {
+        fails_up_front(args, needle);
+        let (o, _) = run(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+    };
+    let base = ["branches", "--design", &fine, "--out", out];
+    exits_2(
+        &[&base[..], &["--from", "1.0", "--to", "3.5"]].concat(),
+        "--to lambda = 3.5",
+    );
+    exits_2(
+        &[&base[..], &["--from", "3.2", "--to", "3.5"]].concat(),
+        "--from lambda = 3.2",
+    );
+    exits_2(
+        &[
+            "critical", "--design", &fine, "--param", "lambda", "--max", "4",
+        ],
+        "--max lambda = 4",
+    );
+    exits_2(
+        &[
+            "simulate", "--design", &fine, "--lambda", "3.01", "--out", out,
+        ],
+        "beyond the model's range",
+    );
+    let tiny = ["--edge-mm", "0.001"];
+    exits_2(
+        &[&["simulate", "--design", &fine, "--out", out][..], &tiny].concat(),
+        "--edge-mm",
+    );
+    exits_2(
+        &[&base[..], &["--from", "1.0", "--to", "1.2"], &tiny].concat(),
+        "--allow-large-mesh",
+    );
+    exits_2(
+        &[
+            &["critical", "--design", &fine, "--param", "lambda"][..],
+            &tiny,
+        ]
+        .concat(),
+        "mesh too large",
+    );
+    assert!(
+        !Path::new(out).exists(),
+        "a rejected run created its output folder"
+    );
+}

@@ -52,3 +52,56 @@ pub fn run(args: &[&str]) -> std::process::Output {
 pub fn root() -> &'static std::path::Path {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
 }
+
+/// A triangle mesh with per-vertex vectors, as `kiri-design` writes it in legacy VTK.
+pub struct VtkShape {
+    /// Vertex positions (mm).
+    pub points: Vec<[f64; 3]>,
+    /// Triangles (vertex indices).
+    pub faces: Vec<[usize; 3]>,
+    /// The `displacement_mm` vectors, one per vertex (mm).
+    pub displacement: Vec<[f64; 3]>,
+}
+
+/// Reads the points, triangles and `displacement_mm` of a `shape.vtk` (panics on anything
+/// else: it is a test helper).
+pub fn read_vtk_shape(path: &std::path::Path) -> VtkShape {
+    let text = std::fs::read_to_string(path).expect("reading shape.vtk");
+    let mut lines = text.lines();
+    let numbers = |line: &str| -> Vec<f64> {
+        line.split_whitespace()
+            .map(|t| t.parse().expect("a number"))
+            .collect()
+    };
+    let (mut points, mut faces, mut displacement) = (Vec::new(), Vec::new(), Vec::new());
+    while let Some(line) = lines.next() {
+        let head: Vec<&str> = line.split_whitespace().collect();
+        match head.as_slice() {
+            ["POINTS", n, ..] => {
+                for _ in 0..n.parse::<usize>().unwrap() {
+                    let v = numbers(lines.next().unwrap());
+                    points.push([v[0], v[1], v[2]]);
+                }
+            }
+            ["POLYGONS", n, ..] => {
+                for _ in 0..n.parse::<usize>().unwrap() {
+                    let v = numbers(lines.next().unwrap());
+                    assert_eq!(v[0], 3.0, "triangles only");
+                    faces.push([v[1] as usize, v[2] as usize, v[3] as usize]);
+                }
+            }
+            ["VECTORS", "displacement_mm", ..] => {
+                for _ in 0..points.len() {
+                    let v = numbers(lines.next().unwrap());
+                    displacement.push([v[0], v[1], v[2]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    VtkShape {
+        points,
+        faces,
+        displacement,
+    }
+}

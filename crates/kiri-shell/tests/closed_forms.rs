@@ -1,4 +1,9 @@
 //! Forward-solver checks against closed forms (docs/verification.md).
+//!
+//! The strip and the uniform-disc refinement set St Venant–Kirchhoff layers explicitly (the
+//! default is neo-Hookean): the closed forms are small-strain elasticity, which that energy
+//! integrates exactly through the thickness, so the checks measure the discretization alone
+//! and keep the figures docs/verification.md lists.
 
 use kiri_shell::analysis::bilayer_curvature;
 use kiri_shell::design::{paper_vhb, Design};
@@ -55,7 +60,7 @@ fn strip_with_natural_curvature_closes_into_ring() {
     let length = 100.0;
     let kappa0 = 2.0 * std::f64::consts::PI / length;
     let d = design(&format!(
-        r#"{{"kind":"uniform","domain":{{"strip":{{"length_mm":{length},"width_mm":0.5}}}},
+        r#"{{"kind":"uniform","material_law":"stvk","domain":{{"strip":{{"length_mm":{length},"width_mm":0.5}}}},
             "layer":{{"thickness_mm":0.1,"youngs_kpa":300,"poisson":0.3}},
             "kappa0_per_mm":{kappa0},"mesh":{{"edge_mm":0.5}},
             "solver":{{"continuation":{{"max_step":{}}}}}}}"#,
@@ -105,7 +110,7 @@ fn uniform_disc_height_converges_under_refinement() {
     let mut pts = Vec::new();
     for edge in [2.0, 1.4, 1.0, 0.7] {
         let d = design(&format!(
-            r#"{{"kind":"uniform","domain":{{"disc":{{"radius_mm":20}}}},
+            r#"{{"kind":"uniform","material_law":"stvk","domain":{{"disc":{{"radius_mm":20}}}},
                 "layer":{{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45}},
                 "kappa0_per_mm":0.025,"mesh":{{"edge_mm":{edge}}}}}"#
         ));

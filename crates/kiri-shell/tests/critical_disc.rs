@@ -1,13 +1,15 @@
 //! Free thin disc with isotropic natural curvature κ̄ (R/h = 50): the axisymmetric cap loses
 //! stability to the k = 2 mode at κ̄R²/h ≈ 4.60 (ν = 0.5) and ≈ 5.62 (ν = 0.3)
-//! (shallow Föppl–von Kármán plates; docs/verification.md). Asserted to 3%.
+//! (shallow Föppl–von Kármán plates; docs/verification.md). Asserted to 3%. The layer is
+//! St Venant–Kirchhoff, set explicitly (the default is neo-Hookean): the closed form is
+//! small-strain plate theory, which that law integrates exactly through the thickness.
 
 use kiri_shell::design::Design;
 use kiri_shell::stability::critical::{find_critical, CriticalSettings};
 
 fn disc(nu: f64) -> Design {
     serde_json::from_str(&format!(
-        r#"{{"kind":"uniform","domain":{{"disc":{{"radius_mm":20}}}},
+        r#"{{"kind":"uniform","material_law":"stvk","domain":{{"disc":{{"radius_mm":20}}}},
             "layer":{{"thickness_mm":0.4,"youngs_kpa":300,"poisson":{nu}}},
             "kappa0_per_mm":0.001,"mesh":{{"edge_mm":1.0}}}}"#
     ))

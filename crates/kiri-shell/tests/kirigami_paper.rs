@@ -30,9 +30,12 @@ fn reported_intersections(sim: &Simulation) -> usize {
     brute
 }
 
+/// The paper disc with St Venant–Kirchhoff layers, set explicitly (the default is
+/// neo-Hookean): this is the St Venant–Kirchhoff half of the pair of checks, the neo-Hookean
+/// one runs on a gap-resolving mesh below.
 fn paper_disc(lambda: f64) -> Design {
     let d: Design = serde_json::from_str(&format!(
-        r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb",
+        r#"{{"kind":"bilayer","material_law":"stvk","radius_mm":20,"layers":"paper-vhb",
             "pattern":{{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}},"lambda":{lambda},
             "mesh":{{"edge_mm":1.5}}}}"#
     ))

@@ -203,8 +203,8 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
         );
     };
     let req = request(&a)?;
-    let target = TargetSurface::load_obj(&target_path)
-        .map_err(|e| BadInput(format!("target {}: {e}", target_path.display())))?;
+    let target =
+        TargetSurface::load_obj(&target_path).map_err(|e| BadInput(format!("target {e}")))?;
     let mut references = Vec::new();
     for path in &a.compare {
         let d = Design::load(path).map_err(|e| BadInput(format!("--compare: {e}")))?;

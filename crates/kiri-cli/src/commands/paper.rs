@@ -49,7 +49,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
     writeln!(
         md,
         "Regenerate: `kiri-design paper-comparison --edge-mm {edge} --out {out}`.\n\
-         Model: discrete mid-edge shell, St Venant–Kirchhoff layers, exact prestrain law, \
+         Model: discrete mid-edge shell, neo-Hookean layers, exact prestrain law, \
          paper-vhb preset, R = 20 mm, mesh edge {edge} mm. Energies in kPa·mm³.\n",
         out = a.out.display(),
         edge = a.edge_mm,
@@ -199,18 +199,18 @@ pub fn run(a: PaperArgs) -> Result<()> {
         "\n## Where this differs from the paper, and why it may\n\n\
          - **Model.** The paper's theory is Föppl–von Kármán with the linear prestrain S = −(λ−1)I; \
          ours is a finite-rotation shell with the exact rest metric ā/λ², the stretched layer thinned \
-         by λ², St Venant–Kirchhoff layers from the Mooney–Rivlin small-strain moduli (D1 read in MPa⁻¹). \
+         by λ², neo-Hookean layers from the Mooney–Rivlin small-strain moduli (D1 read in MPa⁻¹). \
          Nothing is fitted to the paper.\n\
          - **Mode sequence of the uncut disc.** Multi-start from k = 2…5 rim waves of 5% R relaxes to the \
          states listed; the paper's k = 3 (λ = 1.108) and k = 4 (λ = 1.167) shapes are not found as separate \
          minima here (larger perturbations, a finer mesh or the experiment's imperfections may be needed).\n\
          - **Kirigami disc.** Our n_c-fold branch loses stability to k = 2 (bifurcation above) earlier than \
          the paper's window; the symmetric branch past it is followed with the critical pair held fixed \
-         until another mode goes critical (the bordered Newton stalls there), so ΔE is sampled only where \
-         both branches were computed. Past λ ≈ 1.2 the minimizer reaches nearly flat k = 3 saddles \
+         until another mode goes critical (the bordered Newton stalls there; where it is not found, no ΔE \
+         is listed), so ΔE is sampled only where both branches were computed. Past λ ≈ 1.2 the minimizer reaches nearly flat k = 3 saddles \
          (H/R < 0.01), not the paper's near-hemispherical cap. The bare gap strips are strongly \
-         compressed there: on meshes that resolve the gaps St Venant–Kirchhoff elements collapse and \
-         neo-Hookean layers are needed (README, current limitations); the model has no self-contact.\n\
+         compressed there (on meshes that resolve the gaps St Venant–Kirchhoff elements collapse, one \
+         reason neo-Hookean layers are the default); the model has no self-contact.\n\
          - **Mesh.** Edge {} mm (coarse, to keep the study near a minute); which local minimum is reached \
          depends on the path, as the paper notes for its FE.\n",
         a.edge_mm

@@ -125,8 +125,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let target = match &a.target {
         Some(p) => Some(
             kiri_adjoint::TargetDistance::new(
-                kiri_mesh::TargetSurface::load_obj(p)
-                    .map_err(|e| bad(format!("target {}: {e}", p.display())))?,
+                kiri_mesh::TargetSurface::load_obj(p).map_err(|e| bad(format!("target {e}")))?,
             )
             .map_err(|e| bad(format!("target {}: {e}", p.display())))?,
         ),

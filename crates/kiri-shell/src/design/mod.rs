@@ -644,6 +644,22 @@ mod tests {
         }
     }
 
+    /// Without `material_law`, both kinds get neo-Hookean layers (issue 21, defect 8:
+    /// St Venant–Kirchhoff cups are too high at finite strain); `stvk` stays selectable.
+    #[test]
+    fn neo_hookean_is_the_default_law() {
+        let bilayer = r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1}"#;
+        let uniform = r#"{"kind":"uniform","domain":{"disc":{"radius_mm":20}},
+            "layer":{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45},"kappa0_per_mm":0.025}"#;
+        for json in [bilayer, uniform] {
+            let d: Design = serde_json::from_str(json).unwrap();
+            assert_eq!(d.material_law(), MaterialLaw::NeoHookean);
+            let explicit = json.replacen('{', r#"{"material_law":"stvk","#, 1);
+            let d: Design = serde_json::from_str(&explicit).unwrap();
+            assert_eq!(d.material_law(), MaterialLaw::Stvk);
+        }
+    }
+
     #[test]
     fn parses_both_kinds_and_rejects_bad_values() {
         let d: Design = serde_json::from_str(

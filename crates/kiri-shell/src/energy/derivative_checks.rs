@@ -25,9 +25,11 @@ impl Rng {
     }
 }
 
+/// The scenes checked. St Venant–Kirchhoff is set explicitly (the default is neo-Hookean)
+/// on all but the `neo_hookean` scene, so that both face laws' derivatives are checked.
 fn scenes() -> Vec<(Scene, f64)> {
     let bilayer: Design = serde_json::from_str(
-        r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.2,
+        r#"{"kind":"bilayer","material_law":"stvk","radius_mm":6,"layers":"paper-vhb","lambda":1.2,
             "pattern":{"n_c":4,"gap_rad":0.4,"inner_ratio":0.4},"mesh":{"edge_mm":1.5}}"#,
     )
     .unwrap();
@@ -38,18 +40,18 @@ fn scenes() -> Vec<(Scene, f64)> {
     )
     .unwrap();
     let linear: Design = serde_json::from_str(
-        r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.2,
+        r#"{"kind":"bilayer","material_law":"stvk","radius_mm":6,"layers":"paper-vhb","lambda":1.2,
             "prestrain_law":"linear","mesh":{"edge_mm":1.5}}"#,
     )
     .unwrap();
     let uniform: Design = serde_json::from_str(
-        r#"{"kind":"uniform","domain":{"disc":{"radius_mm":6}},
+        r#"{"kind":"uniform","material_law":"stvk","domain":{"disc":{"radius_mm":6}},
             "layer":{"thickness_mm":0.5,"youngs_kpa":300,"poisson":0.45},"kappa0_per_mm":0.1,
             "mesh":{"edge_mm":1.5}}"#,
     )
     .unwrap();
     let strip: Design = serde_json::from_str(
-        r#"{"kind":"uniform","domain":{"strip":{"length_mm":8,"width_mm":1.5}},
+        r#"{"kind":"uniform","material_law":"stvk","domain":{"strip":{"length_mm":8,"width_mm":1.5}},
             "layer":{"thickness_mm":0.2,"youngs_kpa":300,"poisson":0.3},"kappa0_per_mm":0.1,
             "mesh":{"edge_mm":0.75}}"#,
     )
