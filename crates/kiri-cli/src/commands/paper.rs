@@ -211,7 +211,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
          (H/R < 0.01), not the paper's near-hemispherical cap. The bare gap strips are strongly \
          compressed there (on meshes that resolve the gaps St Venant–Kirchhoff elements collapse, one \
          reason neo-Hookean layers are the default); the model has no self-contact.\n\
-         - **Mesh.** Edge {} mm (coarse, to keep the study near a minute); which local minimum is reached \
+         - **Mesh.** Edge {} mm (coarse, to keep the study to a few minutes); which local minimum is reached \
          depends on the path, as the paper notes for its FE.\n",
         a.edge_mm
     ));

@@ -306,10 +306,12 @@ pub(crate) mod tests {
     }
 
     /// A small cut bilayer disc (R = 6 mm, four gaps, edge 1.5 mm) with its rigid pins, and
-    /// its shell at λ = 1.1: the test scene of the pattern and ordering tests.
+    /// its shell at λ = 1.1: the test scene of the pattern and ordering tests. Its layers are
+    /// St Venant–Kirchhoff, set explicitly (the default is neo-Hookean): the director
+    /// relaxation test needs an energy quadratic in the angles.
     pub(crate) fn small_cut_scene() -> (crate::scene::Scene, Shell) {
         let design: crate::design::Design = serde_json::from_str(
-            r#"{"kind":"bilayer","radius_mm":6,"layers":"paper-vhb","lambda":1.1,
+            r#"{"kind":"bilayer","material_law":"stvk","radius_mm":6,"layers":"paper-vhb","lambda":1.1,
                 "pattern":{"n_c":4,"gap_rad":0.4,"inner_ratio":0.4},"mesh":{"edge_mm":1.5}}"#,
         )
         .unwrap();
