@@ -77,7 +77,7 @@ impl Diagnosis {
         };
         // A released state that is itself symmetric (k = 0 or a multiple of n_c) has found a
         // stable symmetric shape past the loss of stability: this is not what limits it.
-        let symmetric = |k: usize| k == 0 || k % self.n_c.max(1) == 0;
+        let symmetric = |k: usize| k == 0 || k.is_multiple_of(self.n_c.max(1));
         let released = self.states.iter().find(|s| s.released);
         if released.is_none_or(|s| symmetric(s.mode_k)) {
             return None;
