@@ -12,8 +12,10 @@ use kiri_shell::solve::newton::{NewtonSettings, NewtonSolver};
 const LAMBDA: f64 = 1.06;
 
 fn setup() -> (Scene, NewtonSolver, Vec<f64>) {
+    // St Venant–Kirchhoff layers, explicitly: the tolerances below were set on this law's
+    // equilibria, and the objective's derivatives, not the layer law, are under test.
     let d: Design = serde_json::from_str(
-        r#"{"kind":"bilayer","radius_mm":8,"layers":"paper-vhb","lambda":1.06,
+        r#"{"kind":"bilayer","radius_mm":8,"layers":"paper-vhb","lambda":1.06,"material_law":"stvk",
             "pattern":{"n_c":4,"gap_rad":0.35,"inner_ratio":0.4},"mesh":{"edge_mm":1.3}}"#,
     )
     .unwrap();
