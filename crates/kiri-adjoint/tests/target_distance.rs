@@ -11,9 +11,13 @@ use kiri_shell::solve::newton::{NewtonSettings, NewtonSolver};
 
 const LAMBDA: f64 = 1.06;
 
+/// A cut disc solved to 1e-13. Its layers are St Venant–Kirchhoff, set explicitly (the
+/// default is neo-Hookean): the 1e-5 and 1e-8 tolerances below were set against its
+/// round-off; the neo-Hookean derivatives of the target distance, which the optimizer uses,
+/// are checked in kiri-optimize/tests/derivatives.rs.
 fn setup() -> (Scene, NewtonSolver, Vec<f64>) {
     let d: Design = serde_json::from_str(
-        r#"{"kind":"bilayer","radius_mm":8,"layers":"paper-vhb","lambda":1.06,
+        r#"{"kind":"bilayer","material_law":"stvk","radius_mm":8,"layers":"paper-vhb","lambda":1.06,
             "pattern":{"n_c":4,"gap_rad":0.35,"inner_ratio":0.4},"mesh":{"edge_mm":1.3}}"#,
     )
     .unwrap();
