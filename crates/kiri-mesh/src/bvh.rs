@@ -109,22 +109,31 @@ pub struct ClosestHit {
 impl Bvh {
     /// Builds the hierarchy over the triangles `faces` of `vertices`.
     pub fn new(vertices: &[[f64; 3]], faces: &[[usize; 3]]) -> Bvh {
-        let boxes: Vec<Aabb> = faces
-            .iter()
-            .map(|f| Aabb::of(&[vertices[f[0]], vertices[f[1]], vertices[f[2]]]))
-            .collect();
+        Bvh::from_boxes(
+            faces
+                .iter()
+                .map(|f| Aabb::of(&[vertices[f[0]], vertices[f[1]], vertices[f[2]]]))
+                .collect(),
+        )
+    }
+
+    /// Builds the hierarchy over arbitrary primitives given by their boxes (e.g. the boxes
+    /// a triangle sweeps over a motion). Primitive `i` is `boxes[i]`; [`Bvh::self_pairs`]
+    /// works on them as on triangles ([`Bvh::closest`] needs the triangle constructor).
+    pub fn from_boxes(boxes: Vec<Aabb>) -> Bvh {
+        let n = boxes.len();
         let centroids: Vec<[f64; 3]> = boxes
             .iter()
             .map(|b| [0, 1, 2].map(|k| 0.5 * (b.lo[k] + b.hi[k])))
             .collect();
-        let mut order: Vec<u32> = (0..faces.len() as u32).collect();
-        let mut nodes = Vec::with_capacity(2 * faces.len() / LEAF_SIZE + 1);
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * n / LEAF_SIZE + 1);
         nodes.push(Node {
             bounds: Aabb::EMPTY,
             first: 0,
             count: 0,
         });
-        if !faces.is_empty() {
+        if n > 0 {
             build(&mut nodes, 0, &mut order, 0, &boxes, &centroids);
         }
         Bvh {

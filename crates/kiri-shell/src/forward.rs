@@ -50,6 +50,8 @@ pub struct Simulation {
     pub sequencing: Option<SequencingReport>,
     /// Self-intersection check of the equilibrium ([`check_self_intersection`]).
     pub self_intersection: kiri_mesh::SelfIntersection,
+    /// What the contact term did on this mesh (`None`: contact off).
+    pub contact: Option<crate::solve::contact::ContactReport>,
 }
 
 /// Self-intersection check of the state `x` (vertex positions first, mm) of `scene`: the
@@ -170,6 +172,12 @@ fn simulate_avoiding(
     // The shell at the target: the fine solve's, and the pattern's (topology only).
     let target_shell = scene.shell_at(target)?;
     let mut newton = NewtonSolver::new(&target_shell, &scene.pins, solver.newton.clone())?;
+    if solver.contact.enabled {
+        newton.set_contact(Some(crate::solve::contact::ContactState::new(
+            &target_shell,
+            solver.contact.clone(),
+        )));
+    }
     stamp("Newton set-up");
     let flat = target_shell.flat_state();
     let mut x = flat.clone();
@@ -281,6 +289,7 @@ fn simulate_avoiding(
     stamp("self-intersection check");
     Ok(Simulation {
         self_intersection,
+        contact: newton.contact_report().cloned(),
         shell: target_shell,
         sequencing,
         free_dofs: newton.n_free(),
@@ -375,10 +384,25 @@ impl Simulation {
             mode_k: self.metrics.as_ref().map(|m| m.mode_k),
             self_intersections: self.self_intersection.intersecting_pairs,
             min_clearance_mm: self.self_intersection.min_clearance_mm,
+            contact: ContactSummary {
+                enabled: self.contact.is_some(),
+                report: self.contact.clone(),
+            },
             units: "lengths mm, energy kPa·mm³ (µJ), moduli kPa, angles rad, time s",
             design: self.scene.design.clone(),
         }
     }
+}
+
+/// `summary.json`'s contact section.
+#[derive(Clone, Debug, Serialize)]
+pub struct ContactSummary {
+    /// Contact was on (design `solver.contact.enabled` or `simulate --contact`).
+    pub enabled: bool,
+    /// What it did on the final mesh: active pairs and least clearance at the solution,
+    /// d̂, κ, re-analyses, CCD cuts, time (`null` when off).
+    #[serde(flatten)]
+    pub report: Option<crate::solve::contact::ContactReport>,
 }
 
 /// Rim Fourier coefficients (mm) for k = 0..=8.
@@ -468,6 +492,8 @@ pub struct Summary {
     /// [`kiri_mesh::FAR_ON_SHEET_EDGES`] mean edge lengths from it on the flat sheet; 0 when
     /// the sheet intersects itself, `null` when no such pair exists.
     pub min_clearance_mm: Option<f64>,
+    /// Self-contact: whether it was on, and what it did.
+    pub contact: ContactSummary,
     /// Units of every field.
     pub units: &'static str,
     /// The design that ran, with every default and override applied (a design file

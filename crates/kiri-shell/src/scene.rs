@@ -231,7 +231,23 @@ impl Scene {
                 .collect();
             quads.push(FaceLaw::new(law, l2, &layers).ok_or(SceneError::DegenerateFace(f))?);
         }
-        Ok(Shell::new(&self.mesh, &self.topology, quads))
+        let mut shell = Shell::new(&self.mesh, &self.topology, quads);
+        shell.thickness = self.face_thickness(param);
+        Ok(shell)
+    }
+
+    /// Per face: the laminate thickness (mm) at load parameter `param`, each layer's extent
+    /// through the reference surface weighted by its coverage of the face (the prestretched
+    /// layer at its natural thickness over λ², the cut layer only where present).
+    pub fn face_thickness(&self, param: f64) -> Vec<f64> {
+        let laws = self.layer_laws(param);
+        (0..self.mesh.faces.len())
+            .map(|f| {
+                laws.iter()
+                    .map(|(law, cut)| (law.z1 - law.z0) * if *cut { self.coverage[f] } else { 1.0 })
+                    .sum()
+            })
+            .collect()
     }
 }
 

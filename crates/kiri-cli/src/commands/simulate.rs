@@ -60,6 +60,12 @@ pub struct SimulateArgs {
     /// are bit-identical for any count).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
+    /// Self-contact: IPC log barrier on point–triangle and edge–edge clearances (the
+    /// layers' thickness subtracted) with additive CCD capping every line-search step, so
+    /// no accepted state passes through itself (same as the design's
+    /// `solver.contact.enabled`).
+    #[arg(long)]
+    pub contact: bool,
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
@@ -97,6 +103,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             bail!("--tol must lie in (0, 1) (got {t})");
         }
         design.solver_mut().newton.rel_tol = t;
+    }
+    if a.contact {
+        design.solver_mut().contact.enabled = true;
     }
     design.validate()?;
     let target = match &a.target {

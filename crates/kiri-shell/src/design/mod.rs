@@ -161,6 +161,8 @@ pub struct SolverSpec {
     pub continuation: ContinuationSettings,
     /// Mesh sequencing (coarse-mesh initial guess).
     pub sequencing: SequencingSettings,
+    /// Self-contact (IPC barrier and CCD; off by default).
+    pub contact: crate::solve::contact::ContactSettings,
 }
 
 impl SolverSpec {
@@ -187,6 +189,7 @@ impl SolverSpec {
                 Err(format!("solver.{name} must be ≥ 1 (got {v})"))
             }
         };
+        self.contact.validate()?;
         let n = &self.newton;
         open_unit("newton.rel_tol", n.rel_tol)?;
         open_unit("newton.armijo", n.armijo)?;

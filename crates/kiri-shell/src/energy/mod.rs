@@ -2,6 +2,8 @@
 //! law in the strain measures (St Venant–Kirchhoff quadratic or neo-Hookean quadrature), the mid-edge bending kinematics of a face, and the sum over
 //! the mesh; [`lifted`] writes the same energy in a one-ring chart for the Newton system.
 
+pub mod contact_barrier;
+pub mod contact_pairs;
 pub mod face_law;
 pub mod face_quadratic;
 pub mod layer_law;

@@ -40,6 +40,10 @@ pub struct Shell {
     pub face_edge_sign: Vec<[f64; 3]>,
     /// Per face: the energy as a function of its strain measures.
     pub quads: Vec<FaceLaw>,
+    /// Per face: laminate thickness (mm), the extent of the material through the reference
+    /// surface at this shell's load (what the contact offset subtracts); zeros unless the
+    /// scene sets it ([`crate::scene::Scene::shell_at`] does).
+    pub thickness: Vec<f64>,
 }
 
 /// Error from evaluating the shell energy.
@@ -79,6 +83,7 @@ impl Shell {
             opposite: topo.face_opposite.clone(),
             face_edges: topo.face_edges.clone(),
             face_edge_sign: topo.face_edge_sign.clone(),
+            thickness: vec![0.0; quads.len()],
             quads,
         }
     }

@@ -27,6 +27,7 @@
 //! `None` instead of producing NaN or meaningless huge numbers.
 
 pub mod altitude;
+pub mod contact_distance;
 pub mod dihedral;
 pub mod face_altitudes;
 pub mod normal_angle;

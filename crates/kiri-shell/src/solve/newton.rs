@@ -13,6 +13,7 @@
 
 use std::time::Instant;
 
+use super::contact::{ContactReport, ContactState};
 use super::linear::{Inertia, LdltSolver, LinearError};
 use super::pcg::{pcg, PcgOutcome};
 use super::sparse_pattern::SparsePattern;
@@ -152,6 +153,16 @@ pub enum NewtonError {
         /// Iteration of the failure.
         iteration: usize,
     },
+    /// With contact on, a state has a pair at or below zero clearance (it passes through
+    /// the sheet or into its thickness): only the initial guess can, CCD keeps the steps
+    /// out.
+    #[error("contact: a pair of the state at Newton iteration {iteration} is at clearance {clearance:.3e} mm ≤ 0 (the initial guess passes through the sheet or into its thickness)")]
+    Penetration {
+        /// Iteration of the failure.
+        iteration: usize,
+        /// The least clearance (mm).
+        clearance: f64,
+    },
 }
 
 /// A sparse symmetric matrix on the free DOFs with its reusable factorization.
@@ -216,6 +227,13 @@ pub struct NewtonSolver {
     regauge: Option<(super::rigid::PinSet, [usize; 6])>,
     /// `KIRI_DEBUG` is set: print per-iteration diagnostics to stderr.
     debug: bool,
+    /// The self-contact term (`None`: contact off).
+    contact: Option<ContactState>,
+    /// Bumped whenever the Newton matrix's pattern is rebuilt (the held factorization is
+    /// then gone).
+    pattern_generation: usize,
+    /// Iteration counter of the running solve (for error messages from the assembly).
+    current_iteration: usize,
 }
 
 impl NewtonSolver {
@@ -274,6 +292,9 @@ impl NewtonSolver {
             last_shift: 0.0,
             full_step: vec![0.0; n],
             debug,
+            contact: None,
+            pattern_generation: 0,
+            current_iteration: 0,
             regauge: super::rigid::PinSet::from_pins(pinned)
                 .filter(|_| settings_regauge)
                 .map(|p| {
@@ -319,50 +340,137 @@ impl NewtonSolver {
     /// The system holding the Hessian in the state's chart, built on first use.
     fn hessian_system(&mut self, shell: &Shell) -> Result<&mut LinearSystem, LinearError> {
         if self.hessian.is_none() {
-            let pattern = SparsePattern::new(shell, &self.free, self.free_dofs.len());
+            let quads = self
+                .contact
+                .as_ref()
+                .map_or(&[][..], |c| &c.hessian_quads[..]);
+            let pattern =
+                SparsePattern::with_contacts(shell, &self.free, self.free_dofs.len(), quads);
             self.hessian = Some(LinearSystem::new(pattern)?);
         }
         Ok(self.hessian.as_mut().expect("just built"))
     }
 
+    /// Installs (or, with `None`, removes) the self-contact term: from then on every
+    /// assembly adds the barrier, every line search is capped by CCD.
+    pub fn set_contact(&mut self, contact: Option<ContactState>) {
+        self.contact = contact;
+    }
+
+    /// What the contact term did (`None`: contact off).
+    pub fn contact_report(&self) -> Option<&ContactReport> {
+        self.contact.as_ref().map(|c| &c.report)
+    }
+
     /// Assembles the energy, the gradient and the Hessian in the state's own chart (into
-    /// [`Self::hessian_system`]).
+    /// [`Self::hessian_system`]), the contact term's exact (unprojected) Hessian included.
     fn assemble(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, NewtonError> {
-        self.hessian_system(shell)?;
-        // Disjoint from `grad`: the field itself, not through `&mut self`.
-        let sys = self.hessian.as_mut().expect("just built");
-        sys.values.iter_mut().for_each(|v| *v = 0.0);
-        let pattern = &sys.pattern;
-        let values = &mut sys.values;
-        let mut sink = |f: usize, h: &crate::energy::midedge_face::LocalHess| {
-            pattern.scatter_face(f, h.as_slice(), values);
-        };
-        Ok(shell.evaluate_with_magnitude(
-            x,
-            &mut self.grad,
-            Some(&mut self.grad_abs),
-            Some(&mut sink),
-        )?)
+        loop {
+            self.hessian_system(shell)?;
+            // Disjoint from `grad`: the field itself, not through `&mut self`.
+            let sys = self.hessian.as_mut().expect("just built");
+            sys.values.iter_mut().for_each(|v| *v = 0.0);
+            let pattern = &sys.pattern;
+            let values = &mut sys.values;
+            let mut sink = |f: usize, h: &crate::energy::midedge_face::LocalHess| {
+                pattern.scatter_face(f, h.as_slice(), values);
+            };
+            let energy = shell.evaluate_with_magnitude(
+                x,
+                &mut self.grad,
+                Some(&mut self.grad_abs),
+                Some(&mut sink),
+            )?;
+            let Some(contact) = self.contact.as_mut() else {
+                return Ok(energy);
+            };
+            match add_contact(
+                contact,
+                x,
+                false,
+                false,
+                &self.free,
+                3 * shell.n_vertices(),
+                sys,
+                &mut self.grad,
+                &mut self.grad_abs,
+                self.current_iteration,
+            )? {
+                Ok(e) => return Ok(energy + e),
+                Err(missing) => {
+                    contact.hessian_quads.extend(missing);
+                    let pattern = SparsePattern::with_contacts(
+                        shell,
+                        &self.free,
+                        self.free_dofs.len(),
+                        &contact.hessian_quads,
+                    );
+                    self.hessian = Some(LinearSystem::new(pattern)?);
+                    contact.report.reanalyses += 1;
+                }
+            }
+        }
     }
 
     /// Assembles the energy, the gradient (state's chart, into `grad`) and the Newton
-    /// system's matrix: `M = Ĥ + D` of the one-ring chart, with `g = Jᵀĝ`.
-    fn assemble_newton(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, NewtonError> {
-        let or = &mut self.one_ring;
-        let sys = &mut self.system;
-        sys.values.iter_mut().for_each(|v| *v = 0.0);
-        let (pattern, values) = (&sys.pattern, &mut sys.values);
-        let mut sink = |f: usize, h: &crate::energy::midedge_face::LiftedHess| {
-            pattern.scatter_face(f, h.as_slice(), values);
-        };
-        let energy = or
-            .chart
-            .evaluate(shell, x, &mut or.state, &mut or.abs, &mut sink)?;
-        or.chart
-            .apply_jt(&or.state, &or.state.grad, &mut self.grad, false);
-        or.chart
-            .apply_jt(&or.state, &or.abs, &mut self.grad_abs, true);
-        Ok(energy)
+    /// system's matrix: `M = Ĥ + D` of the one-ring chart, with `g = Jᵀĝ`, plus the contact
+    /// term (its pair Hessians projected to PSD when `project`; κ's growth rule applied
+    /// when `adapt`). The contact term depends on positions only, which both charts share,
+    /// so it adds to `ĝ` and `M` as it is.
+    fn assemble_newton(
+        &mut self,
+        shell: &Shell,
+        x: &[f64],
+        project: bool,
+        adapt: bool,
+    ) -> Result<f64, NewtonError> {
+        loop {
+            let or = &mut self.one_ring;
+            let sys = &mut self.system;
+            sys.values.iter_mut().for_each(|v| *v = 0.0);
+            let (pattern, values) = (&sys.pattern, &mut sys.values);
+            let mut sink = |f: usize, h: &crate::energy::midedge_face::LiftedHess| {
+                pattern.scatter_face(f, h.as_slice(), values);
+            };
+            let mut energy = or
+                .chart
+                .evaluate(shell, x, &mut or.state, &mut or.abs, &mut sink)?;
+            if let Some(contact) = self.contact.as_mut() {
+                match add_contact(
+                    contact,
+                    x,
+                    project,
+                    adapt,
+                    &self.free,
+                    3 * shell.n_vertices(),
+                    sys,
+                    &mut or.state.grad,
+                    &mut or.abs,
+                    self.current_iteration,
+                )? {
+                    Ok(e) => energy += e,
+                    Err(missing) => {
+                        contact.newton_quads.extend(missing);
+                        let pattern = SparsePattern::one_ring_with_contacts(
+                            shell,
+                            &or.chart.stencils,
+                            &self.free,
+                            self.free_dofs.len(),
+                            &contact.newton_quads,
+                        );
+                        self.system = LinearSystem::new(pattern)?;
+                        contact.report.reanalyses += 1;
+                        self.pattern_generation += 1;
+                        continue;
+                    }
+                }
+            }
+            or.chart
+                .apply_jt(&or.state, &or.state.grad, &mut self.grad, false);
+            or.chart
+                .apply_jt(&or.state, &or.abs, &mut self.grad_abs, true);
+            return Ok(energy);
+        }
     }
 
     /// The right-hand side of the Newton system on the free DOFs: `−ĝ` in the one-ring
@@ -485,7 +593,7 @@ impl NewtonSolver {
     /// The assembled Newton matrix at `x` (lower triangle, [`Self::newton_pattern`] order):
     /// `M` of the one-ring chart.
     pub fn newton_values(&mut self, shell: &Shell, x: &[f64]) -> Result<&[f64], NewtonError> {
-        self.assemble_newton(shell, x)?;
+        self.assemble_newton(shell, x, true, false)?;
         Ok(&self.system.values)
     }
 
@@ -503,7 +611,7 @@ impl NewtonSolver {
     /// Assembles and factorizes the free-DOF Newton matrix at `x` (no shift) and returns its
     /// inertia, which is that of the Hessian.
     pub fn inertia_at(&mut self, shell: &Shell, x: &[f64]) -> Result<Inertia, NewtonError> {
-        self.assemble_newton(shell, x)?;
+        self.assemble_newton(shell, x, false, false)?;
         Ok(self.inertia_of_current()?)
     }
 
@@ -537,9 +645,18 @@ impl NewtonSolver {
         let mut pcg_steps = 0;
         let mut previous = f64::INFINITY;
         let debug = self.debug;
+        if let Some(c) = self.contact.as_mut() {
+            c.begin_solve(shell);
+        }
         loop {
+            self.current_iteration = iteration;
             let t0 = Instant::now();
-            let energy = self.assemble_newton(shell, x)?;
+            let generation = self.pattern_generation;
+            let energy = self.assemble_newton(shell, x, true, true)?;
+            if self.pattern_generation != generation {
+                // A new pattern: no held factorization to precondition with.
+                preconditioner = false;
+            }
             timings.assembly_s += t0.elapsed().as_secs_f64();
             let residual = self.free_norm();
             if !residual.is_finite() {
@@ -550,6 +667,14 @@ impl NewtonSolver {
                 .max(self.residual_floor())
                 .max(self.absolute_floor(shell, x));
             if residual <= target {
+                if self
+                    .contact
+                    .as_ref()
+                    .is_some_and(|c| c.report.active_pairs > 0)
+                {
+                    // The verdict from the barrier's exact Hessian, not its PSD projection.
+                    self.assemble_newton(shell, x, false, false)?;
+                }
                 let t1 = Instant::now();
                 let inertia = self.inertia_of_current();
                 timings.factorization_s += t1.elapsed().as_secs_f64();
@@ -768,12 +893,24 @@ impl NewtonSolver {
                 continue;
             }
             let mut alpha = 1.0;
+            if let Some(c) = self.contact.as_mut() {
+                // No accepted state may have a pair at zero clearance: start below the step
+                // additive CCD certifies (the swept pairs also give the barrier energies).
+                let t = c.prepare_step(x, &self.full_step);
+                if !(t > 0.0) {
+                    break;
+                }
+                alpha = t.min(1.0);
+            }
             let tol_e = 1e-12 * energy.abs().max(1e-300);
             for _ in 0..max_backtracks.max(1) {
                 for ((t, &xi), &p) in trial.iter_mut().zip(x.iter()).zip(self.full_step.iter()) {
                     *t = xi + alpha * p;
                 }
-                if let Ok(e_new) = shell.energy(trial) {
+                let e_trial = shell
+                    .energy(trial)
+                    .map(|e| e + self.contact.as_mut().map_or(0.0, |c| c.swept_energy(trial)));
+                if let Ok(e_new) = e_trial {
                     if e_new.is_finite()
                         && e_new <= energy + self.settings.armijo * alpha * slope + tol_e
                     {
@@ -836,7 +973,11 @@ impl NewtonSolver {
         let mut pg = Vec::with_capacity(nf);
         let mut trial = x.to_vec();
         let mut g_trial = vec![0.0; self.grad.len()];
+        if let Some(c) = self.contact.as_mut() {
+            c.begin_solve(shell);
+        }
         for iteration in 0..=s.max_iterations {
+            self.current_iteration = iteration;
             let t0 = Instant::now();
             let energy = self.assemble(shell, x)?;
             timings.assembly_s += t0.elapsed().as_secs_f64();
@@ -923,13 +1064,31 @@ impl NewtonSolver {
             // Backtracking on the projected residual.
             let t3 = Instant::now();
             let mut alpha = 1.0;
+            if let Some(c) = self.contact.as_mut() {
+                let mut full = vec![0.0; x.len()];
+                for (k, &g) in self.free_dofs.iter().enumerate() {
+                    full[g] = step[k];
+                }
+                alpha = c.prepare_step(x, &full).min(1.0);
+            }
             let mut accepted = false;
             for _ in 0..s.max_backtracks {
+                if !(alpha > 0.0) {
+                    break;
+                }
                 trial.copy_from_slice(x);
                 for (k, &g) in self.free_dofs.iter().enumerate() {
                     trial[g] += alpha * step[k];
                 }
-                if shell.evaluate(&trial, &mut g_trial, None).is_ok() {
+                let mut evaluated = shell.evaluate(&trial, &mut g_trial, None).is_ok();
+                if let (true, Some(c)) = (evaluated, self.contact.as_mut()) {
+                    if c.swept_energy(&trial).is_finite() {
+                        c.add_swept_gradient(&trial, &mut g_trial);
+                    } else {
+                        evaluated = false;
+                    }
+                }
+                if evaluated {
                     for (k, &g) in self.free_dofs.iter().enumerate() {
                         gf[k] = g_trial[g];
                     }
@@ -971,4 +1130,76 @@ impl NewtonSolver {
         let sum: f64 = d.iter().map(|&p| self.system.values[p].abs()).sum();
         (sum / d.len().max(1) as f64).max(1e-300)
     }
+}
+
+/// Adds the contact term at `x` to `grad` and `grad_abs` (full DOFs, positions first) and
+/// its pair Hessians (PSD-projected when `project`) to the matrix of `sys`, first setting κ
+/// from the elastic diagonal already in `sys` when the solve has none yet. Returns the
+/// contact energy, or the vertex quads of the pairs whose entries `sys`'s pattern lacks
+/// (the caller rebuilds the pattern with them and assembles again).
+#[allow(clippy::too_many_arguments)]
+fn add_contact(
+    contact: &mut ContactState,
+    x: &[f64],
+    project: bool,
+    adapt: bool,
+    free: &[usize],
+    n_position_dofs: usize,
+    sys: &mut LinearSystem,
+    grad: &mut [f64],
+    grad_abs: &mut [f64],
+    iteration: usize,
+) -> Result<Result<f64, Vec<[usize; 4]>>, NewtonError> {
+    contact
+        .update_active(x, adapt)
+        .map_err(|p| NewtonError::Penetration {
+            iteration,
+            clearance: p.clearance,
+        })?;
+    if contact.needs_stiffness() {
+        let (mut sum, mut count) = (0.0, 0usize);
+        for &r in &free[..n_position_dofs] {
+            if r != NO_DOF {
+                sum += sys.values[sys.pattern.diag_pos[r]].abs();
+                count += 1;
+            }
+        }
+        contact.set_stiffness(sum / count.max(1) as f64);
+    }
+    let derivatives = contact.derivatives(x, project);
+    let mut energy = 0.0;
+    let mut missing = Vec::new();
+    for (pair, d) in &derivatives {
+        energy += d.energy;
+        let dofs: [usize; 12] = std::array::from_fn(|l| 3 * pair.vertices[l / 3] + l % 3);
+        for (l, &g) in dofs.iter().enumerate() {
+            grad[g] += d.grad[l];
+            grad_abs[g] += d.grad[l].abs();
+        }
+        let mut complete = true;
+        for (r, &gr) in dofs.iter().enumerate() {
+            let fr = free[gr];
+            if fr == NO_DOF {
+                continue;
+            }
+            for (c, &gc) in dofs.iter().enumerate() {
+                let fc = free[gc];
+                if fc == NO_DOF || fr < fc {
+                    continue;
+                }
+                match sys.pattern.position(fr, fc) {
+                    Some(p) => sys.values[p] += d.hess[(r, c)],
+                    None => complete = false,
+                }
+            }
+        }
+        if !complete {
+            missing.push(pair.vertices);
+        }
+    }
+    Ok(if missing.is_empty() {
+        Ok(energy)
+    } else {
+        Err(missing)
+    })
 }

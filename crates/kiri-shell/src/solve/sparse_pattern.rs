@@ -61,7 +61,18 @@ impl SparsePattern {
     /// Builds the pattern of the Hessian of `shell` (21-DOF stencils) with `free[g]` the
     /// reduced index of global DOF `g` (`NO_DOF` if pinned).
     pub fn new(shell: &Shell, free: &[usize], n_free: usize) -> SparsePattern {
-        Self::from_stencils::<21, 9>(shell, &shell.stencils, &SLOT, free, n_free)
+        Self::with_contacts(shell, free, n_free, &[])
+    }
+
+    /// [`Self::new`] with the couplings of the contact pairs on the vertex quads `extra`
+    /// (each pair couples its four vertices' positions) added to the pattern.
+    pub fn with_contacts(
+        shell: &Shell,
+        free: &[usize],
+        n_free: usize,
+        extra: &[[usize; 4]],
+    ) -> SparsePattern {
+        Self::from_stencils::<21, 9>(shell, &shell.stencils, &SLOT, free, n_free, extra)
     }
 
     /// The pattern of the one-ring chart's Newton matrix (12-DOF stencils `stencils`).
@@ -71,7 +82,18 @@ impl SparsePattern {
         free: &[usize],
         n_free: usize,
     ) -> SparsePattern {
-        Self::from_stencils::<12, 6>(shell, stencils, &SLOT_ONE_RING, free, n_free)
+        Self::one_ring_with_contacts(shell, stencils, free, n_free, &[])
+    }
+
+    /// [`Self::one_ring`] with the contact pairs' vertex quads `extra` coupled.
+    pub fn one_ring_with_contacts(
+        shell: &Shell,
+        stencils: &[[usize; 12]],
+        free: &[usize],
+        n_free: usize,
+        extra: &[[usize; 4]],
+    ) -> SparsePattern {
+        Self::from_stencils::<12, 6>(shell, stencils, &SLOT_ONE_RING, free, n_free, extra)
     }
 
     /// The pattern of per-face stencils of `L` DOFs on `S` nodes (`slot[l]`: the node of
@@ -81,13 +103,15 @@ impl SparsePattern {
     /// built by two passes over the stencils (count, then fill) and one sort per node
     /// column, which deduplicates and tells every stencil node pair its position; the DOF
     /// pattern and each face's scatter positions then follow by arithmetic (no searches, no
-    /// per-column allocations).
+    /// per-column allocations). The vertex quads `extra` (contact pairs) join the node
+    /// pattern only: their entries are found by [`Self::position`].
     fn from_stencils<const L: usize, const S: usize>(
         shell: &Shell,
         stencils: &[[usize; L]],
         slot: &[usize; L],
         free: &[usize],
         n_free: usize,
+        extra: &[[usize; 4]],
     ) -> SparsePattern {
         let nv = shell.n_vertices();
         let n_global_nodes = nv + shell.n_edges;
@@ -106,7 +130,7 @@ impl SparsePattern {
         let n_nodes = dof_ptr.len();
         dof_ptr.push(n_free);
         // Per face: the node of each stencil slot (`NO_DOF` where absent or fully pinned).
-        let face_nodes: Vec<[usize; S]> = stencils
+        let mut face_nodes: Vec<[usize; S]> = stencils
             .iter()
             .map(|st| {
                 let mut nodes = [NO_DOF; S];
@@ -118,6 +142,14 @@ impl SparsePattern {
                 nodes
             })
             .collect();
+        debug_assert!(S >= 4, "a contact quad needs four node slots");
+        face_nodes.extend(extra.iter().map(|quad| {
+            let mut nodes = [NO_DOF; S];
+            for (k, &v) in quad.iter().enumerate() {
+                nodes[k] = active[v];
+            }
+            nodes
+        }));
         // Node positions: mean centroid of the faces whose stencils hold the node.
         let mut position = vec![[0.0f64; 2]; n_nodes];
         let mut holders = vec![0u32; n_nodes];
@@ -175,7 +207,7 @@ impl SparsePattern {
         // rows of its column precede its row node (`pair_offset`).
         let mut node_col_ptr = Vec::with_capacity(n_nodes + 1);
         let mut node_row_idx = Vec::new();
-        let mut pair_offset = vec![0u32; S * S * stencils.len()];
+        let mut pair_offset = vec![0u32; S * S * face_nodes.len()];
         node_col_ptr.push(0);
         for c in 0..n_nodes {
             let seg = &mut keys[start[c]..start[c + 1]];
@@ -257,6 +289,13 @@ impl SparsePattern {
                 vertex,
             },
         }
+    }
+
+    /// Position in the value array of entry `(row, col)` of the lower triangle
+    /// (`row ≥ col`, free-DOF indices); `None` if the pattern does not hold it.
+    pub fn position(&self, row: usize, col: usize) -> Option<usize> {
+        let (a, b) = (self.col_ptr[col], self.col_ptr[col + 1]);
+        self.row_idx[a..b].binary_search(&row).ok().map(|k| a + k)
     }
 
     /// Number of stored (lower-triangle) entries.
