@@ -4,9 +4,10 @@
 //! [`super::contact_barrier`]). The boxes are those of the state (for the active set) or
 //! those a motion sweeps (for continuous collision detection and the line search).
 //!
-//! Deterministic: the BVH is built and traversed sequentially, and the pairs are sorted
-//! (kind, then vertex and triangle or edge indices) and deduplicated, so the list does not
-//! depend on the thread count.
+//! Deterministic: the BVH is built and traversed sequentially, each pair is emitted once
+//! (by the triangle pair of its primitives' lowest-index faces) and the pairs are sorted
+//! (kind, then vertex and triangle or edge indices), so the list does not depend on the
+//! thread count.
 
 use kiri_mesh::{Aabb, Bvh};
 use nalgebra::Vector3;
@@ -32,6 +33,11 @@ pub struct ContactMesh {
     pub reference: Vec<[f64; 3]>,
     /// Per vertex: the largest laminate thickness of its faces (mm).
     pub vertex_thickness: Vec<f64>,
+    /// Per vertex: the lowest-index face holding it (the one triangle pair that emits its
+    /// point–triangle pairs, so none is emitted twice).
+    pub vertex_owner: Vec<usize>,
+    /// Per edge: the lowest-index face holding it.
+    pub edge_owner: Vec<usize>,
     /// The offset of a pair is at most this fraction of its reference distance.
     pub offset_cap: f64,
 }
@@ -47,7 +53,17 @@ impl ContactMesh {
                 edges[shell.face_edges[f][j]] = [a.min(b), a.max(b)];
             }
         }
+        let mut vertex_owner = vec![usize::MAX; shell.n_vertices()];
+        let mut edge_owner = vec![usize::MAX; shell.n_edges];
+        for (f, face) in shell.faces.iter().enumerate() {
+            for j in 0..3 {
+                vertex_owner[face[j]] = vertex_owner[face[j]].min(f);
+                edge_owner[shell.face_edges[f][j]] = edge_owner[shell.face_edges[f][j]].min(f);
+            }
+        }
         let mut mesh = ContactMesh {
+            vertex_owner,
+            edge_owner,
             faces: shell.faces.clone(),
             edges,
             face_edges: shell.face_edges.clone(),
@@ -90,9 +106,24 @@ impl ContactMesh {
             .collect()
     }
 
-    /// Every pair (sharing no vertex) whose vertex boxes `boxes` come within `gap` (mm),
-    /// sorted and deduplicated, with offsets and mollifier thresholds.
-    pub fn candidates(&self, boxes: &[Aabb], gap: f64) -> Vec<ContactPair> {
+    /// Every pair (sharing no vertex) whose vertex boxes `boxes` may come within its
+    /// offset plus `extra` (mm), sorted, with offsets and mollifier
+    /// thresholds. Conservative: a pair left out has box distance, hence distance, above
+    /// `min(ξ_max, cap · U_ref) + extra ≥ ξ + extra`, with `U_ref` the largest reference
+    /// distance between its vertices (≥ its reference distance).
+    pub fn candidates(&self, boxes: &[Aabb], extra: f64) -> Vec<ContactPair> {
+        let xi_max = self.max_offset();
+        let gap = xi_max + extra;
+        let far = |a: &[usize], b: &[usize]| {
+            let mut m: f64 = 0.0;
+            for &i in a {
+                for &j in b {
+                    let (p, q) = (self.reference[i], self.reference[j]);
+                    m = m.max((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2));
+                }
+            }
+            xi_max.min(self.offset_cap * m.sqrt()) + extra
+        };
         let face_box = |f: &[usize; 3]| boxes[f[0]].union(&boxes[f[1]]).union(&boxes[f[2]]);
         let face_boxes: Vec<Aabb> = self.faces.iter().map(face_box).collect();
         let edge_boxes: Vec<Aabb> = self
@@ -107,9 +138,14 @@ impl ContactMesh {
         let ee = |a: usize, b: usize| (1u64 << 63) | ((a.min(b) as u64) << 32) | a.max(b) as u64;
         bvh.self_pairs(gap, |fa, fb| {
             let (a, b) = (self.faces[fa], self.faces[fb]);
-            for (tri, other, of) in [(a, b, fb), (b, a, fa)] {
+            for (tri, other, own, of) in [(a, b, fa, fb), (b, a, fb, fa)] {
                 for &v in &tri {
-                    if !other.contains(&v) && boxes[v].within(&face_boxes[of], gap) {
+                    // Emitted by the owner's pair only: its box holds the vertex's, so it is
+                    // visited whenever the vertex's box comes near.
+                    if self.vertex_owner[v] == own
+                        && !other.contains(&v)
+                        && boxes[v].within(&face_boxes[of], far(&[v], &self.faces[of]))
+                    {
                         keys.push(pt(v, of));
                     }
                 }
@@ -117,11 +153,13 @@ impl ContactMesh {
             for &ea in &self.face_edges[fa] {
                 for &eb in &self.face_edges[fb] {
                     let (p, q) = (self.edges[ea], self.edges[eb]);
-                    if p[0] != q[0]
+                    if self.edge_owner[ea] == fa
+                        && self.edge_owner[eb] == fb
+                        && p[0] != q[0]
                         && p[0] != q[1]
                         && p[1] != q[0]
                         && p[1] != q[1]
-                        && edge_boxes[ea].within(&edge_boxes[eb], gap)
+                        && edge_boxes[ea].within(&edge_boxes[eb], far(&p, &q))
                     {
                         keys.push(ee(ea, eb));
                     }
@@ -129,7 +167,7 @@ impl ContactMesh {
             }
         });
         keys.sort_unstable();
-        keys.dedup();
+        debug_assert!(keys.windows(2).all(|w| w[0] < w[1]), "a pair emitted twice");
         keys.par_iter()
             .map(|&k| {
                 let (i, j) = (
@@ -147,6 +185,10 @@ impl ContactMesh {
             .collect()
     }
 
+    fn ref_points(&self, vs: &[usize]) -> Vec<[f64; 3]> {
+        vs.iter().map(|&v| self.reference[v]).collect()
+    }
+
     /// The pair of `kind` on `vertices` with its offset and mollifier threshold.
     pub fn pair(&self, kind: PairKind, vertices: [usize; 4]) -> ContactPair {
         let r = vertices.map(|v| {
@@ -162,11 +204,29 @@ impl ContactMesh {
                 MOLLIFIER_REL * (r[1] - r[0]).norm_squared() * (r[3] - r[2]).norm_squared(),
             ),
         };
-        let d_ref = points_distance(kind, &r);
+        let mean = 0.5 * (ta + tb);
+        // The reference distance matters only when the cap can bind: skip it when the
+        // primitives' reference boxes are already far enough apart.
+        let split = match kind {
+            PairKind::PointTriangle => 1,
+            PairKind::EdgeEdge => 2,
+        };
+        let (a, b) = (Aabb::of(&self.ref_points(&vertices[..split])), Aabb::of(&self.ref_points(&vertices[split..])));
+        let lower = [0, 1]
+            .map(|k| (a.lo[k] - b.hi[k]).max(b.lo[k] - a.hi[k]).max(0.0))
+            .iter()
+            .map(|e| e * e)
+            .sum::<f64>()
+            .sqrt();
+        let offset = if self.offset_cap * lower >= mean {
+            mean
+        } else {
+            mean.min(self.offset_cap * points_distance(kind, &r))
+        };
         ContactPair {
             kind,
             vertices,
-            offset: (0.5 * (ta + tb)).min(self.offset_cap * d_ref),
+            offset,
             mollifier_eps: eps,
         }
     }

@@ -34,11 +34,7 @@ pub fn additive_ccd(
 ) -> f64 {
     let mean = (p[0] + p[1] + p[2] + p[3]) / 4.0;
     let q = p.map(|v| v - mean);
-    let n = q.map(|v| v.norm());
-    let l_p = match kind {
-        PairKind::PointTriangle => n[0] + n[1].max(n[2]).max(n[3]),
-        PairKind::EdgeEdge => n[0].max(n[1]) + n[2].max(n[3]),
-    };
+    let l_p = motion_bound(kind, &q);
     let gap = |t: f64| {
         let y: [Vector3<f64>; 4] = std::array::from_fn(|i| x[i] + t * q[i]);
         points_distance(kind, &y) - offset
@@ -65,6 +61,17 @@ pub fn additive_ccd(
         tl = 0.9 * g / l_p;
     }
     t
+}
+
+/// The bound `l_p` on how fast the distance of a pair of `kind` changes under motions `p`
+/// (mm per unit step): each primitive's largest point motion, summed. Pass motions with
+/// the pair's mean removed for the tighter bound.
+pub fn motion_bound(kind: PairKind, p: &[Vector3<f64>; 4]) -> f64 {
+    let n = p.map(|v| v.norm());
+    match kind {
+        PairKind::PointTriangle => n[0] + n[1].max(n[2]).max(n[3]),
+        PairKind::EdgeEdge => n[0].max(n[1]) + n[2].max(n[3]),
+    }
 }
 
 /// The largest step `t ∈ (0, 1]` along `step` (full DOF vector, positions first) from `x`

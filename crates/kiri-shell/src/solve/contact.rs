@@ -16,7 +16,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::ccd::max_step;
+use nalgebra::Vector3;
+
+use super::ccd::{max_step, motion_bound};
 use crate::energy::contact_barrier::{clearance, Barrier, ContactPair, PairDerivatives};
 use crate::energy::contact_pairs::ContactMesh;
 use crate::energy::shell::Shell;
@@ -26,6 +28,19 @@ pub const TINY_CLEARANCE: f64 = 1e-2;
 
 /// κ never grows beyond this multiple of `κ_min`.
 pub const KAPPA_GROWTH_LIMIT: f64 = 1e6;
+
+/// Margin of the pair list over d̂, in units of d̂ (see [`ContactState::update_active`]).
+pub const LIST_MARGIN: f64 = 4.0;
+
+/// Largest list margin, in units of d̂: a step moving vertices farther than half of it is
+/// searched directly over its swept boxes instead.
+pub const LIST_MARGIN_MAX: f64 = 20.0;
+
+/// Longest vertex motion (mm) one line search may make with contact on: a step moving a
+/// vertex farther starts at the fraction of its length that moves it this far. Bounds the
+/// swept boxes CCD searches (a Newton step along a soft mode can be centimetres long and
+/// is then cut by the line search anyway).
+pub const MAX_SWEEP_MM: f64 = 2.0;
 
 /// Self-contact settings of a design's solver (defaults in brackets).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -101,6 +116,10 @@ pub struct ContactReport {
     pub reanalyses: usize,
     /// Line searches whose first step CCD shortened.
     pub ccd_cuts: usize,
+    /// Pair-list rebuilds (BVH searches).
+    pub list_rebuilds: usize,
+    /// Pairs in the list at the last assembly.
+    pub list_pairs: usize,
     /// Wall time in contact work: pair search, barrier derivatives, CCD, line-search
     /// barrier energies (s).
     pub time_s: f64,
@@ -123,6 +142,12 @@ pub struct ContactState {
     active: Vec<ContactPair>,
     /// Pairs the current line-search step sweeps near each other.
     swept: Vec<ContactPair>,
+    /// Every pair with clearance below `d̂ + list_margin` at `list_origin`.
+    list: Vec<ContactPair>,
+    /// Vertex positions where the list was built (empty: no list).
+    list_origin: Vec<f64>,
+    /// The list's margin over d̂ (mm).
+    list_margin: f64,
     /// Vertex quads added to the Newton matrix's pattern.
     pub newton_quads: Vec<[usize; 4]>,
     /// Vertex quads added to the state-chart Hessian's pattern.
@@ -159,6 +184,9 @@ impl ContactState {
             previous_min: f64::INFINITY,
             active: Vec::new(),
             swept: Vec::new(),
+            list: Vec::new(),
+            list_origin: Vec::new(),
+            list_margin: 0.0,
             newton_quads: Vec::new(),
             hessian_quads: Vec::new(),
             report: ContactReport {
@@ -172,6 +200,8 @@ impl ContactState {
     /// assembly.
     pub fn begin_solve(&mut self, shell: &Shell) {
         self.mesh.set_thickness(shell);
+        // The offsets changed with the thickness.
+        self.list_origin.clear();
         self.kappa_min = None;
         self.previous_min = f64::INFINITY;
     }
@@ -190,35 +220,75 @@ impl ContactState {
         self.report.kappa = k;
     }
 
-    fn gap(&self) -> f64 {
-        self.mesh.max_offset() + self.barrier.dhat
+    /// Whether the list still holds every pair that can have clearance below d̂ at `x`
+    /// (and, with `step`, anywhere on the segment from `x` to `x + step`): no vertex has
+    /// moved (or moves) farther than half the margin from where the list was built, so no
+    /// pair's distance changed by more than the margin.
+    fn list_covers(&self, x: &[f64], step: Option<&[f64]>) -> bool {
+        if self.list_origin.is_empty() {
+            return false;
+        }
+        let half = 0.5 * self.list_margin;
+        let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        (0..self.list_origin.len() / 3).all(|v| {
+            let moved = norm([0, 1, 2].map(|k| x[3 * v + k] - self.list_origin[3 * v + k]));
+            let ahead = step.map_or(0.0, |p| norm([0, 1, 2].map(|k| p[3 * v + k])));
+            moved + ahead <= half
+        })
     }
 
-    /// Finds the pairs active at `x` (clearance below d̂) by a BVH over the state's
-    /// triangles, and applies κ's growth rule when `adapt`. Returns the number of active
-    /// pairs, or the penetration when a candidate is at or below zero clearance.
+    /// Rebuilds the list at `x` with margin `margin` (mm): BVH candidates, kept when their
+    /// clearance is below `d̂ + margin`.
+    fn rebuild_list(&mut self, x: &[f64], margin: f64) {
+        use rayon::prelude::*;
+        let boxes = self.mesh.vertex_boxes(x, None);
+        let extra = self.barrier.dhat + margin;
+        let candidates = self.mesh.candidates(&boxes, extra);
+        self.list = candidates
+            .into_par_iter()
+            .filter(|p| clearance(p, x) < extra)
+            .collect();
+        self.list_origin = x[..3 * self.mesh.reference.len()].to_vec();
+        self.list_margin = margin;
+        self.report.list_rebuilds += 1;
+        if std::env::var_os("KIRI_DEBUG").is_some() {
+            eprintln!(
+                "contact: pair list rebuilt (margin {margin:.3e} mm): {} pairs",
+                self.list.len()
+            );
+        }
+    }
+
+    /// Finds the pairs active at `x` (clearance below d̂), and applies κ's growth rule when
+    /// `adapt`. The pairs come from a list of those within `d̂ + m` (margin `m` =
+    /// [`LIST_MARGIN`]` · d̂` or more) of clearance where it was built, rebuilt by a BVH
+    /// search over the state's triangles once a vertex has moved by `m/2` (a Verlet list:
+    /// until then no pair outside it can be within d̂). Returns the number of active pairs,
+    /// or the penetration when a pair is at or below zero clearance.
     pub fn update_active(&mut self, x: &[f64], adapt: bool) -> Result<usize, Penetration> {
         use rayon::prelude::*;
         let t0 = Instant::now();
-        let boxes = self.mesh.vertex_boxes(x, None);
-        let candidates = self.mesh.candidates(&boxes, self.gap());
-        let clear: Vec<f64> = candidates.par_iter().map(|p| clearance(p, x)).collect();
+        if !self.list_covers(x, None) {
+            self.rebuild_list(x, LIST_MARGIN * self.barrier.dhat);
+        }
+        let clear: Vec<f64> = self.list.par_iter().map(|p| clearance(p, x)).collect();
         let mut min = (f64::INFINITY, 0.0);
         self.active.clear();
-        for (p, &c) in candidates.iter().zip(&clear) {
-            if c < min.0 {
+        for (p, &c) in self.list.iter().zip(&clear) {
+            if c < min.0 || c.is_nan() {
                 min = (c, c + p.offset);
             }
             if c < self.barrier.dhat {
                 self.active.push(*p);
             }
         }
-        self.report.candidate_pairs = candidates.len();
+        self.report.candidate_pairs = self.list.len();
+        self.report.list_pairs = self.list.len();
         self.report.active_pairs = self.active.len();
         self.report.min_clearance_mm = min.0.is_finite().then_some(min.0);
         self.report.min_distance_mm = min.0.is_finite().then_some(min.1);
         self.report.time_s += t0.elapsed().as_secs_f64();
-        if !(min.0 > 0.0) && min.0.is_finite() || min.0.is_nan() {
+        if min.0.is_nan() || min.0 <= 0.0 {
             return Err(Penetration { clearance: min.0 });
         }
         if adapt {
@@ -253,18 +323,65 @@ impl ContactState {
         out
     }
 
-    /// Prepares a line search from `x` along `step` (full DOF vector): the pairs whose boxes
-    /// the motion sweeps within the offset plus d̂, and the largest step in (0, 1] additive
-    /// CCD certifies for them (0 if a pair starts at zero clearance).
+    /// Prepares a line search from `x` along `step` (full DOF vector), over the part of
+    /// the step that moves no vertex farther than [`MAX_SWEEP_MM`]: the pairs that can
+    /// come within d̂ of clearance on that segment (from the list when it covers it, rebuilt with a margin of 2.2 times the step's largest vertex motion when
+    /// that is at most [`LIST_MARGIN_MAX`]` · d̂`, else a BVH search over the swept boxes),
+    /// kept when `clearance − l_p < d̂` (`l_p` [`crate::solve::ccd::motion_bound`]); and
+    /// the largest step in (0, 1] additive CCD certifies for them, at most that part (0 if
+    /// a pair starts at zero clearance).
     pub fn prepare_step(&mut self, x: &[f64], step: &[f64]) -> f64 {
+        use rayon::prelude::*;
         let t0 = Instant::now();
-        let boxes = self.mesh.vertex_boxes(x, Some(step));
-        self.swept = self.mesh.candidates(&boxes, self.gap());
-        let t = max_step(&self.swept, x, step);
+        let nv = self.mesh.reference.len();
+        let full = (0..nv)
+            .map(|v| (step[3 * v].powi(2) + step[3 * v + 1].powi(2) + step[3 * v + 2].powi(2)).sqrt())
+            .fold(0.0f64, f64::max);
+        // The part of the step searched: at most MAX_SWEEP_MM of vertex motion.
+        let reach = if full > MAX_SWEEP_MM { MAX_SWEEP_MM / full } else { 1.0 };
+        let scaled: Vec<f64>;
+        let part: &[f64] = if reach < 1.0 {
+            scaled = step.iter().map(|v| v * reach).collect();
+            &scaled
+        } else {
+            step
+        };
+        let largest = reach * full;
+        let dhat = self.barrier.dhat;
+        let direct;
+        let candidates: &[ContactPair] = if self.list_covers(x, Some(part)) {
+            &self.list
+        } else if 2.2 * largest <= LIST_MARGIN_MAX * dhat {
+            self.rebuild_list(x, (2.2 * largest).max(LIST_MARGIN * dhat));
+            &self.list
+        } else {
+            let boxes = self.mesh.vertex_boxes(x, Some(part));
+            direct = self.mesh.candidates(&boxes, dhat);
+            &direct
+        };
+        let point = |a: &[f64], v: usize| Vector3::new(a[3 * v], a[3 * v + 1], a[3 * v + 2]);
+        self.swept = candidates
+            .par_iter()
+            .filter(|p| {
+                let q = p.vertices.map(|v| point(part, v));
+                let mean = (q[0] + q[1] + q[2] + q[3]) / 4.0;
+                clearance(p, x) - motion_bound(p.kind, &q.map(|v| v - mean)) < dhat
+            })
+            .copied()
+            .collect();
+        let t = reach * max_step(&self.swept, x, part);
         if t < 1.0 {
             self.report.ccd_cuts += 1;
         }
         self.report.time_s += t0.elapsed().as_secs_f64();
+        if std::env::var_os("KIRI_DEBUG").is_some() {
+            eprintln!(
+                "contact: step's largest vertex motion {full:.3e} mm, {} candidates, {} swept, CCD step {t:.3e}, {:.3} s",
+                candidates.len(),
+                self.swept.len(),
+                t0.elapsed().as_secs_f64()
+            );
+        }
         t
     }
 
