@@ -211,7 +211,10 @@ impl ContactMesh {
             PairKind::PointTriangle => 1,
             PairKind::EdgeEdge => 2,
         };
-        let (a, b) = (Aabb::of(&self.ref_points(&vertices[..split])), Aabb::of(&self.ref_points(&vertices[split..])));
+        let (a, b) = (
+            Aabb::of(&self.ref_points(&vertices[..split])),
+            Aabb::of(&self.ref_points(&vertices[split..])),
+        );
         let lower = [0, 1]
             .map(|k| (a.lo[k] - b.hi[k]).max(b.lo[k] - a.hi[k]).max(0.0))
             .iter()

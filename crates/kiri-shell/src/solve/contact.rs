@@ -335,10 +335,16 @@ impl ContactState {
         let t0 = Instant::now();
         let nv = self.mesh.reference.len();
         let full = (0..nv)
-            .map(|v| (step[3 * v].powi(2) + step[3 * v + 1].powi(2) + step[3 * v + 2].powi(2)).sqrt())
+            .map(|v| {
+                (step[3 * v].powi(2) + step[3 * v + 1].powi(2) + step[3 * v + 2].powi(2)).sqrt()
+            })
             .fold(0.0f64, f64::max);
         // The part of the step searched: at most MAX_SWEEP_MM of vertex motion.
-        let reach = if full > MAX_SWEEP_MM { MAX_SWEEP_MM / full } else { 1.0 };
+        let reach = if full > MAX_SWEEP_MM {
+            MAX_SWEEP_MM / full
+        } else {
+            1.0
+        };
         let scaled: Vec<f64>;
         let part: &[f64] = if reach < 1.0 {
             scaled = step.iter().map(|v| v * reach).collect();
