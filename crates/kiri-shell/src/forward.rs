@@ -57,7 +57,7 @@ pub struct Simulation {
 /// Self-intersection check of the state `x` (vertex positions first, mm) of `scene`: the
 /// triangle pairs that pass through each other and the clearance between parts far apart on
 /// the sheet ([`kiri_mesh::self_intersections`] defines both). An intersecting state is not
-/// a valid result: the shell model has no contact.
+/// a valid result (possible with contact off).
 pub fn check_self_intersection(scene: &Scene, x: &[f64]) -> kiri_mesh::SelfIntersection {
     let positions: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
         .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
@@ -223,6 +223,10 @@ fn simulate_avoiding(
             }
             let relaxed = crate::sequencing::relax_directors(shell, &mut trial);
             stamp(&format!("director relaxation: {relaxed:?}"));
+        }
+        if !newton.admits_start(shell, &trial) {
+            stamp("prolonged state passes through itself: not a start with contact on");
+            continue;
         }
         let reference = g_ref(shell, &mut newton);
         if let Ok(report) = newton.solve(shell, &mut trial, reference) {
@@ -486,7 +490,7 @@ pub struct Summary {
     /// Dominant rim mode k ≥ 2 when its amplitude exceeds 1% of R, else 0 (discs only).
     pub mode_k: Option<usize>,
     /// Triangle pairs (sharing no vertex) that pass through each other: a state with any is
-    /// not physical (no contact in the model). Definition in [`kiri_mesh::self_intersections`].
+    /// not physical (possible only with contact off). Definition in [`kiri_mesh::self_intersections`].
     pub self_intersections: usize,
     /// Least distance (mm) from a vertex to a triangle more than
     /// [`kiri_mesh::FAR_ON_SHEET_EDGES`] mean edge lengths from it on the flat sheet; 0 when

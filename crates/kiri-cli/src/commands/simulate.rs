@@ -24,12 +24,14 @@ use super::output::{prepare_out_dir, remove_stale_shapes, write_json, write_simu
 ///                 mode_k (dominant k ≥ 2 with amplitude > 1% of R, else 0), model, units,
 ///                 self_intersections (triangle pairs, sharing no vertex, that pass through
 ///                 each other), min_clearance_mm (least distance between parts of the sheet
-///                 more than 3 mean edge lengths apart on the flat sheet; 0 if it intersects).
+///                 more than 3 mean edge lengths apart on the flat sheet; 0 if it intersects),
+///                 contact (enabled; with --contact the active pairs, least clearance,
+///                 d̂, κ, re-analyses, CCD cuts and time at the solution).
 ///
 /// A failed solve writes summary.json with "converged": false and the error (where it
 /// failed: parameter value, step, residual), writes no shape files, and exits with status 1.
-/// A converged state whose sheet passes through itself (self_intersections > 0; the model has
-/// no contact) is not a valid result: summary.json, shape.obj and shape.vtk are still written
+/// A converged state whose sheet passes through itself (self_intersections > 0; possible
+/// without --contact) is not a valid result: summary.json, shape.obj and shape.vtk are still written
 /// for inspection, a message says so on stderr, and the exit status is 1.
 #[derive(Args)]
 #[command(verbatim_doc_comment)]
@@ -175,7 +177,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             if s.self_intersections > 0 {
                 bail!(
                     "the equilibrium at {name} = {} passes through itself: {} intersecting \
-                     triangle pairs (the shell model has no contact, so this state is not \
+                     triangle pairs (self-contact was off, so this state is not \
                      physical); summary.json, shape.obj and shape.vtk in {} are for inspection only",
                     design.param(),
                     s.self_intersections,

@@ -176,8 +176,7 @@ impl Barrier {
         let y = SVector::<f64, 12>::from_fn(|i, _| p[i / 3][i % 3]);
         let (e, g, h) = hessian(
             |y| {
-                let q: [[_; 3]; 4] =
-                    std::array::from_fn(|v| std::array::from_fn(|k| y[3 * v + k].clone()));
+                let q: [[_; 3]; 4] = std::array::from_fn(|v| std::array::from_fn(|k| y[3 * v + k]));
                 let d = squared_distance(kind, &q).sqrt() - offset;
                 let b = barrier_dual(d, dhat);
                 if mollify {
@@ -209,7 +208,7 @@ pub fn project_psd(h: &PairHess) -> PairHess {
         return sym;
     }
     let lam = eig.eigenvalues.map(|l| l.max(0.0));
-    &eig.eigenvectors * SMatrix::<f64, 12, 12>::from_diagonal(&lam) * eig.eigenvectors.transpose()
+    eig.eigenvectors * SMatrix::<f64, 12, 12>::from_diagonal(&lam) * eig.eigenvectors.transpose()
 }
 
 #[cfg(test)]

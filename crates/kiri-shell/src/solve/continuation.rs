@@ -134,6 +134,10 @@ pub fn continue_to(
             for ((xi, &xc), &xo) in trial.iter_mut().zip(x.iter()).zip(xp.iter()) {
                 *xi = xc + r * (xc - xo);
             }
+            // With contact on, a predictor that passes through the sheet is not a start.
+            if !newton.admits_start(&shell, &trial) {
+                trial.copy_from_slice(x);
+            }
         }
         newton.settings.max_iterations = if steps.is_empty() && prev.is_none() && t_next == t1 {
             saved_cap

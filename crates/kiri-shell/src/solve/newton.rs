@@ -362,6 +362,21 @@ impl NewtonSolver {
         self.contact.as_ref().map(|c| &c.report)
     }
 
+    /// Whether a solve may start from `x`: always with contact off; with contact on only
+    /// if no two triangles of `x` pass through each other (the exact check of
+    /// [`kiri_mesh::self_intersections`]). CCD keeps every step of a solve from crossing,
+    /// but an initial guess made by a jump (a secant predictor, a prolonged coarse
+    /// solution) must be checked as a whole.
+    pub fn admits_start(&self, shell: &Shell, x: &[f64]) -> bool {
+        if self.contact.is_none() {
+            return true;
+        }
+        let positions: Vec<[f64; 3]> = (0..shell.n_vertices())
+            .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+            .collect();
+        kiri_mesh::self_intersections(&positions, &shell.faces, &shell.reference).is_clean()
+    }
+
     /// Assembles the energy, the gradient and the Hessian in the state's own chart (into
     /// [`Self::hessian_system`]), the contact term's exact (unprojected) Hessian included.
     fn assemble(&mut self, shell: &Shell, x: &[f64]) -> Result<f64, NewtonError> {
