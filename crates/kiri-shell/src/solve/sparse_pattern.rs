@@ -377,6 +377,62 @@ pub(crate) mod tests {
         assert!(one_ring.nnz() < SparsePattern::new(&shell, &free, n_free).nnz());
     }
 
+    /// A contact quad's vertices become coupled (every pair of their free position DOFs
+    /// has a position) exactly when the quad is added, the face stencils' entries keep
+    /// theirs, and the pattern stays a valid lower-triangular CSC (both layouts).
+    #[test]
+    fn contact_quads_add_exactly_their_couplings() {
+        let (scene, shell) = small_cut_scene();
+        let chart = crate::energy::lifted::OneRingChart::new(&shell);
+        let free = free_map(&scene, &shell);
+        let n_free = free.iter().filter(|&&f| f != NO_DOF).count();
+        // Four rim vertices a quarter turn apart (≥ 8 mm on the 6 mm disc, beyond any
+        // stencil's two-ring): no face couples any two of them.
+        let rim = &scene.rim;
+        let quad: [usize; 4] = std::array::from_fn(|k| rim[k * rim.len() / 4]);
+        let coupled = |p: &SparsePattern| {
+            let mut all = true;
+            let mut any = false;
+            for (i, &a) in quad.iter().enumerate() {
+                for &b in &quad[i + 1..] {
+                    for (k, l) in (0..3).flat_map(|k| (0..3).map(move |l| (k, l))) {
+                        let (r, c) = (free[3 * a + k], free[3 * b + l]);
+                        if r == NO_DOF || c == NO_DOF {
+                            continue;
+                        }
+                        let found = p.position(r.max(c), r.min(c)).is_some();
+                        all &= found;
+                        any |= found;
+                    }
+                }
+            }
+            (all, any)
+        };
+        let plain = SparsePattern::new(&shell, &free, n_free);
+        let with = SparsePattern::with_contacts(&shell, &free, n_free, &[quad]);
+        assert_eq!(coupled(&plain), (false, false));
+        assert_eq!(coupled(&with), (true, true));
+        check_pattern(&shell, &shell.stencils, &free, &plain);
+        for (c, &d) in with.diag_pos.iter().enumerate() {
+            assert_eq!(with.row_idx[d], c);
+        }
+        // The face stencils' scatter positions still name their own (row, column).
+        for (f, st) in shell.stencils.iter().enumerate() {
+            for &(l, pos) in &with.scatter[with.scatter_offsets[f]..with.scatter_offsets[f + 1]] {
+                let (r, c) = (free[st[l as usize / 21]], free[st[l as usize % 21]]);
+                assert_eq!(with.position(r, c), Some(pos as usize));
+            }
+        }
+        let one_ring =
+            SparsePattern::one_ring_with_contacts(&shell, &chart.stencils, &free, n_free, &[quad]);
+        assert_eq!(coupled(&one_ring), (true, true));
+        assert_eq!(
+            with.nnz() - plain.nnz(),
+            one_ring.nnz() - SparsePattern::one_ring(&shell, &chart.stencils, &free, n_free).nnz(),
+            "the quad adds the same entries to both layouts"
+        );
+    }
+
     fn free_map(scene: &crate::scene::Scene, shell: &Shell) -> Vec<usize> {
         let n = shell.n_dofs();
         let mut free = vec![0; n];
