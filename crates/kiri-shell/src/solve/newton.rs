@@ -667,7 +667,14 @@ impl NewtonSolver {
             self.current_iteration = iteration;
             let t0 = Instant::now();
             let generation = self.pattern_generation;
-            let energy = self.assemble_newton(shell, x, true, true)?;
+            // Contact pairs' Hessians projected to PSD (IPC) until the iteration is in
+            // Newton's regime (the last step full and unshifted); then exact, so the tail
+            // converges quadratically: the projection drops the barrier's negative
+            // curvature, and with it Newton's rate (measured: 0.95 per iteration on the
+            // paper disc at λ = 1.27). The shift of an indefinite matrix still guarantees
+            // descent.
+            let project = !(iteration > 0 && last_alpha == 1.0 && self.last_shift == 0.0);
+            let energy = self.assemble_newton(shell, x, project, true)?;
             if self.pattern_generation != generation {
                 // A new pattern: no held factorization to precondition with.
                 preconditioner = false;
