@@ -50,12 +50,14 @@ pub struct Simulation {
     pub sequencing: Option<SequencingReport>,
     /// Self-intersection check of the equilibrium ([`check_self_intersection`]).
     pub self_intersection: kiri_mesh::SelfIntersection,
+    /// What the contact term did on this mesh (`None`: contact off).
+    pub contact: Option<crate::solve::contact::ContactReport>,
 }
 
 /// Self-intersection check of the state `x` (vertex positions first, mm) of `scene`: the
 /// triangle pairs that pass through each other and the clearance between parts far apart on
 /// the sheet ([`kiri_mesh::self_intersections`] defines both). An intersecting state is not
-/// a valid result: the shell model has no contact.
+/// a valid result (possible with contact off).
 pub fn check_self_intersection(scene: &Scene, x: &[f64]) -> kiri_mesh::SelfIntersection {
     let positions: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
         .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
@@ -170,6 +172,12 @@ fn simulate_avoiding(
     // The shell at the target: the fine solve's, and the pattern's (topology only).
     let target_shell = scene.shell_at(target)?;
     let mut newton = NewtonSolver::new(&target_shell, &scene.pins, solver.newton.clone())?;
+    if solver.contact.enabled {
+        newton.set_contact(Some(crate::solve::contact::ContactState::new(
+            &target_shell,
+            solver.contact.clone(),
+        )));
+    }
     stamp("Newton set-up");
     let flat = target_shell.flat_state();
     let mut x = flat.clone();
@@ -215,6 +223,10 @@ fn simulate_avoiding(
             }
             let relaxed = crate::sequencing::relax_directors(shell, &mut trial);
             stamp(&format!("director relaxation: {relaxed:?}"));
+        }
+        if !newton.admits_start(shell, &trial) {
+            stamp("prolonged state passes through itself: not a start with contact on");
+            continue;
         }
         let reference = g_ref(shell, &mut newton);
         if let Ok(report) = newton.solve(shell, &mut trial, reference) {
@@ -281,6 +293,7 @@ fn simulate_avoiding(
     stamp("self-intersection check");
     Ok(Simulation {
         self_intersection,
+        contact: newton.contact_report().cloned(),
         shell: target_shell,
         sequencing,
         free_dofs: newton.n_free(),
@@ -398,10 +411,25 @@ impl Simulation {
             mode_k: self.metrics.as_ref().map(|m| m.mode_k),
             self_intersections: self.self_intersection.intersecting_pairs,
             min_clearance_mm: self.self_intersection.min_clearance_mm,
+            contact: ContactSummary {
+                enabled: self.contact.is_some(),
+                report: self.contact.clone(),
+            },
             units: "lengths mm, energy kPa·mm³ (µJ), moduli kPa, angles rad, time s",
             design: self.scene.design.clone(),
         }
     }
+}
+
+/// `summary.json`'s contact section.
+#[derive(Clone, Debug, Serialize)]
+pub struct ContactSummary {
+    /// Contact was on (design `solver.contact.enabled` or `simulate --contact`).
+    pub enabled: bool,
+    /// What it did on the final mesh: active pairs and least clearance at the solution,
+    /// d̂, κ, re-analyses, CCD cuts, time (`null` when off).
+    #[serde(flatten)]
+    pub report: Option<crate::solve::contact::ContactReport>,
 }
 
 /// Rim Fourier coefficients (mm) for k = 0..=8.
@@ -490,12 +518,14 @@ pub struct Summary {
     /// Dominant rim mode k ≥ 2 when its amplitude exceeds 1% of R, else 0 (discs only).
     pub mode_k: Option<usize>,
     /// Triangle pairs (sharing no vertex) that pass through each other: a state with any is
-    /// not physical (no contact in the model). Definition in [`kiri_mesh::self_intersections`].
+    /// not physical (possible only with contact off). Definition in [`kiri_mesh::self_intersections`].
     pub self_intersections: usize,
     /// Least distance (mm) from a vertex to a triangle more than
     /// [`kiri_mesh::FAR_ON_SHEET_EDGES`] mean edge lengths from it on the flat sheet; 0 when
     /// the sheet intersects itself, `null` when no such pair exists.
     pub min_clearance_mm: Option<f64>,
+    /// Self-contact: whether it was on, and what it did.
+    pub contact: ContactSummary,
     /// Units of every field.
     pub units: &'static str,
     /// The design that ran, with every default and override applied (a design file

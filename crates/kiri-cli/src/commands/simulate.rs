@@ -27,7 +27,9 @@ use super::size_check::check_size;
 ///                 mode_k (dominant k ≥ 2 with amplitude > 1% of R, else 0), model, units,
 ///                 self_intersections (triangle pairs, sharing no vertex, that pass through
 ///                 each other), min_clearance_mm (least distance between parts of the sheet
-///                 more than 3 mean edge lengths apart on the flat sheet; 0 if it intersects).
+///                 more than 3 mean edge lengths apart on the flat sheet; 0 if it intersects),
+///                 contact (enabled; with --contact the active pairs, least clearance,
+///                 d̂, κ, re-analyses, CCD cuts and time at the solution).
 ///
 /// Before any work the mesh is sized from the domain's area and the edge length: a warning
 /// on stderr from about 100000 faces (≈ 1 GB); a mesh estimated to need more than 80% of the
@@ -37,7 +39,7 @@ use super::size_check::check_size;
 /// A failed solve writes summary.json with "converged": false and the error (where it
 /// failed: parameter value, step, residual), writes no shape files, and exits with status 1.
 /// A converged state that is not physical ("valid": false: a layer inverted, det C ≤ 0; an
-/// edge folded beyond π/2; or the sheet passing through itself, the model having no contact)
+/// edge folded beyond π/2; or the sheet passing through itself, possible without --contact)
 /// is not a result: summary.json (with the "diagnosis"), shape.obj and shape.vtk are still
 /// written for inspection, the diagnosis is printed on stderr, and the exit status is 1.
 #[derive(Args)]
@@ -70,6 +72,12 @@ pub struct SimulateArgs {
     /// are bit-identical for any count).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
+    /// Self-contact: IPC log barrier on point–triangle and edge–edge clearances (the
+    /// layers' thickness subtracted) with additive CCD capping every line-search step, so
+    /// no accepted state passes through itself (same as the design's
+    /// `solver.contact.enabled`).
+    #[arg(long)]
+    pub contact: bool,
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
@@ -119,6 +127,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             return Err(bad(format!("--tol must lie in (0, 1) (got {t})")));
         }
         design.solver_mut().newton.rel_tol = t;
+    }
+    if a.contact {
+        design.solver_mut().contact.enabled = true;
     }
     design.validate().map_err(bad)?;
     let size = check_size(&design, a.allow_large_mesh)?;
