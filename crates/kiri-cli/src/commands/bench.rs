@@ -34,9 +34,11 @@ pub struct BenchArgs {
     pub adjoint_only: bool,
 }
 
+/// The benchmark's uniform disc: St Venant–Kirchhoff, set explicitly (the solver was tuned
+/// and its figures recorded on this law; the default is neo-Hookean).
 fn uniform(edge: f64) -> Design {
     serde_json::from_str(&format!(
-        r#"{{"kind":"uniform","domain":{{"disc":{{"radius_mm":20}}}},
+        r#"{{"kind":"uniform","material_law":"stvk","domain":{{"disc":{{"radius_mm":20}}}},
             "layer":{{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45}},
             "kappa0_per_mm":0.025,"mesh":{{"edge_mm":{edge}}}}}"#
     ))
@@ -128,7 +130,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     )?;
     writeln!(
         md,
-        "## Uniform disc (R = 20 mm, h = 2.1 mm, E = 300 kPa, ν = 0.45, κ0 = 0.025/mm)\n"
+        "## Uniform disc (R = 20 mm, h = 2.1 mm, E = 300 kPa, ν = 0.45, κ0 = 0.025/mm, St Venant–Kirchhoff)\n"
     )?;
     writeln!(
         md,
