@@ -42,7 +42,7 @@ pub struct CriticalArgs {
     /// First march step in the parameter (default 0.02 in λ, 0.4·h/R² in κ0).
     #[arg(long)]
     pub step: Option<f64>,
-    /// Search no further than this parameter value.
+    /// Search no further than this parameter value [λ: the model's limit, 3; κ0: none].
     #[arg(long)]
     pub max: Option<f64>,
     /// Run even when the mesh is estimated to need more memory than this machine has
@@ -81,7 +81,10 @@ pub fn run(a: CriticalArgs) -> Result<()> {
     }
     let settings = CriticalSettings {
         step: a.step,
-        max_param: a.max.unwrap_or(f64::INFINITY),
+        max_param: a.max.unwrap_or(match design {
+            Design::Bilayer(_) => kiri_shell::design::LAMBDA_LIMIT,
+            Design::Uniform(_) => f64::INFINITY,
+        }),
         ..Default::default()
     };
     let bar = spinner(

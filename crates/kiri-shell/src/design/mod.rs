@@ -5,6 +5,9 @@
 //!
 //! Units: mm, kPa, rad, 1/mm. The schema, with examples, is in docs/formats.md.
 
+/// Largest prestretch λ a bilayer design may ask for: the model's range.
+pub const LAMBDA_LIMIT: f64 = 3.0;
+
 pub mod material;
 pub mod pattern;
 
@@ -399,9 +402,9 @@ impl Design {
                         b.lambda
                     )));
                 }
-                if b.lambda > 3.0 {
+                if b.lambda > LAMBDA_LIMIT {
                     return Err(inv(format!(
-                        "lambda = {} is beyond the model's range (≤ 3)",
+                        "lambda = {} is beyond the model's range (≤ {LAMBDA_LIMIT})",
                         b.lambda
                     )));
                 }
