@@ -168,7 +168,8 @@ impl<'t> SqpRun<'t> {
             .infeasibility()
             .unwrap_or_else(|| "start (feasible)".into());
         let (p, r) = (*p0, run.radius);
-        run.record(progress, &p, true, Some(None), r, true, f64::NAN, note);
+        let row = run.row(&p, Some(&run.current), r, true, f64::NAN, note);
+        run.record(progress, row);
         Ok(run)
     }
 
@@ -210,24 +211,17 @@ impl<'t> SqpRun<'t> {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn record(
-        &mut self,
-        progress: &mut dyn FnMut(&Trial),
+    /// The history row of a trial at `p` whose state is `s` (`None`: its evaluation failed).
+    fn row(
+        &self,
         p: &Vars,
-        current: bool,
-        trial: Option<Option<&State>>,
+        s: Option<&State>,
         radius: f64,
         accepted: bool,
         ratio: f64,
         note: String,
-    ) {
-        let s = match trial {
-            Some(Some(t)) => Some(t),
-            Some(None) if current => Some(&self.current),
-            _ => None,
-        };
-        let t = Trial {
+    ) -> Trial {
+        Trial {
             iteration: self.iteration,
             p: *p,
             objective: s.map_or(f64::NAN, |s| s.fit.value()),
@@ -245,7 +239,11 @@ impl<'t> SqpRun<'t> {
             accepted,
             note,
             wall_s: self.t0.elapsed().as_secs_f64(),
-        };
+        }
+    }
+
+    /// Reports a history row and keeps it.
+    fn record(&mut self, progress: &mut dyn FnMut(&Trial), t: Trial) {
         progress(&t);
         self.trials.push(t);
     }
@@ -364,16 +362,15 @@ impl<'t> SqpRun<'t> {
         let trial = match trial {
             Ok(s) => s,
             Err(e) => {
-                self.record(
-                    progress,
+                let row = self.row(
                     &p_trial,
-                    false,
                     None,
                     radius,
                     false,
                     f64::NAN,
                     format!("rejected: {e}"),
                 );
+                self.record(progress, row);
                 self.radius *= 0.25;
                 return None;
             }
@@ -392,16 +389,15 @@ impl<'t> SqpRun<'t> {
             } else {
                 format!("ratio {ratio:.2}")
             };
-            self.record(
-                progress,
+            let row = self.row(
                 &p_trial,
-                false,
-                Some(Some(&trial)),
+                Some(&trial),
                 radius,
                 false,
                 ratio,
                 format!("rejected: {why}"),
             );
+            self.record(progress, row);
             self.radius = 0.5 * step_norm.min(radius);
             if !worse_physics {
                 self.curvature = (2.0 * self.curvature).min(1.0);
@@ -416,16 +412,8 @@ impl<'t> SqpRun<'t> {
                 _ => "",
             }
         );
-        self.record(
-            progress,
-            &p_trial,
-            false,
-            Some(Some(&trial)),
-            radius,
-            true,
-            ratio,
-            note,
-        );
+        let row = self.row(&p_trial, Some(&trial), radius, true, ratio, note);
+        self.record(progress, row);
         if ratio > 0.75 && step_norm >= 0.9 * radius {
             self.radius = (2.0 * radius).min(max_radius);
         } else if ratio < 0.25 {
