@@ -51,6 +51,15 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
     let lambda = r["lambda"].as_f64().unwrap();
     assert!((1.0..=1.4).contains(&lambda));
     assert!(r["margin_ratio"].as_f64().unwrap() >= 1.0);
+    // The DXF cut sheet is there beside the SVG: one closed outline with the 8 gaps' 4·8
+    // corners (its geometry is checked against πR²(1 − α) in the optimizer crate).
+    let dxf = std::fs::read_to_string(out.join("cuts.dxf")).unwrap();
+    let lw = dxf
+        .find("LWPOLYLINE")
+        .expect("top-layer outline in cuts.dxf");
+    let count: Vec<&str> = dxf[lw..].lines().map(str::trim).collect();
+    let at = count.iter().position(|l| *l == "90").unwrap();
+    assert_eq!(count[at + 1], "32", "vertex count of the top-layer outline");
     // The objective fell: last accepted trial below the start.
     let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let header: Vec<&str> = hist.lines().next().unwrap().split(',').collect();

@@ -43,6 +43,7 @@ use super::output::{print_stdout, write_json};
 ///   shape.vtk     the same with per-vertex `distance_mm` to the target and per-face coverage
 ///   cuts.svg      true-scale cut sheet (mm): the top layer with its gaps, the bottom layer's
 ///                 outline, labelled with n_c, α, r̄, dθ, R, λ and the layers
+///   cuts.dxf      the same two outlines as DXF (AutoCAD 2000, mm, exact arcs; no labels)
 ///   history.csv   every SQP trial
 ///   report.md     the result table and pictures (shape over the target, distance map,
 ///                 objective history, best RMS per cut count; PNG)
@@ -392,11 +393,11 @@ fn write_outputs(
         .map_err(anyhow::Error::msg)?;
     let state = best.state().expect("winner has a state");
     let design = space.design(&state.p, req.verify_edge_mm);
-    kiri_optimize::artifacts::write_cuts_svg(
-        &out.join("cuts.svg"),
-        &kiri_optimize::summary::cut_pattern(b, &req.layers),
-    )
-    .context("writing cuts.svg")?;
+    let pattern = kiri_optimize::summary::cut_pattern(b, &req.layers);
+    kiri_optimize::artifacts::write_cuts_svg(&out.join("cuts.svg"), &pattern)
+        .context("writing cuts.svg")?;
+    kiri_optimize::artifacts::write_cuts_dxf(&out.join("cuts.dxf"), &pattern)
+        .context("writing cuts.dxf")?;
     let mut value = serde_json::to_value(&design)?;
     value["result"] = serde_json::to_value(b)?;
     write_json(&out.join("design.json"), &value)?;

@@ -18,6 +18,7 @@ use std::f64::consts::{PI, TAU};
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::cut_outline::top_layer_outline;
 use super::error::ArtifactError;
 
 /// File name of the cut pattern in the output directory.
@@ -158,28 +159,24 @@ fn circle_path(cx: f64, cy: f64, r: f64) -> String {
     )
 }
 
-/// Closed outline of the top layer about `(cx, cy)`: the outer arcs of the petals, each gap's
-/// two edges (straight, from R to r̄R) and its inner arc at r̄R; a circle when uncut.
+/// Closed outline of the top layer about `(cx, cy)` (see [`top_layer_outline`]); a circle
+/// when uncut.
 fn top_layer_path(p: &CutPattern, cx: f64, cy: f64) -> String {
-    let (n, big, small) = (p.n_c, p.radius_mm, p.inner_ratio * p.radius_mm);
-    if n == 0 {
-        return circle_path(cx, cy, big);
-    }
-    let pitch = TAU / n as f64;
-    let half = 0.5 * p.gap_rad;
-    let centre = |i: usize| p.phase_rad + pitch * i as f64;
-    let mut d = format!("M {}", pt(cx, cy, big, centre(0) + half));
-    for i in 1..=n {
-        let (start, end) = (centre(i) - half, centre(i) + half);
-        let _ = write!(
-            d,
-            " {} L {} {}",
-            arc(cx, cy, big, pitch - p.gap_rad, start),
-            pt(cx, cy, small, start),
-            arc(cx, cy, small, p.gap_rad, end)
-        );
-        if i < n {
-            let _ = write!(d, " L {}", pt(cx, cy, big, end));
+    let corners = top_layer_outline(p);
+    let Some(first) = corners.first() else {
+        return circle_path(cx, cy, p.radius_mm);
+    };
+    let mut d = format!("M {}", pt(cx, cy, first.radius_mm, first.angle_rad));
+    for (k, c) in corners.iter().enumerate() {
+        let next = &corners[(k + 1) % corners.len()];
+        if c.arc_to_next_rad > 0.0 {
+            let _ = write!(
+                d,
+                " {}",
+                arc(cx, cy, c.radius_mm, c.arc_to_next_rad, next.angle_rad)
+            );
+        } else if k + 1 < corners.len() {
+            let _ = write!(d, " L {}", pt(cx, cy, next.radius_mm, next.angle_rad));
         }
     }
     // The last gap's outer edge closes the path back to the start.
