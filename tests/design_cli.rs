@@ -33,6 +33,8 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
         "4",
         "--polish",
         "1",
+        "--starts",
+        "2",
         "--quiet",
     ]);
     let code = o.status.code();
@@ -69,12 +71,45 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
             .position(|h| h.starts_with(name))
             .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
     };
-    let (c_obj, c_acc) = (col("objective"), col("accepted"));
+    let (c_obj, c_acc, c_start) = (col("objective"), col("accepted"), col("start"));
+    // Two starts: the one kept is the better after the first round (feasible first, by
+    // objective D: its last accepted D is the lower when both are feasible), and
+    // history.csv holds both runs.
+    let row = &r["counts"][0];
+    let kept = row["start"].as_u64().unwrap() as usize;
+    let other = &row["other_starts"][0];
+    assert_eq!(row["other_starts"].as_array().unwrap().len(), 1);
+    assert_eq!(other["start"].as_u64().unwrap() as usize, 1 - kept);
+    let starts_seen: std::collections::BTreeSet<&str> = hist
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(c_start).unwrap())
+        .collect();
+    assert_eq!(starts_seen.len(), 2, "{starts_seen:?}");
+    if other["feasible"] == true {
+        let kept_obj = hist
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[c_start] == kept.to_string() && f[c_acc] == "true")
+            .map(|f| f[c_obj].parse::<f64>().unwrap())
+            .last()
+            .unwrap();
+        let other_obj: f64 = hist
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[c_start] == (1 - kept).to_string() && f[c_acc] == "true")
+            .map(|f| f[c_obj].parse::<f64>().unwrap())
+            .last()
+            .unwrap();
+        assert!(kept_obj <= other_obj, "{kept_obj} vs {other_obj}");
+    }
     let accepted: Vec<f64> = hist
         .lines()
         .skip(1)
         .map(|l| l.split(',').collect::<Vec<_>>())
-        .filter(|f| f[c_acc] == "true")
+        .filter(|f| f[c_acc] == "true" && f[c_start] == kept.to_string())
         .map(|f| f[c_obj].parse().unwrap())
         .collect();
     assert!(accepted.len() >= 2, "no accepted step:\n{hist}");

@@ -48,6 +48,9 @@ pub struct Request {
     pub first_round: usize,
     /// Cut counts whose SQP continues to `sqp.max_iterations` after the first round [2].
     pub finalists: usize,
+    /// Start points per polished count, the first `starts` of [`START_POINTS`] [1]: each
+    /// takes the first round, the best of them goes on.
+    pub starts: usize,
     /// SQP settings.
     pub sqp: SqpSettings,
 }
@@ -67,6 +70,7 @@ impl Default for Request {
             polish: 6,
             first_round: 5,
             finalists: 2,
+            starts: 1,
             sqp: SqpSettings {
                 max_iterations: 30,
                 ..SqpSettings::default()
@@ -83,13 +87,42 @@ pub enum RequestError {
     Invalid(String),
 }
 
+/// The start patterns of a cut count's SQP, as (removed fraction α, inner ratio r̄): first a
+/// narrow-gap disc like the paper's, then wide gaps reaching far in, long gaps near the rim,
+/// and mixtures. The gap width follows from α (`dθ = 2πα/(n_c(1 − r̄²))`); λ starts at the
+/// laminate's value for the target sphere and R at the target's geodesic radius.
+pub const START_POINTS: [(f64, f64); 6] = [
+    (0.15, 0.4),
+    (0.25, 0.25),
+    (0.2, 0.55),
+    (0.1, 0.3),
+    (0.3, 0.4),
+    (0.15, 0.25),
+];
+
+/// A start of a cut count that did not give the count's result (another start did better).
+#[derive(Clone, Debug)]
+pub struct OtherStart {
+    /// Index into [`START_POINTS`].
+    pub index: usize,
+    /// The start point `[dθ, r̄, λ, R]`.
+    pub start: Vars,
+    /// Its SQP run (stopped after the first round unless it stopped on its own), or why it
+    /// failed.
+    pub sqp: Result<SqpResult, String>,
+}
+
 /// What happened for one cut count.
 #[derive(Clone, Debug)]
 pub struct CountOutcome {
     /// Cut count n_c.
     pub n_c: usize,
-    /// Its start point `[dθ, r̄, λ, R]`.
+    /// The start point `[dθ, r̄, λ, R]` of its result (the screened one until optimized).
     pub start: Vars,
+    /// Index into [`START_POINTS`] of `start`.
+    pub start_index: usize,
+    /// The other starts tried (with `--starts` > 1), in start order.
+    pub other_starts: Vec<OtherStart>,
     /// Merit of the start state (the screening rank; NaN if it failed).
     pub start_objective: f64,
     /// The SQP run, when this count was optimized.
@@ -199,14 +232,33 @@ impl Request {
         if self.finalists == 0 {
             return bad("--finalists must be ≥ 1".into());
         }
+        if self.starts == 0 || self.starts > START_POINTS.len() {
+            return bad(format!(
+                "--starts {} must lie in 1..={}",
+                self.starts,
+                START_POINTS.len()
+            ));
+        }
         self.layers
             .resolve()
             .map_err(RequestError::Invalid)
             .map(|_| ())
     }
 
-    /// The design space of cut count `n_c` for a target of shape `shape`, and its start point.
+    /// The design space of cut count `n_c` for a target of shape `shape`, and its first start
+    /// point.
     pub fn space(&self, n_c: usize, shape: &TargetShape) -> Result<(Space, Vars), String> {
+        self.space_from(n_c, shape, 0)
+    }
+
+    /// The design space of cut count `n_c` and its start point number `start` (an index into
+    /// [`START_POINTS`]).
+    pub fn space_from(
+        &self,
+        n_c: usize,
+        shape: &TargetShape,
+        start: usize,
+    ) -> Result<(Space, Vars), String> {
         let (bottom, top, _) = self.layers.resolve()?;
         let r0 = self.radius_mm.unwrap_or(shape.geodesic_radius_mm);
         let (r_lo, r_hi) = match self.radius_mm {
@@ -216,10 +268,7 @@ impl Request {
         let sector = 2.0 * PI / n_c as f64;
         let lower = [1e-3, 0.1, 1.0 + 1e-3, r_lo];
         let upper = [0.8 * sector, 0.8, self.lambda_max, r_hi];
-        // The start pattern: a narrow-gap disc like the paper's (α = 0.15, r̄ = 0.4); the
-        // SQP widens the gaps (the designs found remove 25–45% of the disc).
-        let rb0 = 0.4;
-        let alpha0 = 0.15;
+        let (alpha0, rb0) = START_POINTS[start.min(START_POINTS.len() - 1)];
         let gap_min = self.min_gap_mm / (rb0 * r0);
         let gap_max = sector - self.min_petal_mm / (rb0 * r0);
         if gap_min >= gap_max {
@@ -275,6 +324,8 @@ pub fn run(
                     return CountOutcome {
                         n_c,
                         start: [f64::NAN; 4],
+                        start_index: 0,
+                        other_starts: Vec::new(),
                         start_objective: f64::NAN,
                         sqp: None,
                         failure: Some(e),
@@ -294,6 +345,8 @@ pub fn run(
                     CountOutcome {
                         n_c,
                         start,
+                        start_index: 0,
+                        other_starts: Vec::new(),
                         start_objective: v,
                         sqp: None,
                         failure: None,
@@ -305,6 +358,8 @@ pub fn run(
                     CountOutcome {
                         n_c,
                         start,
+                        start_index: 0,
+                        other_starts: Vec::new(),
                         start_objective: f64::NAN,
                         sqp: None,
                         failure: Some(msg),
@@ -322,19 +377,26 @@ pub fn run(
         .map(|c| (c.n_c, c.start_objective))
         .collect();
     let ranked = polish_picks(&merits, request.polish);
-    // Successive halving: every polished count takes `first_round` iterations; the best
-    // `finalists` of them (feasible first, by objective) continue to the iteration cap.
+    // Successive halving: every polished count takes `first_round` iterations from each of
+    // its starts; the best start per count goes on, and the best `finalists` counts
+    // (feasible first, by objective) continue to the iteration cap.
     let cap = request.sqp.max_iterations;
     let first = request.first_round.min(cap);
-    let mut runs: Vec<(usize, Result<SqpRun, String>)> = crate::schedule::map_longest_first(
-        ranked,
-        |&i| outcomes[i].n_c as f64,
-        |i| {
+    let pairs: Vec<(usize, usize)> = ranked
+        .iter()
+        .flat_map(|&i| (0..request.starts).map(move |k| (i, k)))
+        .collect();
+    let first_round = crate::schedule::map_longest_first(
+        pairs,
+        |&(i, _)| outcomes[i].n_c as f64,
+        |(i, k)| {
             let n_c = outcomes[i].n_c;
+            let mut p0 = [f64::NAN; 4];
             let run = request
-                .space(n_c, &shape)
+                .space_from(n_c, &shape, k)
                 .map_err(EvalError::Solve)
                 .and_then(|(space, start)| {
+                    p0 = start;
                     let mut tell = |t: &Trial| progress(Event::Trial(n_c, t));
                     let mut run =
                         SqpRun::start(&space, &start, &distance, &request.sqp, &mut tell)?;
@@ -342,11 +404,49 @@ pub fn run(
                     Ok(run)
                 })
                 .map_err(|e| e.to_string());
-            (i, run)
+            (i, k, p0, run)
         },
     );
-    let mut order: Vec<usize> = (0..runs.len()).filter(|&k| runs[k].1.is_ok()).collect();
     let rank = |r: &Result<SqpRun, String>| r.as_ref().map_or(f64::INFINITY, |r| r.rank_value());
+    // Per count: the best start keeps going (ties to the earlier start), the others stop.
+    let mut runs: Vec<(usize, Result<SqpRun, String>)> = Vec::new();
+    let mut by_count: Vec<Vec<(usize, Vars, Result<SqpRun, String>)>> =
+        ranked.iter().map(|_| Vec::new()).collect();
+    for (i, k, p0, run) in first_round {
+        let slot = ranked.iter().position(|&r| r == i).expect("a ranked count");
+        by_count[slot].push((k, p0, run));
+    }
+    for (slot, mut tries) in by_count.into_iter().enumerate() {
+        let i = ranked[slot];
+        tries.sort_by_key(|t| t.0);
+        let best = (0..tries.len())
+            .min_by(|&a, &b| rank(&tries[a].2).total_cmp(&rank(&tries[b].2)))
+            .expect("at least one start");
+        let (k_best, p_best, run_best) = tries.remove(best);
+        for (k, p0, run) in tries {
+            let sqp = run.map(|r| {
+                let stopped = r.stopped();
+                let mut s = r.finish();
+                if !stopped {
+                    s.stop = format!(
+                        "stopped after the first round ({first} iterations): ranked below start {k_best}"
+                    );
+                }
+                s
+            });
+            outcomes[i].other_starts.push(OtherStart {
+                index: k,
+                start: p0,
+                sqp,
+            });
+        }
+        if run_best.is_ok() {
+            outcomes[i].start = p_best;
+            outcomes[i].start_index = k_best;
+        }
+        runs.push((i, run_best));
+    }
+    let mut order: Vec<usize> = (0..runs.len()).filter(|&k| runs[k].1.is_ok()).collect();
     order.sort_by(|&a, &b| {
         rank(&runs[a].1)
             .total_cmp(&rank(&runs[b].1))

@@ -83,6 +83,27 @@ pub struct CountRow {
     pub trials: usize,
     /// Why the SQP stopped.
     pub stop: Option<String>,
+    /// Index of the start point (into `START_POINTS`) the result came from.
+    pub start: usize,
+    /// The other starts tried for this count (with `--starts` > 1).
+    pub other_starts: Vec<StartRow>,
+}
+
+/// One start of a cut count that did not give its result.
+#[derive(Clone, Debug, Serialize)]
+pub struct StartRow {
+    /// Index of the start point (into `START_POINTS`).
+    pub start: usize,
+    /// Start variables `[dθ, r̄, λ, R]`.
+    pub start_vars: Vars,
+    /// Variables where it stopped.
+    pub vars: Option<Vars>,
+    /// RMS distance there on the design mesh (mm).
+    pub rms_mm: Option<f64>,
+    /// Feasible there (stable with margin, no self-intersection).
+    pub feasible: bool,
+    /// Why it stopped, or why it failed.
+    pub stop: String,
 }
 
 /// The `result` block of `design.json`.
@@ -233,6 +254,29 @@ fn count_row(c: &CountOutcome) -> CountRow {
         }),
         trials: c.sqp.as_ref().map_or(0, |s| s.trials.len()),
         stop: c.sqp.as_ref().map(|s| s.stop.clone()),
+        start: c.start_index,
+        other_starts: c
+            .other_starts
+            .iter()
+            .map(|o| match &o.sqp {
+                Ok(r) => StartRow {
+                    start: o.index,
+                    start_vars: o.start,
+                    vars: Some(r.state.p),
+                    rms_mm: Some(r.state.fit.alignment.rms_mm),
+                    feasible: r.state.feasible(),
+                    stop: r.stop.clone(),
+                },
+                Err(e) => StartRow {
+                    start: o.index,
+                    start_vars: o.start,
+                    vars: None,
+                    rms_mm: None,
+                    feasible: false,
+                    stop: e.clone(),
+                },
+            })
+            .collect(),
     }
 }
 
@@ -318,31 +362,101 @@ pub fn count_rows(outcome: &Outcome) -> Vec<CountRow> {
     outcome.counts.iter().map(count_row).collect()
 }
 
-/// Every SQP trial of every cut count, in order, as history rows.
+/// The table of every start of every count optimized from more than one start: where each
+/// SQP stopped and how close it came (design mesh). `None` for single-start runs.
+fn starts_section(outcome: &Outcome) -> Option<(String, String)> {
+    use std::fmt::Write as _;
+    let multi: Vec<&CountOutcome> = outcome
+        .counts
+        .iter()
+        .filter(|c| !c.other_starts.is_empty())
+        .collect();
+    if multi.is_empty() {
+        return None;
+    }
+    let mut body = String::from(
+        "Each optimized count was started from several patterns (α, r̄ nominal; dθ from α); \
+         the best after the first round went on.\n\n\
+         | n_c | start | pattern (α, r̄) | stopped at (dθ, r̄, λ, R) | RMS, design mesh (mm) | feasible | stop |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for c in multi {
+        let kept = c.sqp.as_ref().map(|r| {
+            (
+                c.start_index,
+                Some(r.state.p),
+                Some(r.state.fit.alignment.rms_mm),
+                r.state.feasible(),
+                format!("**kept**: {}", r.stop),
+            )
+        });
+        let others = c.other_starts.iter().map(|o| match &o.sqp {
+            Ok(r) => (
+                o.index,
+                Some(r.state.p),
+                Some(r.state.fit.alignment.rms_mm),
+                r.state.feasible(),
+                r.stop.clone(),
+            ),
+            Err(e) => (o.index, None, None, false, e.clone()),
+        });
+        let mut rows: Vec<_> = kept.into_iter().chain(others).collect();
+        rows.sort_by_key(|r| r.0);
+        for (k, p, rms, feasible, stop) in rows {
+            let (a0, r0) = crate::search::START_POINTS[k];
+            let at = p.map_or("—".to_string(), |p| {
+                format!("{:.4}, {:.3}, {:.4}, {:.2}", p[0], p[1], p[2], p[3])
+            });
+            let rms = rms.map_or("—".to_string(), |v| format!("{v:.4}"));
+            let _ = writeln!(
+                body,
+                "| {} | {k} | {a0}, {r0} | {at} | {rms} | {feasible} | {} |",
+                c.n_c,
+                stop.replace('|', "\\|")
+            );
+        }
+    }
+    Some(("Starts".to_string(), body))
+}
+
+/// Every SQP trial of every cut count and start, in order, as history rows.
 pub fn history_rows(outcome: &Outcome) -> Vec<HistoryRow> {
     let mut rows = Vec::new();
     for c in &outcome.counts {
-        let Some(sqp) = &c.sqp else { continue };
-        for t in &sqp.trials {
-            rows.push(HistoryRow {
-                iteration: t.iteration,
-                n_c: c.n_c,
-                start: 0,
-                dtheta_rad: t.p[0],
-                inner_ratio: t.p[1],
-                lambda: t.p[2],
-                radius_mm: t.p[3],
-                objective: t.objective,
-                rms_mm: t.rms_mm,
-                max_mm: t.max_mm,
-                trust_radius: t.trust_radius,
-                min_eigenvalue: t.min_eigenvalue,
-                constraint_violation: t.violation_mm,
-                ratio: t.ratio,
-                accepted: t.accepted,
-                wall_s: t.wall_s,
-                note: t.note.clone(),
-            });
+        let others = c
+            .other_starts
+            .iter()
+            .filter_map(|o| o.sqp.as_ref().ok().map(|r| (o.index, r)));
+        let mut runs: Vec<(usize, &crate::sqp::SqpResult)> = c
+            .sqp
+            .as_ref()
+            .map(|r| (c.start_index, r))
+            .into_iter()
+            .chain(others)
+            .collect();
+        runs.sort_by_key(|r| r.0);
+        for (start, sqp) in runs {
+            for t in &sqp.trials {
+                rows.push(HistoryRow {
+                    iteration: t.iteration,
+                    n_c: c.n_c,
+                    start,
+                    dtheta_rad: t.p[0],
+                    inner_ratio: t.p[1],
+                    lambda: t.p[2],
+                    radius_mm: t.p[3],
+                    objective: t.objective,
+                    rms_mm: t.rms_mm,
+                    max_mm: t.max_mm,
+                    trust_radius: t.trust_radius,
+                    min_eigenvalue: t.min_eigenvalue,
+                    constraint_violation: t.violation_mm,
+                    ratio: t.ratio,
+                    accepted: t.accepted,
+                    wall_s: t.wall_s,
+                    note: t.note.clone(),
+                });
+            }
         }
     }
     rows
@@ -565,6 +679,7 @@ pub fn report_data(
         per_nc,
         table,
         notes,
+        sections: starts_section(outcome).into_iter().collect(),
         files: vec![
             (
                 "design.json".into(),
@@ -573,6 +688,10 @@ pub fn report_data(
             (
                 "cuts.svg".into(),
                 "true-scale cut sheet (mm): top layer with its gaps, bottom layer outline".into(),
+            ),
+            (
+                "cuts.dxf".into(),
+                "the same outlines as DXF (mm, exact arcs, no labels)".into(),
             ),
             (
                 "shape.obj".into(),

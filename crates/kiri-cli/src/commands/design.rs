@@ -98,6 +98,11 @@ pub struct DesignArgs {
     /// Polished counts whose SQP continues to --max-iterations after the first round.
     #[arg(long, value_name = "N", default_value_t = 2)]
     pub finalists: usize,
+    /// Start patterns per polished count (1–6: α, r̄ = 0.15, 0.4; 0.25, 0.25; 0.2, 0.55;
+    /// 0.1, 0.3; 0.3, 0.4; 0.15, 0.25): each takes the first round, the best goes on.
+    /// More starts cost that many first rounds and show whether the optimum is local.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub starts: usize,
     /// SQP iterations in all of a finalist (accepted and rejected steps).
     #[arg(long, value_name = "N", default_value_t = 30)]
     pub max_iterations: usize,
@@ -190,6 +195,7 @@ pub fn request(a: &DesignArgs) -> Result<Request, BadInput> {
         polish: a.polish,
         first_round: a.first_round,
         finalists: a.finalists,
+        starts: a.starts,
         ..Request::default()
     };
     r.sqp.max_iterations = a.max_iterations;

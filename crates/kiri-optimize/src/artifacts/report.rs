@@ -62,6 +62,9 @@ pub struct ReportData {
     pub table: Vec<(String, String)>,
     /// Paragraphs after the table (Markdown), e.g. what binds when the target is out of reach.
     pub notes: Vec<String>,
+    /// Further sections before the file list: (heading, Markdown body), e.g. the starts
+    /// table of a multi-start run.
+    pub sections: Vec<(String, String)>,
     /// Other files of the run: (file name, what it is), listed at the end.
     pub files: Vec<(String, String)>,
     /// A reference RMS drawn on the best-per-n_c picture: (label, value in mm), e.g.
@@ -182,6 +185,9 @@ fn markdown(d: &ReportData) -> String {
         }
         s.push('\n');
     }
+    for (heading, body) in &d.sections {
+        let _ = writeln!(s, "## {heading}\n\n{body}\n");
+    }
     if !d.files.is_empty() {
         let _ = writeln!(s, "## Files\n");
         for (f, what) in &d.files {
@@ -298,6 +304,7 @@ mod tests {
                 ("RMS distance".into(), "0.500 mm (3.9 % of ρ)".into()),
             ],
             notes: vec!["The wedge family reaches the target.".into()],
+            sections: Vec::new(),
             files: vec![("cuts.svg".into(), "cut pattern, true scale".into())],
             rms_reference_mm: Some(("5 % of ρ".into(), 0.64)),
         }
