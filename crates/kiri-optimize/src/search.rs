@@ -410,8 +410,8 @@ pub fn run(
     let rank = |r: &Result<SqpRun, String>| r.as_ref().map_or(f64::INFINITY, |r| r.rank_value());
     // Per count: the best start keeps going (ties to the earlier start), the others stop.
     let mut runs: Vec<(usize, Result<SqpRun, String>)> = Vec::new();
-    let mut by_count: Vec<Vec<(usize, Vars, Result<SqpRun, String>)>> =
-        ranked.iter().map(|_| Vec::new()).collect();
+    type Tried<'a> = (usize, Vars, Result<SqpRun<'a>, String>);
+    let mut by_count: Vec<Vec<Tried>> = ranked.iter().map(|_| Vec::new()).collect();
     for (i, k, p0, run) in first_round {
         let slot = ranked.iter().position(|&r| r == i).expect("a ranked count");
         by_count[slot].push((k, p0, run));

@@ -52,6 +52,9 @@ pub struct Simulation {
     pub self_intersection: kiri_mesh::SelfIntersection,
     /// What the contact term did on this mesh (`None`: contact off).
     pub contact: Option<crate::solve::contact::ContactReport>,
+    /// `Some(n)`: contact was off with `auto`, the first solve passed through itself at n
+    /// triangle pairs, and this state was solved again from flat with the barrier on.
+    pub contact_auto_after_pairs: Option<usize>,
 }
 
 /// Self-intersection check of the state `x` (vertex positions first, mm) of `scene`: the
@@ -144,11 +147,27 @@ pub enum ForwardError {
 }
 
 /// Runs the design to equilibrium. `progress` is called after each accepted continuation step.
+///
+/// With contact off and `solver.contact.auto` (the default), a state that passes through
+/// itself is solved again from flat with the barrier on (contact costs 10–30× a free solve,
+/// so it runs only where the sheet touches itself); the design echoed is the one given.
 pub fn simulate(
     design: &Design,
     progress: &mut dyn FnMut(&ContinuationStep),
 ) -> Result<Simulation, ForwardError> {
-    simulate_avoiding(design, progress, &mut Vec::new())
+    let free = simulate_avoiding(design, progress, &mut Vec::new())?;
+    let contact = &design.solver().contact;
+    let pairs = free.self_intersection.intersecting_pairs;
+    if contact.enabled || !contact.auto || pairs == 0 {
+        return Ok(free);
+    }
+    let mut with_contact = design.clone();
+    with_contact.solver_mut().contact.enabled = true;
+    let mut sim = simulate_avoiding(&with_contact, progress, &mut Vec::new())?;
+    sim.contact_auto_after_pairs = Some(pairs);
+    sim.scene.design = design.clone();
+    sim.wall_s += free.wall_s;
+    Ok(sim)
 }
 
 /// [`simulate`], with the coarse edge lengths whose solves already failed in this run.
@@ -294,6 +313,7 @@ fn simulate_avoiding(
     Ok(Simulation {
         self_intersection,
         contact: newton.contact_report().cloned(),
+        contact_auto_after_pairs: None,
         shell: target_shell,
         sequencing,
         free_dofs: newton.n_free(),
@@ -413,6 +433,7 @@ impl Simulation {
             min_clearance_mm: self.self_intersection.min_clearance_mm,
             contact: ContactSummary {
                 enabled: self.contact.is_some(),
+                auto_after_pairs: self.contact_auto_after_pairs,
                 report: self.contact.clone(),
             },
             units: "lengths mm, energy kPa·mm³ (µJ), moduli kPa, angles rad, time s",
@@ -424,8 +445,12 @@ impl Simulation {
 /// `summary.json`'s contact section.
 #[derive(Clone, Debug, Serialize)]
 pub struct ContactSummary {
-    /// Contact was on (design `solver.contact.enabled` or `simulate --contact`).
+    /// Contact was on (design `solver.contact.enabled`, `simulate --contact`, or switched
+    /// on by `auto`).
     pub enabled: bool,
+    /// Switched on by `solver.contact.auto`: the intersecting triangle pairs of the solve
+    /// without contact (`null` when contact was not switched on that way).
+    pub auto_after_pairs: Option<usize>,
     /// What it did on the final mesh: active pairs and least clearance at the solution,
     /// d̂, κ, re-analyses, CCD cuts, time (`null` when off).
     #[serde(flatten)]

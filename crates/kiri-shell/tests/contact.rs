@@ -9,7 +9,8 @@ use kiri_shell::forward::{simulate, Simulation};
 /// Layer thickness (mm) of the strip.
 const H: f64 = 0.5;
 
-fn coil(contact: bool) -> Design {
+/// The coil design: contact `on` (from the start), or off with or without `auto`.
+fn coil(contact: bool, auto: bool) -> Design {
     let mut d: Design = serde_json::from_str(&format!(
         r#"{{"kind":"uniform","domain":{{"strip":{{"length_mm":30,"width_mm":3}}}},
             "layer":{{"thickness_mm":{H},"youngs_kpa":300,"poisson":0.3}},
@@ -18,6 +19,7 @@ fn coil(contact: bool) -> Design {
     ))
     .expect("test design parses");
     d.solver_mut().contact.enabled = contact;
+    d.solver_mut().contact.auto = auto;
     d
 }
 
@@ -34,16 +36,23 @@ fn run(design: &Design, threads: usize) -> Simulation {
 /// thickness from the far turn (the barrier keeps every far pair's mid-surface distance
 /// above its offset, here exactly H: both sheets are the same layer), the state is a
 /// stable equilibrium with contact pairs active, and one and two threads give the same
-/// bits.
+/// bits. With contact `auto` (the default) the free solve's intersection switches the
+/// barrier on: the state is bit for bit the one contact on from the start gives.
 #[test]
 fn a_rolled_strip_keeps_its_turns_one_thickness_apart() {
-    let free = run(&coil(false), 1);
+    let free = run(&coil(false, false), 1);
     assert!(
         free.self_intersection.intersecting_pairs > 0,
         "without contact the 1.5-turn coil should pass through itself"
     );
-    let design = coil(true);
-    let one = run(&design, 1);
+    assert_eq!(free.contact_auto_after_pairs, None);
+    let one = run(&coil(false, true), 1);
+    assert_eq!(
+        one.contact_auto_after_pairs,
+        Some(free.self_intersection.intersecting_pairs),
+        "auto switches contact on after the free solve's intersection"
+    );
+    assert!(!one.summary().design.solver().contact.enabled);
     assert_eq!(one.self_intersection.intersecting_pairs, 0);
     let clearance = one
         .self_intersection
@@ -64,8 +73,9 @@ fn a_rolled_strip_keeps_its_turns_one_thickness_apart() {
         one.inertia.negative == 0 && one.inertia.zero == 0,
         "not stable"
     );
-    let two = run(&design, 2);
-    assert_eq!(one.x, two.x, "thread count changed the result");
+    let two = run(&coil(true, false), 2);
+    assert_eq!(two.contact_auto_after_pairs, None);
+    assert_eq!(one.x, two.x, "thread count or auto changed the result");
     println!(
         "coil: without contact {} intersecting pairs; with contact clearance {clearance:.4} mm, {} active pairs, {} re-analyses, {} Newton iterations",
         free.self_intersection.intersecting_pairs,

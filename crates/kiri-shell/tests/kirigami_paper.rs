@@ -32,12 +32,13 @@ fn reported_intersections(sim: &Simulation) -> usize {
 
 /// The paper disc with St Venant–Kirchhoff layers, set explicitly (the default is
 /// neo-Hookean): this is the St Venant–Kirchhoff half of the pair of checks, the neo-Hookean
-/// one runs on a gap-resolving mesh below.
+/// one runs on a gap-resolving mesh below. Both check the contact-free model (contact
+/// `auto` off), whose intersections must be reported.
 fn paper_disc(lambda: f64) -> Design {
     let d: Design = serde_json::from_str(&format!(
         r#"{{"kind":"bilayer","material_law":"stvk","radius_mm":20,"layers":"paper-vhb",
             "pattern":{{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}},"lambda":{lambda},
-            "mesh":{{"edge_mm":1.5}}}}"#
+            "mesh":{{"edge_mm":1.5}},"solver":{{"contact":{{"auto":false}}}}}}"#
     ))
     .unwrap();
     d.validate().unwrap();
@@ -102,7 +103,8 @@ fn neo_hookean_disc_converges_on_a_gap_resolving_mesh() {
         let d: Design = serde_json::from_str(&format!(
             r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb",
                 "pattern":{{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}},"lambda":{lambda},
-                "material_law":"neo_hookean","mesh":{{"edge_mm":0.87}}}}"#
+                "material_law":"neo_hookean","mesh":{{"edge_mm":0.87}},
+                "solver":{{"contact":{{"auto":false}}}}}}"#
         ))
         .unwrap();
         let sim = simulate(&d, &mut |_| {}).unwrap_or_else(|e| panic!("λ = {lambda}: {e}"));

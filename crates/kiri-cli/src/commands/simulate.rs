@@ -28,8 +28,13 @@ use super::size_check::check_size;
 ///                 self_intersections (triangle pairs, sharing no vertex, that pass through
 ///                 each other), min_clearance_mm (least distance between parts of the sheet
 ///                 more than 3 mean edge lengths apart on the flat sheet; 0 if it intersects),
-///                 contact (enabled; with --contact the active pairs, least clearance,
-///                 d̂, κ, re-analyses, CCD cuts and time at the solution).
+///                 contact (enabled; auto_after_pairs; when on the active pairs, least
+///                 clearance, d̂, κ, re-analyses, CCD cuts and time at the solution).
+///
+/// Self-contact is `auto` by default: a state that passes through itself is solved again
+/// from flat with the barrier (as --contact does from the start), and summary.json's
+/// contact.auto_after_pairs says how many triangle pairs intersected without it.
+/// --no-contact turns that off.
 ///
 /// Before any work the mesh is sized from the domain's area and the edge length: a warning
 /// on stderr from about 100000 faces (≈ 1 GB); a mesh estimated to need more than 80% of the
@@ -39,7 +44,7 @@ use super::size_check::check_size;
 /// A failed solve writes summary.json with "converged": false and the error (where it
 /// failed: parameter value, step, residual), writes no shape files, and exits with status 1.
 /// A converged state that is not physical ("valid": false: a layer inverted, det C ≤ 0; an
-/// edge folded beyond π/2; or the sheet passing through itself, possible without --contact)
+/// edge folded beyond π/2; or the sheet passing through itself, possible with --no-contact)
 /// is not a result: summary.json (with the "diagnosis"), shape.obj and shape.vtk are still
 /// written for inspection, the diagnosis is printed on stderr, and the exit status is 1.
 #[derive(Args)]
@@ -76,8 +81,13 @@ pub struct SimulateArgs {
     /// layers' thickness subtracted) with additive CCD capping every line-search step, so
     /// no accepted state passes through itself (same as the design's
     /// `solver.contact.enabled`).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "no_contact")]
     pub contact: bool,
+    /// No self-contact at all: a state that passes through itself is reported as not
+    /// physical (exit 1) instead of being solved again with contact (the default `auto`;
+    /// `solver.contact.auto: false`).
+    #[arg(long)]
+    pub no_contact: bool,
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
@@ -130,6 +140,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
     if a.contact {
         design.solver_mut().contact.enabled = true;
+    }
+    if a.no_contact {
+        let c = &mut design.solver_mut().contact;
+        c.enabled = false;
+        c.auto = false;
     }
     design.validate().map_err(bad)?;
     let size = check_size(&design, a.allow_large_mesh)?;

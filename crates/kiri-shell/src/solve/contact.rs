@@ -49,6 +49,10 @@ pub struct ContactSettings {
     /// Barrier contact on [false]: off, a state may pass through itself (the independent
     /// self-intersection check reports it).
     pub enabled: bool,
+    /// With `enabled` false: a converged state that passes through itself is solved again
+    /// from flat with the barrier on [true] (`auto`; false: `off`, the state is reported as
+    /// not physical).
+    pub auto: bool,
     /// Activation distance d̂ over the flat reference's bounding-box diagonal [1e-3].
     pub dhat_rel: f64,
     /// A pair's offset is at most this fraction of its flat reference distance (0, 1) [0.4].
@@ -61,6 +65,7 @@ impl Default for ContactSettings {
     fn default() -> Self {
         ContactSettings {
             enabled: false,
+            auto: true,
             dhat_rel: 1e-3,
             offset_cap: 0.4,
             stiffness_scale: 1.0,
