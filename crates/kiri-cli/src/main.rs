@@ -35,6 +35,9 @@ enum Command {
     Branches(commands::branches::BranchesArgs),
     /// Where the symmetric branch first loses stability (JSON on stdout).
     Critical(commands::critical::CriticalArgs),
+    /// Parameter studies (α–λ map of where the symmetric state loses stability), resumable
+    /// and shardable; `study merge` joins shards.
+    Study(commands::study::StudyArgs),
     /// Write a target surface (OBJ) such as targets/hemisphere.obj.
     MakeTarget(commands::make_target::MakeTargetArgs),
     /// Smooth-coverage design gradient vs finite differences of the conforming model.
@@ -59,6 +62,7 @@ fn main() {
         Some(Command::Critical(a)) => commands::critical::run(a),
         Some(Command::PaperComparison(a)) => commands::paper::run(a),
         Some(Command::GradientStudy(a)) => commands::gradient_study::run(a),
+        Some(Command::Study(a)) => commands::study::run(a),
         Some(Command::MakeTarget(a)) => commands::make_target::run(a),
         Some(Command::Bench(a)) => commands::bench::run(a),
     };

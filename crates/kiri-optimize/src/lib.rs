@@ -21,4 +21,5 @@ pub mod search;
 pub mod space;
 pub mod sqp;
 pub mod start;
+pub mod study;
 pub mod summary;

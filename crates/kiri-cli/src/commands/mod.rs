@@ -14,3 +14,4 @@ pub mod plot;
 pub mod progress;
 pub mod simulate;
 pub mod size_check;
+pub mod study;

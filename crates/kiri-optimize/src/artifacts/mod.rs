@@ -12,6 +12,7 @@ pub mod history;
 mod plots;
 mod raster;
 pub mod report;
+pub mod study_map;
 
 pub use cuts_svg::{cuts_svg, write_cuts_svg, CutPattern, CUTS_SVG};
 pub use error::ArtifactError;

@@ -32,7 +32,7 @@ const SHAPE_BLUE: RGBColor = RGBColor(20, 70, 200);
 const TARGET_GREY: RGBColor = RGBColor(175, 175, 175);
 
 /// Distinct series colours (matplotlib's "tab10"), repeated beyond ten series.
-const SERIES: [RGBColor; 10] = [
+pub(crate) const SERIES: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -46,7 +46,7 @@ const SERIES: [RGBColor; 10] = [
 ];
 
 /// A tick label: plain decimals between 10⁻³ and 10⁴, scientific notation outside.
-fn tick(y: f64) -> String {
+pub(crate) fn tick(y: f64) -> String {
     let a = y.abs();
     if a == 0.0 || (1e-3..1e4).contains(&a) {
         let s = format!("{y:.4}");

@@ -1,0 +1,323 @@
+//! `kiri-design study`: parameter studies (the α–λ map) and merging their shards. The work
+//! is in `kiri_optimize::study`; this module parses, checks and prints.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use kiri_optimize::study::{
+    merge, parse_values, run_alpha_lambda, AlphaLambdaStudy, Event, InvalidStudy, PointRecord,
+    Shard, StudyError, DEFAULT_LAMBDA_MAX,
+};
+use kiri_shell::design::Design;
+
+use super::input::bad;
+use super::progress::spinner;
+use super::size_check::check_size;
+
+/// Parameter studies: maps over a grid of designs, resumable and shardable.
+#[derive(Args)]
+pub struct StudyArgs {
+    /// Which study.
+    #[command(subcommand)]
+    pub kind: StudyKind,
+}
+
+/// The studies.
+#[derive(Subcommand)]
+pub enum StudyKind {
+    /// λ_bif (where the n_c-fold symmetric state first loses stability) over a grid of
+    /// removed fractions α (and gap counts n_c, inner radius ratios r̄).
+    AlphaLambda(AlphaLambdaArgs),
+    /// Join study directories (e.g. shards) into one, with its map.
+    Merge(MergeArgs),
+}
+
+/// For every point of the grid n_c × r̄ × α, follow the n_c-fold symmetric state of the
+/// released disc from flat and locate where it first loses stability, as `kiri-design
+/// critical --param lambda` does: λ_bif and the rim wavenumber k of the critical mode.
+///
+/// α is the removed fraction of the cut (top) layer; the gaps are dθ = 2πα/(n_c (1 − r̄²))
+/// wide. Each point is meshed at --edge-mm, or finer where its gaps, petals or gap depth
+/// are narrower than half of it at the rim (1.9 × that width; the edge used is in map.csv).
+///
+/// Writes into DIR:
+///   study.json    the settings every point shares (a rerun with other settings is refused)
+///   points.jsonl  one JSON line per finished point, appended as it finishes; a rerun with
+///                 the same settings skips finished points (an interrupted run resumes)
+///   map.csv       n_c, rbar, dtheta (rad), alpha, lambda_bif, mode_k, lambda_cross (not
+///                 computed yet: empty), wall_s, edge_mm, faces, last_change (precision
+///                 of λ_bif: its change in the search's last refinement), note (why a
+///                 point failed)
+///   map.svg, map.png   λ_bif vs α
+/// Rows are in (n_c, r̄, α) order whatever the thread count, shard split or resume.
+#[derive(Args)]
+#[command(verbatim_doc_comment)]
+pub struct AlphaLambdaArgs {
+    /// Gap counts n_c (each ≥ 2): `10`, `8,10,12` or a range `8:12`.
+    #[arg(long = "n-c", value_name = "N", default_value = "10")]
+    pub n_c: String,
+    /// Inner radius ratios r̄ of the gaps, in (0, 1): `0.4`, `0.3,0.4` or `0.3:0.5:3`.
+    #[arg(long, value_name = "R", default_value = "0.4")]
+    pub rbar: String,
+    /// Removed fractions α, in (0, 1 − r̄²): `start:end:count` (both ends included), a value
+    /// or a comma-separated list.
+    #[arg(long, value_name = "A")]
+    pub alpha: String,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The disc (radius, layers, laws, solver settings; its pattern and λ are ignored)
+    /// [the paper's disc: R = 20 mm, paper-vhb layers, neo-Hookean].
+    #[arg(long, value_name = "FILE.json")]
+    pub design: Option<PathBuf>,
+    /// Mesh edge length (mm) [the design's mesh.edge_mm with --design, else 1.5].
+    #[arg(long, value_name = "H")]
+    pub edge_mm: Option<f64>,
+    /// Search λ no further than this (≤ 3).
+    #[arg(long, value_name = "L", default_value_t = DEFAULT_LAMBDA_MAX)]
+    pub lambda_max: f64,
+    /// Worker threads [all cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Run only the points whose index (in (n_c, r̄, α) order) is i mod N, e.g. one task of
+    /// a job array; join the shards' directories with `kiri-design study merge`.
+    #[arg(long, value_name = "i/N")]
+    pub shard: Option<String>,
+    /// Run even when the finest point's mesh is estimated to need more memory than this
+    /// machine has available (otherwise refused with exit status 2 before any work).
+    #[arg(long)]
+    pub allow_large_mesh: bool,
+}
+
+/// Join study directories made with the same settings (shards of one study, or runs over
+/// different grids) into --out: every point once, in (n_c, r̄, α) order, and the map of
+/// them all (map.csv, map.svg, map.png).
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Study directories to join.
+    #[arg(value_name = "DIR", required = true, num_args = 1..)]
+    pub dirs: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(a: StudyArgs) -> Result<()> {
+    match a.kind {
+        StudyKind::AlphaLambda(a) => run_alpha(a),
+        StudyKind::Merge(a) => run_merge(a),
+    }
+}
+
+/// The command-line option behind a study setting.
+fn option_of(field: &str) -> &'static str {
+    match field {
+        "n_c" => "--n-c",
+        "rbar" => "--rbar",
+        "alpha" => "--alpha",
+        "edge_mm" => "--edge-mm",
+        "lambda_max" => "--lambda-max",
+        _ => "--design",
+    }
+}
+
+fn invalid(e: InvalidStudy) -> anyhow::Error {
+    bad(format!("{}: {}", option_of(e.field), e.message))
+}
+
+fn study_error(e: StudyError) -> anyhow::Error {
+    match e {
+        StudyError::Invalid(e) => invalid(e),
+        StudyError::Mismatch(m) => bad(m),
+        other => other.into(),
+    }
+}
+
+/// Gap counts: `10`, `8,10,12` or `8:12`.
+fn parse_counts(text: &str) -> Result<Vec<usize>, String> {
+    let whole = |s: &str| -> Result<usize, String> {
+        s.trim()
+            .parse()
+            .map_err(|_| format!("`{}` is not a whole number", s.trim()))
+    };
+    match text.split_once(':') {
+        Some((a, b)) => {
+            let (a, b) = (whole(a)?, whole(b)?);
+            if a > b {
+                return Err(format!("`{text}`: the range is empty ({a} > {b})"));
+            }
+            Ok((a..=b).collect())
+        }
+        None => text.split(',').map(whole).collect(),
+    }
+}
+
+/// One finished point as a progress line.
+fn point_line(done: usize, total: usize, r: &PointRecord, elapsed_s: f64) -> String {
+    let w = total.to_string().len();
+    let faces = r.faces.map(|f| format!(", {f} faces")).unwrap_or_default();
+    let found = match (r.lambda_bif, r.mode_k, &r.error) {
+        (Some(l), Some(k), _) => format!("λ_bif = {l:.5}, k = {k}"),
+        (_, _, Some(e)) => format!("no λ_bif: {e}"),
+        _ => "no λ_bif".into(),
+    };
+    format!(
+        "[{done:>w$}/{total}] n_c = {}, r̄ = {}, α = {} (dθ = {:.4} rad, edge {:.3} mm{faces}): \
+         {found}; {:.1} s ({elapsed_s:.1} s elapsed)",
+        r.n_c, r.rbar, r.alpha, r.dtheta, r.edge_mm, r.wall_s
+    )
+}
+
+fn run_alpha(a: AlphaLambdaArgs) -> Result<()> {
+    let n_c = parse_counts(&a.n_c).map_err(|e| bad(format!("--n-c: {e}")))?;
+    let rbar = parse_values(&a.rbar).map_err(|e| bad(format!("--rbar: {e}")))?;
+    let alpha = parse_values(&a.alpha).map_err(|e| bad(format!("--alpha: {e}")))?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s).map_err(|e| bad(format!("--shard: {e}")))?,
+        None => Shard::ALL,
+    };
+    if a.threads == Some(0) {
+        return Err(bad("--threads must be ≥ 1 (got 0)"));
+    }
+    let (base, design_edge) = match &a.design {
+        Some(path) => match Design::load(path).map_err(bad)? {
+            Design::Bilayer(b) => {
+                let e = b.mesh.edge_mm;
+                (b, Some(e))
+            }
+            Design::Uniform(_) => {
+                return Err(bad("--design: a study of α needs a bilayer design"));
+            }
+        },
+        None => match serde_json::from_str::<Design>(
+            r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.0}"#,
+        )? {
+            Design::Bilayer(b) => (b, None),
+            Design::Uniform(_) => unreachable!("the built-in disc is a bilayer"),
+        },
+    };
+    let study = AlphaLambdaStudy {
+        base,
+        n_c,
+        rbar,
+        alpha,
+        edge_mm: a.edge_mm.or(design_edge).unwrap_or(1.5),
+        lambda_max: a.lambda_max,
+    };
+    study.validate().map_err(invalid)?;
+    // The finest mesh of the study bounds its memory.
+    let points = study.points();
+    if let Some(finest) = points
+        .iter()
+        .filter_map(|p| study.point_design(p).ok())
+        .min_by(|x, y| x.mesh().edge_mm.total_cmp(&y.mesh().edge_mm))
+    {
+        check_size(&finest, a.allow_large_mesh)?;
+    }
+    let pool = {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(n) = a.threads {
+            b = b.num_threads(n);
+        }
+        b.build()?
+    };
+    let bar = spinner(false, "α–λ study".into());
+    let log = Mutex::new(());
+    let say = |line: String| {
+        let _g = log.lock();
+        bar.suspend(|| eprintln!("{line}"));
+    };
+    let progress = |e: Event| match e {
+        Event::Started {
+            total,
+            finished,
+            dropped,
+        } => {
+            if dropped > 0 {
+                say(format!(
+                    "{dropped} torn or unreadable line(s) of points.jsonl dropped (those points are solved again)"
+                ));
+            }
+            say(format!(
+                "{total} points{}, {finished} already finished in {}",
+                if shard.count > 1 {
+                    format!(" in shard {}/{}", shard.index, shard.count)
+                } else {
+                    String::new()
+                },
+                a.out.display()
+            ));
+            bar.set_message(format!("{finished}/{total} points"));
+        }
+        Event::Point {
+            done,
+            total,
+            record,
+            elapsed_s,
+        } => {
+            say(point_line(done, total, record, elapsed_s));
+            bar.set_message(format!("{done}/{total} points"));
+        }
+    };
+    let outcome = pool.install(|| run_alpha_lambda(&study, &a.out, shard, &progress));
+    bar.finish_and_clear();
+    let outcome = outcome.map_err(study_error)?;
+    let failed = outcome
+        .records
+        .iter()
+        .filter(|r| r.lambda_bif.is_none())
+        .count();
+    eprintln!(
+        "{} points ({} solved now, {} finished before{}), {:.1} s → {} (map.csv, map.svg, map.png)",
+        outcome.records.len(),
+        outcome.solved,
+        outcome.skipped,
+        if failed > 0 {
+            format!(", {failed} without λ_bif: see the note column")
+        } else {
+            String::new()
+        },
+        outcome.wall_s,
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn run_merge(a: MergeArgs) -> Result<()> {
+    let m = merge(&a.dirs, &a.out).map_err(study_error)?;
+    eprintln!(
+        "{} points from {} directories{}{} → {} (map.csv, map.svg, map.png)",
+        m.records.len(),
+        a.dirs.len(),
+        if m.repeated > 0 {
+            format!(", {} repeated (first kept)", m.repeated)
+        } else {
+            String::new()
+        },
+        if m.dropped > 0 {
+            format!(", {} torn or unreadable line(s) dropped", m.dropped)
+        } else {
+            String::new()
+        },
+        a.out.display()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_parse() {
+        assert_eq!(parse_counts("10").unwrap(), vec![10]);
+        assert_eq!(parse_counts("8,10").unwrap(), vec![8, 10]);
+        assert_eq!(parse_counts("8:10").unwrap(), vec![8, 9, 10]);
+        assert!(parse_counts("10:8").is_err());
+        assert!(parse_counts("x").is_err());
+        assert!(parse_counts("-2").is_err());
+    }
+}

@@ -1,0 +1,818 @@
+//! Parameter studies (issue 22). The α–λ study maps, over a grid of wedge patterns (n_c gaps,
+//! inner radius ratio r̄, removed fraction α of the cut layer), where the n_c-fold symmetric
+//! state of a released bilayer first loses stability on the way from flat: λ_bif and the rim
+//! wavenumber k of the mode that goes unstable, each point by
+//! [`find_critical`] (what `kiri-design critical --param lambda` runs).
+//!
+//! A study directory holds `study.json` (the settings every point shares; a rerun with other
+//! settings is refused), `points.jsonl` (one line per finished point, appended as it
+//! finishes: a rerun skips them, see [`store`]), and at the end `map.csv`, `map.svg` and
+//! `map.png`. Points run in parallel (longest first on the current rayon pool); every output
+//! is ordered by (n_c, r̄, α), so it is the same for any thread count, shard split or resume
+//! (the `wall_s` column aside). `--shard i/N` runs the points whose index in that order is i
+//! mod N; [`merge`] joins shard directories.
+
+pub mod store;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use kiri_shell::design::{BilayerDesign, Design, Pattern, LAMBDA_LIMIT};
+use kiri_shell::stability::critical::{find_critical, CriticalSettings};
+use serde::Serialize;
+
+use crate::artifacts::ArtifactError;
+pub use store::{load_points, LoadedPoints, PointRecord, PointWriter, POINTS_FILE};
+
+/// File name of the study's settings in its directory.
+pub const SETTINGS_FILE: &str = "study.json";
+/// File name of the map table.
+pub const MAP_CSV: &str = "map.csv";
+/// File name of the map picture (SVG).
+pub const MAP_SVG: &str = "map.svg";
+/// File name of the map picture (PNG).
+pub const MAP_PNG: &str = "map.png";
+
+/// Edge length used for a pattern too fine for the requested one, as a multiple of its
+/// narrowest feature at the rim (gap width, petal width, gap depth; mm): the mesher needs
+/// at most 2.
+pub const EDGE_PER_FEATURE: f64 = 1.9;
+
+/// Default top of the λ search: the paper's disc has no valid state above λ ≈ 1.4.
+pub const DEFAULT_LAMBDA_MAX: f64 = 1.5;
+
+/// Values of one study axis from text: `a:b:n` (n values evenly spaced from a to b, both
+/// included), one value `v`, or a list `v1,v2,…`. Values are rounded to 12 decimals so
+/// that `0.02:0.40:20` gives 0.02, 0.04, … exactly as typed.
+pub fn parse_values(text: &str) -> Result<Vec<f64>, String> {
+    let num = |s: &str| -> Result<f64, String> {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{}` is not a number", s.trim()))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("`{}` is not finite", s.trim()))
+        }
+    };
+    let round = |v: f64| (v * 1e12).round() / 1e12;
+    let parts: Vec<&str> = text.split(':').collect();
+    match parts.as_slice() {
+        [a, b, n] => {
+            let (a, b) = (num(a)?, num(b)?);
+            let n: usize = n.trim().parse().map_err(|_| {
+                format!(
+                    "in `{text}`, the count `{}` is not a whole number ≥ 1",
+                    n.trim()
+                )
+            })?;
+            match n {
+                0 => Err(format!("in `{text}`, the count must be ≥ 1")),
+                1 if a == b => Ok(vec![a]),
+                1 => Err(format!(
+                    "`{text}`: one value cannot span {a} to {b} (count ≥ 2)"
+                )),
+                _ => Ok((0..n)
+                    .map(|i| round(a + (b - a) * i as f64 / (n - 1) as f64))
+                    .collect()),
+            }
+        }
+        [single] => single.split(',').map(num).collect(),
+        _ => Err(format!(
+            "`{text}` is not `start:end:count`, a value or a comma-separated list"
+        )),
+    }
+}
+
+/// A deterministic slice of a study's points: those whose index (in (n_c, r̄, α) order) is
+/// `index` mod `count`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This slice, 0 ≤ index < count.
+    pub index: usize,
+    /// Number of slices.
+    pub count: usize,
+}
+
+impl Shard {
+    /// Every point.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// Parses `i/N` (0 ≤ i < N).
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let (i, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("`{text}` is not `i/N`"))?;
+        let whole = |s: &str| -> Result<usize, String> {
+            s.trim()
+                .parse()
+                .map_err(|_| format!("in `{text}`, `{}` is not a whole number", s.trim()))
+        };
+        let (index, count) = (whole(i)?, whole(n)?);
+        if count == 0 {
+            return Err(format!("`{text}`: N must be ≥ 1"));
+        }
+        if index >= count {
+            return Err(format!("`{text}`: i must be below N (0 ≤ i < {count})"));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether the point of index `i` belongs to this slice.
+    pub fn holds(&self, i: usize) -> bool {
+        i % self.count == self.index
+    }
+}
+
+/// One point of an α–λ study: the wedge pattern.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointSpec {
+    /// Number of gaps n_c.
+    pub n_c: usize,
+    /// Inner radius of the gaps over the disc radius r̄.
+    pub rbar: f64,
+    /// Removed fraction of the cut layer α.
+    pub alpha: f64,
+}
+
+impl PointSpec {
+    /// The point's parameters as text, what finished points are matched by: every value in
+    /// its shortest round-trip form.
+    pub fn key(&self) -> String {
+        format!("n_c={},rbar={},alpha={}", self.n_c, self.rbar, self.alpha)
+    }
+
+    /// The pattern (gaps given by α; the design format turns α into dθ).
+    pub fn pattern(&self) -> Pattern {
+        Pattern {
+            n_c: self.n_c,
+            gap_rad: None,
+            alpha: Some(self.alpha),
+            inner_ratio: self.rbar,
+            phase_rad: 0.0,
+        }
+    }
+}
+
+/// A study input out of range; `field` names the setting (`n_c`, `rbar`, `alpha`,
+/// `edge_mm`, `lambda_max`, `base`).
+#[derive(Clone, Debug, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct InvalidStudy {
+    /// The setting at fault.
+    pub field: &'static str,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+/// Why a study could not run or write its results.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A setting is out of range.
+    #[error("{0}")]
+    Invalid(#[from] InvalidStudy),
+    /// The directory holds a study with other settings, or study directories to merge
+    /// disagree.
+    #[error("{0}")]
+    Mismatch(String),
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A picture could not be made.
+    #[error("{0}")]
+    Artifact(#[from] ArtifactError),
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
+    move |source| StudyError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// An α–λ study: the disc every point shares and the grid of patterns.
+#[derive(Clone, Debug)]
+pub struct AlphaLambdaStudy {
+    /// The disc (radius, layers, laws, solver settings); each point replaces its pattern
+    /// and its mesh edge length.
+    pub base: BilayerDesign,
+    /// Gap counts n_c (each ≥ 2).
+    pub n_c: Vec<usize>,
+    /// Inner radius ratios r̄ (each in (0, 1)).
+    pub rbar: Vec<f64>,
+    /// Removed fractions α (each in (0, 1 − r̄²): the gaps may not overlap).
+    pub alpha: Vec<f64>,
+    /// Requested mesh edge length (mm); finer where a pattern needs it
+    /// ([`EDGE_PER_FEATURE`]).
+    pub edge_mm: f64,
+    /// Top of the λ search (≤ the model's limit 3).
+    pub lambda_max: f64,
+}
+
+/// The settings every point of a study shares, as written to `study.json`.
+#[derive(Serialize)]
+struct Settings<'a> {
+    study: &'static str,
+    format: u32,
+    base: &'a Design,
+    edge_mm: f64,
+    lambda_max: f64,
+    critical_tol: f64,
+}
+
+impl AlphaLambdaStudy {
+    /// Checks every setting; the error names the one at fault.
+    pub fn validate(&self) -> Result<(), InvalidStudy> {
+        let inv = |field, message: String| InvalidStudy { field, message };
+        if self.n_c.is_empty() || self.rbar.is_empty() || self.alpha.is_empty() {
+            let field = if self.n_c.is_empty() {
+                "n_c"
+            } else if self.rbar.is_empty() {
+                "rbar"
+            } else {
+                "alpha"
+            };
+            return Err(inv(field, "no values given".into()));
+        }
+        if let Some(n) = self.n_c.iter().find(|&&n| n < 2) {
+            return Err(inv(
+                "n_c",
+                format!("a study needs at least 2 gaps (got {n})"),
+            ));
+        }
+        if let Some(r) = self
+            .rbar
+            .iter()
+            .find(|r| !(r.is_finite() && **r > 0.0 && **r < 1.0))
+        {
+            return Err(inv("rbar", format!("must lie in (0, 1) (got {r})")));
+        }
+        if let Some(a) = self
+            .alpha
+            .iter()
+            .find(|a| !(a.is_finite() && **a > 0.0 && **a < 1.0))
+        {
+            return Err(inv("alpha", format!("must lie in (0, 1) (got {a})")));
+        }
+        for &r in &self.rbar {
+            let most = 1.0 - r * r;
+            if let Some(a) = self.alpha.iter().find(|&&a| a >= most) {
+                return Err(inv(
+                    "alpha",
+                    format!(
+                        "α = {a} removes at least the whole annulus r̄R < r < R at r̄ = {r} \
+                         (α < 1 − r̄² = {most}: the gaps would overlap)"
+                    ),
+                ));
+            }
+        }
+        if !(self.edge_mm.is_finite() && self.edge_mm > 0.0) {
+            return Err(inv(
+                "edge_mm",
+                format!("must be > 0 (got {})", self.edge_mm),
+            ));
+        }
+        if !(self.lambda_max.is_finite()
+            && self.lambda_max > 1.0
+            && self.lambda_max <= LAMBDA_LIMIT)
+        {
+            return Err(inv(
+                "lambda_max",
+                format!("must lie in (1, {LAMBDA_LIMIT}] (got {})", self.lambda_max),
+            ));
+        }
+        Design::Bilayer(self.base.clone())
+            .validate()
+            .map_err(|e| inv("base", e.to_string()))?;
+        for p in self.points() {
+            self.point_design(&p)?;
+        }
+        Ok(())
+    }
+
+    /// Every point, in (n_c, r̄, α) order (each axis sorted ascending, repeats removed).
+    pub fn points(&self) -> Vec<PointSpec> {
+        let sorted = |v: &[f64]| {
+            let mut v = v.to_vec();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        };
+        let mut n_c = self.n_c.clone();
+        n_c.sort_unstable();
+        n_c.dedup();
+        let (rbar, alpha) = (sorted(&self.rbar), sorted(&self.alpha));
+        let mut out = Vec::with_capacity(n_c.len() * rbar.len() * alpha.len());
+        for &n in &n_c {
+            for &r in &rbar {
+                for &a in &alpha {
+                    out.push(PointSpec {
+                        n_c: n,
+                        rbar: r,
+                        alpha: a,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// The design solved at point `p`: the base disc with `p`'s pattern, meshed at the
+    /// requested edge length or, where the pattern's narrowest feature at the rim (gap,
+    /// petal, gap depth) is below half of it, at [`EDGE_PER_FEATURE`] times that feature.
+    pub fn point_design(&self, p: &PointSpec) -> Result<Design, InvalidStudy> {
+        let mut b = self.base.clone();
+        b.pattern = p.pattern();
+        let dtheta = b
+            .pattern
+            .gap()
+            .map_err(|message| InvalidStudy {
+                field: "alpha",
+                message,
+            })?
+            .unwrap_or(0.0);
+        let r = b.radius_mm;
+        let gap = dtheta * r;
+        let petal = (std::f64::consts::TAU / p.n_c as f64 - dtheta) * r;
+        let depth = (1.0 - p.rbar) * r;
+        let finest = gap.min(petal).min(depth);
+        b.mesh.edge_mm = self.edge_mm.min(EDGE_PER_FEATURE * finest);
+        let d = Design::Bilayer(b);
+        d.validate().map_err(|e| InvalidStudy {
+            field: "alpha",
+            message: format!("{}: {e}", p.key()),
+        })?;
+        Ok(d)
+    }
+
+    /// `study.json`'s text.
+    fn settings_text(&self) -> String {
+        let mut base = self.base.clone();
+        // Neither enters a point: the λ searched is the study's, the mesh is per point.
+        base.lambda = 1.0;
+        base.result = None;
+        base.mesh.edge_mm = self.edge_mm;
+        base.pattern = Pattern::uncut();
+        let s = Settings {
+            study: "alpha-lambda",
+            format: 1,
+            base: &Design::Bilayer(base),
+            edge_mm: self.edge_mm,
+            lambda_max: self.lambda_max,
+            critical_tol: CriticalSettings::default().tol,
+        };
+        serde_json::to_string_pretty(&s).unwrap_or_default() + "\n"
+    }
+
+    /// Solves point `p`: λ_bif and its mode by [`find_critical`] from flat up to
+    /// `lambda_max`. A failure is a record with `error` set, not an error: it is a result of
+    /// the point, and a rerun would fail the same way.
+    pub fn solve_point(&self, p: &PointSpec) -> PointRecord {
+        let t = Instant::now();
+        let design = self.point_design(p);
+        let dtheta = p.pattern().gap().ok().flatten().unwrap_or(f64::NAN);
+        let mut rec = PointRecord {
+            key: p.key(),
+            n_c: p.n_c,
+            rbar: p.rbar,
+            alpha: p.alpha,
+            dtheta,
+            edge_mm: design
+                .as_ref()
+                .map(|d| d.mesh().edge_mm)
+                .unwrap_or(self.edge_mm),
+            faces: None,
+            lambda_bif: None,
+            mode_k: None,
+            last_change: None,
+            lambda_cross: None,
+            wall_s: 0.0,
+            error: None,
+        };
+        let settings = CriticalSettings {
+            max_param: self.lambda_max,
+            ..Default::default()
+        };
+        match design
+            .map_err(|e| e.to_string())
+            .and_then(|d| find_critical(&d, &settings).map_err(|e| e.to_string()))
+        {
+            Ok(c) => {
+                rec.faces = Some(c.faces);
+                rec.lambda_bif = Some(c.critical);
+                rec.mode_k = Some(c.mode_k);
+                rec.last_change = Some(c.last_change);
+            }
+            Err(e) => rec.error = Some(e),
+        }
+        rec.wall_s = t.elapsed().as_secs_f64();
+        rec
+    }
+}
+
+/// Progress of a study run, reported from worker threads.
+#[derive(Debug)]
+pub enum Event<'a> {
+    /// Before any solve: points of this run, those already finished in the directory, and
+    /// lines of the points file dropped as torn or unreadable.
+    Started {
+        /// Points of this run (this shard).
+        total: usize,
+        /// Of which already finished.
+        finished: usize,
+        /// Points-file lines dropped.
+        dropped: usize,
+    },
+    /// A point finished (and was appended to the points file).
+    Point {
+        /// Points of this run finished so far.
+        done: usize,
+        /// Points of this run.
+        total: usize,
+        /// The point.
+        record: &'a PointRecord,
+        /// Seconds since the run started.
+        elapsed_s: f64,
+    },
+}
+
+/// What a study run did.
+#[derive(Clone, Debug)]
+pub struct StudyOutcome {
+    /// This run's points as recorded, in (n_c, r̄, α) order (what `map.csv` holds).
+    pub records: Vec<PointRecord>,
+    /// Points solved by this run.
+    pub solved: usize,
+    /// Points found finished in the directory and skipped.
+    pub skipped: usize,
+    /// Wall time of the run (s).
+    pub wall_s: f64,
+}
+
+/// Writes `study.json` into `dir`, or checks that the one there holds the same settings.
+fn claim_dir(dir: &Path, settings: &str) -> Result<(), StudyError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let path = dir.join(SETTINGS_FILE);
+    match std::fs::read_to_string(&path) {
+        Ok(old) => {
+            let parse = |s: &str| serde_json::from_str::<serde_json::Value>(s).ok();
+            if parse(&old).is_none() || parse(&old) != parse(settings) {
+                return Err(StudyError::Mismatch(format!(
+                    "{} holds a study with other settings (its {SETTINGS_FILE} differs from \
+                     this run's); use another output directory",
+                    dir.display()
+                )));
+            }
+            Ok(())
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            kiri_mesh::write_atomic(&path, settings.as_bytes()).map_err(io_err(&path))
+        }
+        Err(e) => Err(io_err(&path)(e)),
+    }
+}
+
+/// Orders records by (n_c, r̄, α).
+fn sort_records(v: &mut [PointRecord]) {
+    v.sort_by(|a, b| {
+        a.n_c
+            .cmp(&b.n_c)
+            .then(a.rbar.total_cmp(&b.rbar))
+            .then(a.alpha.total_cmp(&b.alpha))
+    });
+}
+
+/// Runs the points of `study` that `shard` holds into `dir`, skipping points already in its
+/// points file, then writes the map of the shard's points. The current rayon pool runs
+/// the points, longest first.
+pub fn run_alpha_lambda(
+    study: &AlphaLambdaStudy,
+    dir: &Path,
+    shard: Shard,
+    progress: &(dyn Fn(Event) + Sync),
+) -> Result<StudyOutcome, StudyError> {
+    let start = Instant::now();
+    study.validate()?;
+    claim_dir(dir, &study.settings_text())?;
+    let points_path = dir.join(POINTS_FILE);
+    let loaded = load_points(&points_path).map_err(io_err(&points_path))?;
+    let mine: Vec<PointSpec> = study
+        .points()
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| shard.holds(*i))
+        .map(|(_, p)| p)
+        .collect();
+    let (todo, finished): (Vec<PointSpec>, Vec<PointSpec>) = {
+        let done = loaded.by_key();
+        mine.iter()
+            .partition(|p| !done.contains_key(p.key().as_str()))
+    };
+    let total = mine.len();
+    progress(Event::Started {
+        total,
+        finished: finished.len(),
+        dropped: loaded.dropped,
+    });
+    let writer = PointWriter::open(&points_path, &loaded).map_err(io_err(&points_path))?;
+    let done = std::sync::atomic::AtomicUsize::new(finished.len());
+    let write_failure: std::sync::Mutex<Option<std::io::Error>> = std::sync::Mutex::new(None);
+    let solved = todo.len();
+    // Cost ∝ faces ∝ 1/edge²; narrower gaps also grade the mesh finer.
+    let cost = |p: &PointSpec| {
+        let e = study
+            .point_design(p)
+            .map(|d| d.mesh().edge_mm)
+            .unwrap_or(1.0);
+        1.0 / (e * e) + 1e-3 / p.alpha
+    };
+    crate::schedule::map_longest_first(todo, cost, |p| {
+        let rec = study.solve_point(&p);
+        if let Err(e) = writer.append(&rec) {
+            if let Ok(mut g) = write_failure.lock() {
+                g.get_or_insert(e);
+            }
+            return;
+        }
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        progress(Event::Point {
+            done: n,
+            total,
+            record: &rec,
+            elapsed_s: start.elapsed().as_secs_f64(),
+        });
+    });
+    drop(writer);
+    if let Some(e) = write_failure.into_inner().ok().flatten() {
+        return Err(io_err(&points_path)(e));
+    }
+    // The map is built from the file as written, so a resumed run and an uninterrupted one
+    // print the same numbers.
+    let loaded = load_points(&points_path).map_err(io_err(&points_path))?;
+    let keys: std::collections::BTreeSet<String> = mine.iter().map(PointSpec::key).collect();
+    let mut records: Vec<PointRecord> = loaded
+        .records
+        .iter()
+        .filter(|(r, _)| keys.contains(&r.key))
+        .map(|(r, _)| r.clone())
+        .collect();
+    sort_records(&mut records);
+    rewrite_sorted(&points_path, &loaded)?;
+    write_map(dir, &records)?;
+    Ok(StudyOutcome {
+        records,
+        solved,
+        skipped: finished.len(),
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Rewrites the points file (atomically) with its lines in (n_c, r̄, α) order, so that its
+/// content does not depend on the order points finished in.
+fn rewrite_sorted(path: &Path, loaded: &LoadedPoints) -> Result<(), StudyError> {
+    let mut lines: Vec<&(PointRecord, String)> = loaded.records.iter().collect();
+    lines.sort_by(|(a, _), (b, _)| {
+        a.n_c
+            .cmp(&b.n_c)
+            .then(a.rbar.total_cmp(&b.rbar))
+            .then(a.alpha.total_cmp(&b.alpha))
+    });
+    let text: Vec<&str> = lines.iter().map(|(_, l)| l.as_str()).collect();
+    store::rewrite_points(path, &text).map_err(io_err(path))
+}
+
+/// Header of `map.csv`.
+pub const MAP_HEADER: &str =
+    "n_c,rbar,dtheta,alpha,lambda_bif,mode_k,lambda_cross,wall_s,edge_mm,faces,last_change,note";
+
+/// The map as CSV: [`MAP_HEADER`], then one line per record in the given order; numbers in
+/// shortest round-trip form (wall_s to ms), absent values empty, `last_change` the change of
+/// λ_bif in the search's last refinement (its precision), `note` the error if any (quoted
+/// when it holds a comma or quote).
+pub fn map_csv(records: &[PointRecord]) -> String {
+    use std::fmt::Write as _;
+    let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+    let mut s = String::from(MAP_HEADER);
+    s.push('\n');
+    for r in records {
+        let note = r.error.clone().unwrap_or_default();
+        let note = if note.contains([',', '"', '\n', '\r']) {
+            format!(
+                "\"{}\"",
+                note.replace('"', "\"\"").replace(['\n', '\r'], " ")
+            )
+        } else {
+            note
+        };
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{:.3},{},{},{},{}",
+            r.n_c,
+            r.rbar,
+            r.dtheta,
+            r.alpha,
+            opt(r.lambda_bif),
+            r.mode_k.map(|k| k.to_string()).unwrap_or_default(),
+            opt(r.lambda_cross),
+            r.wall_s,
+            r.edge_mm,
+            r.faces.map(|k| k.to_string()).unwrap_or_default(),
+            opt(r.last_change),
+            note
+        );
+    }
+    s
+}
+
+/// Writes `map.csv`, `map.svg` and `map.png` of `records` into `dir` (each atomically).
+pub fn write_map(dir: &Path, records: &[PointRecord]) -> Result<(), StudyError> {
+    let csv = dir.join(MAP_CSV);
+    kiri_mesh::write_atomic(&csv, map_csv(records).as_bytes()).map_err(io_err(&csv))?;
+    let (svg, png) = crate::artifacts::study_map::map_pictures(records)?;
+    let p = dir.join(MAP_SVG);
+    kiri_mesh::write_atomic(&p, svg.as_bytes()).map_err(io_err(&p))?;
+    let p = dir.join(MAP_PNG);
+    kiri_mesh::write_atomic(&p, &png).map_err(io_err(&p))?;
+    Ok(())
+}
+
+/// What [`merge`] joined.
+#[derive(Clone, Debug)]
+pub struct MergeOutcome {
+    /// The joined points in (n_c, r̄, α) order.
+    pub records: Vec<PointRecord>,
+    /// Points found in more than one directory (the first directory's record is kept).
+    pub repeated: usize,
+    /// Points-file lines dropped as torn or unreadable.
+    pub dropped: usize,
+}
+
+/// Joins study directories (shards) into `out`: their `study.json` must agree; `out` gets
+/// that `study.json`, every point once (the first directory's if repeated) in
+/// (n_c, r̄, α) order, and the map of them all.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeOutcome, StudyError> {
+    if dirs.is_empty() {
+        return Err(StudyError::Mismatch("no study directories to merge".into()));
+    }
+    let mut settings: Option<(String, serde_json::Value, &Path)> = None;
+    let mut records: Vec<PointRecord> = Vec::new();
+    let mut lines: Vec<(PointRecord, String)> = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    let (mut repeated, mut dropped) = (0, 0);
+    for d in dirs {
+        let sp = d.join(SETTINGS_FILE);
+        let text = std::fs::read_to_string(&sp).map_err(io_err(&sp))?;
+        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            StudyError::Mismatch(format!("{} is not a study's settings: {e}", sp.display()))
+        })?;
+        match &settings {
+            None => settings = Some((text, value, d)),
+            Some((_, v, first)) if *v != value => {
+                return Err(StudyError::Mismatch(format!(
+                    "{} and {} hold studies with different settings ({SETTINGS_FILE} differs)",
+                    first.display(),
+                    d.display()
+                )))
+            }
+            Some(_) => {}
+        }
+        let pp = d.join(POINTS_FILE);
+        let loaded = load_points(&pp).map_err(io_err(&pp))?;
+        dropped += loaded.dropped;
+        for (r, l) in loaded.records {
+            if seen.insert(r.key.clone()) {
+                records.push(r.clone());
+                lines.push((r, l));
+            } else {
+                repeated += 1;
+            }
+        }
+    }
+    let text = settings.map(|s| s.0).unwrap_or_default();
+    claim_dir(out, &text)?;
+    let pp = out.join(POINTS_FILE);
+    // Points already in `out` (a merge into one of the shards, or a rerun) are kept.
+    let existing = load_points(&pp).map_err(io_err(&pp))?;
+    for (r, l) in existing.records {
+        if seen.insert(r.key.clone()) {
+            records.push(r.clone());
+            lines.push((r, l));
+        }
+    }
+    rewrite_sorted(
+        &pp,
+        &LoadedPoints {
+            records: lines,
+            dropped: 0,
+        },
+    )?;
+    // Read back, as a run does, so that the map prints what the file holds.
+    let loaded = load_points(&pp).map_err(io_err(&pp))?;
+    let mut records: Vec<PointRecord> = loaded.records.into_iter().map(|(r, _)| r).collect();
+    sort_records(&mut records);
+    write_map(out, &records)?;
+    Ok(MergeOutcome {
+        records,
+        repeated,
+        dropped,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_parse_as_typed() {
+        let v = parse_values("0.02:0.40:20").unwrap();
+        assert_eq!(v.len(), 20);
+        assert_eq!(v[0], 0.02);
+        assert_eq!(v[2], 0.06);
+        assert_eq!(v[19], 0.4);
+        assert_eq!(parse_values("0.4").unwrap(), vec![0.4]);
+        assert_eq!(parse_values("0.3,0.4").unwrap(), vec![0.3, 0.4]);
+        assert_eq!(parse_values("0.1:0.1:1").unwrap(), vec![0.1]);
+        for bad in [
+            "0.1:0.2",
+            "a:0.2:3",
+            "0.1:0.2:0",
+            "0.1:0.2:1",
+            "0.1:0.2:x",
+            "nan",
+            "",
+        ] {
+            assert!(parse_values(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn shards_partition_the_points() {
+        assert_eq!(Shard::parse("1/3").unwrap(), Shard { index: 1, count: 3 });
+        for bad in ["3/3", "1/0", "1", "a/2", "-1/2"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        let shards: Vec<Shard> = (0..3).map(|i| Shard { index: i, count: 3 }).collect();
+        for i in 0..20 {
+            assert_eq!(shards.iter().filter(|s| s.holds(i)).count(), 1);
+        }
+    }
+
+    fn paper_study(alpha: Vec<f64>) -> AlphaLambdaStudy {
+        let Design::Bilayer(base) = serde_json::from_str(
+            r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.0}"#,
+        )
+        .unwrap() else {
+            unreachable!()
+        };
+        AlphaLambdaStudy {
+            base,
+            n_c: vec![10],
+            rbar: vec![0.4],
+            alpha,
+            edge_mm: 1.5,
+            lambda_max: 1.5,
+        }
+    }
+
+    /// α maps to dθ = 2πα/(n_c(1 − r̄²)) (the paper's α = 0.134 is dθ = 0.1 rad), and a
+    /// pattern whose gaps are narrower than half the requested edge at the rim is meshed at
+    /// 1.9 gap widths instead.
+    #[test]
+    fn point_designs_follow_the_pattern() {
+        let s = paper_study(vec![0.84 / std::f64::consts::TAU, 0.02]);
+        let pts = s.points();
+        assert_eq!(pts[0].alpha, 0.02);
+        let Design::Bilayer(b) = s.point_design(&pts[1]).unwrap() else {
+            unreachable!()
+        };
+        assert!((b.pattern.gap().unwrap().unwrap() - 0.1).abs() < 1e-12);
+        assert_eq!(b.mesh.edge_mm, 1.5);
+        let d = s.point_design(&pts[0]).unwrap();
+        let gap_mm = 2.0 * std::f64::consts::PI * 0.02 / (10.0 * 0.84) * 20.0;
+        assert!((d.mesh().edge_mm - 1.9 * gap_mm).abs() < 1e-12);
+        assert!(d.mesh().edge_mm <= 2.0 * gap_mm);
+    }
+
+    #[test]
+    fn out_of_range_settings_name_the_field() {
+        let field = |f: &dyn Fn(&mut AlphaLambdaStudy)| {
+            let mut s = paper_study(vec![0.1]);
+            f(&mut s);
+            s.validate().unwrap_err().field
+        };
+        assert_eq!(field(&|s| s.n_c = vec![1]), "n_c");
+        assert_eq!(field(&|s| s.rbar = vec![1.0]), "rbar");
+        assert_eq!(field(&|s| s.alpha = vec![0.0]), "alpha");
+        assert_eq!(field(&|s| s.alpha = vec![0.9]), "alpha");
+        assert_eq!(field(&|s| s.edge_mm = -1.0), "edge_mm");
+        assert_eq!(field(&|s| s.lambda_max = 1.0), "lambda_max");
+        assert_eq!(field(&|s| s.lambda_max = 4.0), "lambda_max");
+        assert!(paper_study(vec![0.1, 0.4]).validate().is_ok());
+    }
+}
