@@ -8,7 +8,7 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 use kiri_optimize::study::{
     merge, parse_values, run_alpha_lambda, AlphaLambdaStudy, Event, InvalidStudy, PointRecord,
-    Shard, StudyError, DEFAULT_LAMBDA_MAX,
+    Shard, StudyError, DEFAULT_LAMBDA_MAX, DEFAULT_STOP_FRACTION,
 };
 use kiri_shell::design::Design;
 
@@ -78,6 +78,11 @@ pub struct AlphaLambdaArgs {
     /// Search λ no further than this (≤ 3).
     #[arg(long, value_name = "L", default_value_t = DEFAULT_LAMBDA_MAX)]
     pub lambda_max: f64,
+    /// Stop approaching λ_bif once the lowest eigenvalue of the symmetric state is below
+    /// this fraction of its value at the first sample (closer samples are dominated by the
+    /// mesh's imperfection of the symmetry); in (0, 1).
+    #[arg(long, value_name = "F", default_value_t = DEFAULT_STOP_FRACTION)]
+    pub stop_fraction: f64,
     /// Worker threads [all cores].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -120,6 +125,7 @@ fn option_of(field: &str) -> &'static str {
         "alpha" => "--alpha",
         "edge_mm" => "--edge-mm",
         "lambda_max" => "--lambda-max",
+        "stop_fraction" => "--stop-fraction",
         _ => "--design",
     }
 }
@@ -206,6 +212,7 @@ fn run_alpha(a: AlphaLambdaArgs) -> Result<()> {
         alpha,
         edge_mm: a.edge_mm.or(design_edge).unwrap_or(1.5),
         lambda_max: a.lambda_max,
+        stop_fraction: a.stop_fraction,
     };
     study.validate().map_err(invalid)?;
     // The finest mesh of the study bounds its memory.

@@ -41,6 +41,12 @@ pub const EDGE_PER_FEATURE: f64 = 1.9;
 /// Default top of the λ search: the paper's disc has no valid state above λ ≈ 1.4.
 pub const DEFAULT_LAMBDA_MAX: f64 = 1.5;
 
+/// Default [`AlphaLambdaStudy::stop_fraction`]: on the paper's disc at 1.5 mm the lowest
+/// eigenvalue of the n_c-fold state bottoms out near 1% of its value at λ = 1.02 for some
+/// patterns (the mesh's imperfection), where the search's default 1% lets it extrapolate
+/// from the flat bottom.
+pub const DEFAULT_STOP_FRACTION: f64 = 0.05;
+
 /// Values of one study axis from text: `a:b:n` (n values evenly spaced from a to b, both
 /// included), one value `v`, or a list `v1,v2,…`. Values are rounded to 12 decimals so
 /// that `0.02:0.40:20` gives 0.02, 0.04, … exactly as typed.
@@ -156,7 +162,7 @@ impl PointSpec {
 }
 
 /// A study input out of range; `field` names the setting (`n_c`, `rbar`, `alpha`,
-/// `edge_mm`, `lambda_max`, `base`).
+/// `edge_mm`, `lambda_max`, `stop_fraction`, `base`).
 #[derive(Clone, Debug, thiserror::Error)]
 #[error("{field}: {message}")]
 pub struct InvalidStudy {
@@ -213,6 +219,10 @@ pub struct AlphaLambdaStudy {
     pub edge_mm: f64,
     /// Top of the λ search (≤ the model's limit 3).
     pub lambda_max: f64,
+    /// The λ search stops approaching the critical point once the lowest eigenvalue is
+    /// below this fraction of its first value ([`CriticalSettings::stop_fraction`]):
+    /// closer samples are dominated by the mesh's imperfection of the n_c-fold symmetry.
+    pub stop_fraction: f64,
 }
 
 /// The settings every point of a study shares, as written to `study.json`.
@@ -224,6 +234,7 @@ struct Settings<'a> {
     edge_mm: f64,
     lambda_max: f64,
     critical_tol: f64,
+    stop_fraction: f64,
 }
 
 impl AlphaLambdaStudy {
@@ -285,6 +296,13 @@ impl AlphaLambdaStudy {
             return Err(inv(
                 "lambda_max",
                 format!("must lie in (1, {LAMBDA_LIMIT}] (got {})", self.lambda_max),
+            ));
+        }
+        if !(self.stop_fraction.is_finite() && self.stop_fraction > 0.0 && self.stop_fraction < 1.0)
+        {
+            return Err(inv(
+                "stop_fraction",
+                format!("must lie in (0, 1) (got {})", self.stop_fraction),
             ));
         }
         Design::Bilayer(self.base.clone())
@@ -366,6 +384,7 @@ impl AlphaLambdaStudy {
             edge_mm: self.edge_mm,
             lambda_max: self.lambda_max,
             critical_tol: CriticalSettings::default().tol,
+            stop_fraction: self.stop_fraction,
         };
         serde_json::to_string_pretty(&s).unwrap_or_default() + "\n"
     }
@@ -397,6 +416,7 @@ impl AlphaLambdaStudy {
         };
         let settings = CriticalSettings {
             max_param: self.lambda_max,
+            stop_fraction: self.stop_fraction,
             ..Default::default()
         };
         match design
@@ -777,6 +797,7 @@ mod tests {
             alpha,
             edge_mm: 1.5,
             lambda_max: 1.5,
+            stop_fraction: DEFAULT_STOP_FRACTION,
         }
     }
 
