@@ -687,7 +687,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeOutcome, StudyError> {
     let (mut repeated, mut dropped) = (0, 0);
     for d in dirs {
         let sp = d.join(SETTINGS_FILE);
-        let text = std::fs::read_to_string(&sp).map_err(io_err(&sp))?;
+        let text = match std::fs::read_to_string(&sp) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(StudyError::Mismatch(format!(
+                    "{} is not a study directory (no {SETTINGS_FILE})",
+                    d.display()
+                )))
+            }
+            Err(e) => return Err(io_err(&sp)(e)),
+        };
         let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
             StudyError::Mismatch(format!("{} is not a study's settings: {e}", sp.display()))
         })?;

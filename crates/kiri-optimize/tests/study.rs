@@ -1,0 +1,165 @@
+//! The α–λ study on a coarse mesh of the paper's disc (R = 20 mm, n_c = 10, r̄ = 0.4, edge
+//! 3 mm, about 400 faces per point): a resumed run, a sharded run and a single
+//! `find_critical` give the same map as an uninterrupted run.
+
+use std::path::{Path, PathBuf};
+
+use kiri_optimize::study::{
+    load_points, merge, run_alpha_lambda, AlphaLambdaStudy, Shard, StudyError, MAP_CSV,
+    POINTS_FILE, SETTINGS_FILE,
+};
+use kiri_shell::design::Design;
+use kiri_shell::stability::critical::{find_critical, CriticalSettings};
+
+const ALPHAS: [f64; 3] = [0.2, 0.25, 0.3];
+const EDGE_MM: f64 = 3.0;
+const STOP_FRACTION: f64 = 0.05;
+
+fn study() -> AlphaLambdaStudy {
+    let Ok(Design::Bilayer(base)) = serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.0}"#,
+    ) else {
+        unreachable!("a bilayer design")
+    };
+    AlphaLambdaStudy {
+        base,
+        n_c: vec![10],
+        rbar: vec![0.4],
+        alpha: ALPHAS.to_vec(),
+        edge_mm: EDGE_MM,
+        lambda_max: 1.5,
+        stop_fraction: STOP_FRACTION,
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kiri-study-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
+
+fn run(dir: &Path, shard: Shard, threads: usize) -> kiri_optimize::study::StudyOutcome {
+    pool(threads)
+        .install(|| run_alpha_lambda(&study(), dir, shard, &|_| {}))
+        .unwrap()
+}
+
+/// map.csv without its wall_s column (the only one that depends on the run).
+fn map_without_wall(dir: &Path) -> String {
+    let text = std::fs::read_to_string(dir.join(MAP_CSV)).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+    text.lines()
+        .map(|l| {
+            let mut f: Vec<&str> = l.split(',').collect();
+            f.remove(wall);
+            f.join(",") + "\n"
+        })
+        .collect()
+}
+
+/// One uninterrupted run, then: (1) a copy of its directory with the last point missing and
+/// the second one's line torn mid-way (an interrupt during the write) is resumed: the torn
+/// line is dropped, only the two missing points are solved, and the map is identical; (2)
+/// shards 0/2 and 1/2 run separately and merged give the identical map; (3) each λ_bif is
+/// what `find_critical` finds for the same design written by hand with dθ = 2πα/(n_c(1 − r̄²)).
+#[test]
+fn resume_shards_and_critical_agree_with_one_run() {
+    let full = scratch("full");
+    let out = run(&full, Shard::ALL, 2);
+    assert_eq!((out.solved, out.skipped), (3, 0));
+    assert_eq!(out.records.len(), 3);
+    for r in &out.records {
+        // The paper's disc at these α: the ten-fold cup buckles into two lobes shortly
+        // above λ = 1 (coarse mesh: somewhere in 1.0–1.3).
+        let l = r
+            .lambda_bif
+            .unwrap_or_else(|| panic!("{}: {:?}", r.key, r.error));
+        assert!(l > 1.0 && l < 1.3, "{}: λ_bif = {l}", r.key);
+        assert_eq!(r.mode_k, Some(2), "{}", r.key);
+        assert!(r.lambda_cross.is_none());
+    }
+    let want = map_without_wall(&full);
+    assert_eq!(want.lines().count(), 4);
+
+    // (1) Interrupted: first line whole, second torn, third never written.
+    let resumed = scratch("resumed");
+    std::fs::create_dir_all(&resumed).unwrap();
+    std::fs::copy(full.join(SETTINGS_FILE), resumed.join(SETTINGS_FILE)).unwrap();
+    let text = std::fs::read_to_string(full.join(POINTS_FILE)).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3);
+    let torn = &lines[1][..lines[1].len() / 2];
+    std::fs::write(resumed.join(POINTS_FILE), format!("{}\n{torn}", lines[0])).unwrap();
+    let before = load_points(&resumed.join(POINTS_FILE)).unwrap();
+    assert_eq!((before.records.len(), before.dropped), (1, 1));
+    let again = run(&resumed, Shard::ALL, 1);
+    assert_eq!((again.solved, again.skipped), (2, 1));
+    assert_eq!(map_without_wall(&resumed), want, "resumed map differs");
+    // The kept point was not solved again: its record, wall time included, is the first run's.
+    assert_eq!(again.records[0], out.records[0]);
+    let after = load_points(&resumed.join(POINTS_FILE)).unwrap();
+    assert_eq!((after.records.len(), after.dropped), (3, 0));
+
+    // (2) Two shards, then merged.
+    let (s0, s1, merged) = (scratch("shard0"), scratch("shard1"), scratch("merged"));
+    let a = run(&s0, Shard { index: 0, count: 2 }, 1);
+    let b = run(&s1, Shard { index: 1, count: 2 }, 1);
+    assert_eq!((a.records.len(), b.records.len()), (2, 1));
+    let m = merge(&[s0.clone(), s1.clone()], &merged).unwrap();
+    assert_eq!((m.records.len(), m.repeated, m.dropped), (3, 0, 0));
+    assert_eq!(map_without_wall(&merged), want, "merged map differs");
+
+    // A directory holding other settings is refused before any work.
+    let mut other = study();
+    other.edge_mm = 2.5;
+    let e = run_alpha_lambda(&other, &full, Shard::ALL, &|_| {}).unwrap_err();
+    assert!(matches!(e, StudyError::Mismatch(_)), "{e}");
+    let other_dir = scratch("other");
+    std::fs::create_dir_all(&other_dir).unwrap();
+    std::fs::write(
+        other_dir.join(SETTINGS_FILE),
+        r#"{"study":"alpha-lambda","format":1,"edge_mm":2.5}"#,
+    )
+    .unwrap();
+    let e = merge(&[full.clone(), other_dir.clone()], &scratch("bad-merge")).unwrap_err();
+    assert!(matches!(e, StudyError::Mismatch(_)), "{e}");
+
+    // (3) The middle point against find_critical on a hand-written design.
+    let r = &out.records[1];
+    let dtheta = 2.0 * std::f64::consts::PI * r.alpha / (10.0 * (1.0 - 0.4 * 0.4));
+    assert!((r.dtheta - dtheta).abs() < 1e-12);
+    let design: Design = serde_json::from_str(&format!(
+        r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.0,
+            "pattern":{{"n_c":10,"gap_rad":{dtheta},"inner_ratio":0.4}},
+            "mesh":{{"edge_mm":{EDGE_MM}}}}}"#
+    ))
+    .unwrap();
+    let settings = CriticalSettings {
+        max_param: 1.5,
+        stop_fraction: STOP_FRACTION,
+        ..Default::default()
+    };
+    let c = pool(1)
+        .install(|| find_critical(&design, &settings))
+        .unwrap();
+    let l = r.lambda_bif.unwrap();
+    assert!(
+        (c.critical - l).abs() <= settings.tol,
+        "study λ_bif {l} vs find_critical {}",
+        c.critical
+    );
+    assert_eq!(Some(c.mode_k), r.mode_k);
+    assert_eq!(Some(c.faces), r.faces);
+
+    for d in [full, resumed, s0, s1, merged, other_dir] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
