@@ -7,8 +7,9 @@ use kiri_design_e2e::{kiri_design, scratch_dir};
 
 /// Exit status 2 at once, stderr names `needle`, no panic, nothing solved.
 fn refused(args: &[&str], needle: &str) {
+    let bin = kiri_design();
     let t = std::time::Instant::now();
-    let o = Command::new(kiri_design()).args(args).output().unwrap();
+    let o = Command::new(bin).args(args).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
     assert!(
@@ -45,7 +46,7 @@ fn bad_study_arguments_exit_2_naming_the_argument() {
     refused(&with(&["--alpha", "0.1", "--n-c", "ten"]), "--n-c");
     refused(&with(&["--alpha", "0.1", "--shard", "2/2"]), "--shard");
     refused(&with(&["--alpha", "0.1", "--shard", "1"]), "--shard");
-    refused(&with(&["--alpha", "0.1", "--edge-mm", "-1"]), "--edge-mm");
+    refused(&with(&["--alpha", "0.1", "--edge-mm", "0"]), "--edge-mm");
     refused(
         &with(&["--alpha", "0.1", "--lambda-max", "5"]),
         "--lambda-max",
