@@ -14,6 +14,7 @@ pub mod history;
 mod plots;
 mod raster;
 pub mod report;
+pub mod study_map;
 
 pub use cut_outline::{top_layer_outline, Corner};
 pub use cuts_dxf::{cuts_dxf, write_cuts_dxf, CUTS_DXF};
