@@ -391,17 +391,18 @@ pub fn run(
         |&(i, _)| outcomes[i].n_c as f64,
         |(i, k)| {
             let n_c = outcomes[i].n_c;
-            let mut p0 = [f64::NAN; 4];
-            let run = request
-                .space_from(n_c, &shape, k)
-                .map_err(EvalError::Solve)
-                .and_then(|(space, start)| {
-                    p0 = start;
-                    let mut tell = |t: &Trial| progress(Event::Trial(n_c, t));
-                    let mut run =
-                        SqpRun::start(&space, &start, &distance, &request.sqp, &mut tell)?;
+            let (space, p0) = match request.space_from(n_c, &shape, k) {
+                Ok(v) => v,
+                Err(e) => {
+                    let why = format!("start {k} is not cuttable: {e}");
+                    return (i, k, [f64::NAN; 4], Err(why));
+                }
+            };
+            let mut tell = |t: &Trial| progress(Event::Trial(n_c, t));
+            let run = SqpRun::start(&space, &p0, &distance, &request.sqp, &mut tell)
+                .map(|mut run| {
                     run.advance(first, &mut tell);
-                    Ok(run)
+                    run
                 })
                 .map_err(|e| e.to_string());
             (i, k, p0, run)
