@@ -35,6 +35,55 @@ fn design(edge: f64, cut: bool) -> Design {
     .expect("built-in design")
 }
 
+/// The kirigami disc released from flat at λ = 1.2, 1.25, 1.3 without and with self-contact
+/// (contact `auto` off in the first, on from the start in the second): which state it
+/// reaches, whether it passes through itself, and what contact did.
+fn contact_section(md: &mut String, edge: f64) -> Result<()> {
+    writeln!(
+        md,
+        "\n## Self-contact: the kirigami disc released from flat\n\n\
+         Continuation from flat to λ on the same mesh, the contact-free model and the model with \
+         the IPC barrier (petals and gap strips cannot pass through each other). The paper's \
+         near-hemispherical cap at λ ≈ 1.25 would have H/R ≈ 0.6.\n\n\
+         | λ | contact | k | H/R | energy | stable | intersecting pairs | least clearance (mm) | active contact pairs | wall (s) |\n\
+         |---|---|---|---|---|---|---|---|---|---|"
+    )?;
+    for lambda in [1.2, 1.25, 1.3] {
+        for contact in [false, true] {
+            eprintln!("kirigami disc at λ = {lambda}, contact {contact} ...");
+            let mut d = design(edge, true);
+            d.set_param(lambda);
+            let c = &mut d.solver_mut().contact;
+            c.enabled = contact;
+            c.auto = false;
+            let on = if contact { "on" } else { "off" };
+            match kiri_shell::forward::simulate(&d, &mut |_| {}) {
+                Ok(sim) => {
+                    let s = sim.summary();
+                    let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.3}"));
+                    writeln!(
+                        md,
+                        "| {lambda} | {on} | {} | {} | {:.2} | {} | {} | {} | {} | {:.1} |",
+                        s.mode_k.map_or("—".to_string(), |k| k.to_string()),
+                        s.height_mm
+                            .map_or("—".to_string(), |h| format!("{:.4}", h / 20.0)),
+                        s.energy,
+                        sim.inertia.negative == 0,
+                        s.self_intersections,
+                        opt(s.min_clearance_mm),
+                        sim.contact
+                            .as_ref()
+                            .map_or("—".to_string(), |r| r.active_pairs.to_string()),
+                        sim.wall_s
+                    )?;
+                }
+                Err(e) => writeln!(md, "| {lambda} | {on} | failed: {e} | | | | | | | |")?,
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(a: PaperArgs) -> Result<()> {
     if let Some(dir) = a.out.parent() {
@@ -195,6 +244,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
         }
         Err(e) => writeln!(md, "Branch study failed: {e}")?,
     }
+    contact_section(&mut md, a.edge_mm)?;
     md.push_str(&format!(
         "\n## Where this differs from the paper, and why it may\n\n\
          - **Model.** The paper's theory is Föppl–von Kármán with the linear prestrain S = −(λ−1)I; \
@@ -210,7 +260,8 @@ pub fn run(a: PaperArgs) -> Result<()> {
          is listed), so ΔE is sampled only where both branches were computed. Past λ ≈ 1.2 the minimizer reaches nearly flat k = 3 saddles \
          (H/R < 0.01), not the paper's near-hemispherical cap. The bare gap strips are strongly \
          compressed there (on meshes that resolve the gaps St Venant–Kirchhoff elements collapse, one \
-         reason neo-Hookean layers are the default); the model has no self-contact.\n\
+         reason neo-Hookean layers are the default). The branches above are of the contact-free \
+         model; the section on self-contact gives the states released with the barrier on.\n\
          - **Mesh.** Edge {} mm (coarse, to keep the study to a few minutes); which local minimum is reached \
          depends on the path, as the paper notes for its FE.\n",
         a.edge_mm
