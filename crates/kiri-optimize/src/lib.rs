@@ -11,6 +11,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod artifacts;
+pub mod design_outputs;
 pub mod diagnose;
 pub mod distance;
 pub mod evaluate;

@@ -10,12 +10,12 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kiri_adjoint::target_distance::TargetDistance;
 use kiri_mesh::TargetSurface;
-use kiri_optimize::search::{run, verify_design, Event, Outcome, Request};
-use kiri_optimize::summary::{count_rows, result_block, verified, Reference};
+use kiri_optimize::design_outputs::{measure_references, remove_stale, write_design_outputs};
+use kiri_optimize::search::{run, Event, Outcome, Request};
+use kiri_optimize::summary::{count_rows, result_block};
 use kiri_shell::design::{Design, Layers};
-use rayon::prelude::*;
 
-use super::output::{print_stdout, write_json};
+use super::output::print_stdout;
 
 /// Design a kirigami composite whose released shape matches a target surface.
 ///
@@ -303,21 +303,11 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
     );
     if let Some(b) = block.as_mut() {
         let distance = TargetDistance::new(target.clone()).map_err(|e| BadInput(e.to_string()))?;
-        b.references = pool.install(|| {
-            references
-                .par_iter()
-                .map(|(name, l, d)| {
-                    say(format!("measuring reference {name} at λ = {l}"));
-                    Reference {
-                        design: name.clone(),
-                        lambda: *l,
-                        verified: verify_design(d.clone(), &distance).map(|v| verified(size, &v)),
-                    }
-                })
-                .collect()
-        });
+        b.references = pool.install(|| measure_references(&references, &distance, size, &say));
     }
-    write_outputs(&out, &req, &outcome, block.as_ref(), &target)?;
+    remove_stale(&out).context("clearing an earlier run's files")?;
+    write_design_outputs(&out, &req, &outcome, block.as_ref(), &target)
+        .context("writing the design's files")?;
     if !a.quiet {
         print_table(&outcome, block.as_ref(), size);
     }
@@ -367,61 +357,6 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
         .into()),
         Some(_) => Ok(()),
     }
-}
-
-fn write_outputs(
-    out: &Path,
-    req: &Request,
-    outcome: &Outcome,
-    block: Option<&kiri_optimize::summary::ResultBlock>,
-    target: &TargetSurface,
-) -> Result<()> {
-    let history = kiri_optimize::summary::history_rows(outcome);
-    kiri_optimize::artifacts::write_history_csv(&out.join("history.csv"), &history)
-        .context("writing history.csv")?;
-    let Some(b) = block else {
-        write_json(
-            &out.join("design.json"),
-            &serde_json::json!({ "result": { "reached": false, "counts": count_rows(outcome) } }),
-        )?;
-        return Ok(());
-    };
-    let best = &outcome.counts[outcome.best.expect("block has a winner")];
-    let (space, _) = req
-        .space(best.n_c, &outcome.shape)
-        .map_err(anyhow::Error::msg)?;
-    let state = best.state().expect("winner has a state");
-    let design = space.design(&state.p, req.verify_edge_mm);
-    kiri_optimize::artifacts::write_cuts_svg(
-        &out.join("cuts.svg"),
-        &kiri_optimize::summary::cut_pattern(b, &req.layers),
-    )
-    .context("writing cuts.svg")?;
-    let mut value = serde_json::to_value(&design)?;
-    value["result"] = serde_json::to_value(b)?;
-    write_json(&out.join("design.json"), &value)?;
-    if let Some(Ok(v)) = &outcome.verified {
-        let sim = &v.simulation;
-        let nv = sim.scene.mesh.vertices.len();
-        let placed = v.alignment.apply(&sim.x, nv);
-        let faces = &sim.scene.mesh.faces;
-        kiri_mesh::write_obj(&out.join("shape.obj"), &placed, faces)
-            .context("writing shape.obj")?;
-        kiri_mesh::write_vtk_fields(
-            &out.join("shape.vtk"),
-            "kiri-design design placed on its target (mm)",
-            &placed,
-            faces,
-            &[("top_layer_coverage", &sim.scene.coverage)],
-            &[("distance_mm", &v.vertex_distances_mm)],
-            &[],
-        )
-        .context("writing shape.vtk")?;
-    }
-    if let Some(data) = kiri_optimize::summary::report_data(b, outcome, target) {
-        kiri_optimize::artifacts::write_report(out, &data).context("writing report.md")?;
-    }
-    Ok(())
 }
 
 fn print_table(outcome: &Outcome, block: Option<&kiri_optimize::summary::ResultBlock>, size: f64) {
