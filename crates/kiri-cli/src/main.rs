@@ -29,6 +29,9 @@ enum Command {
     /// Design a composite whose released shape matches a target surface (the same as
     /// `kiri-design --target X.obj`).
     Design(commands::design::DesignArgs),
+    /// Design every target of a pipeline file (JSON or TOML), re-verify each on a finer
+    /// mesh, and write summary.csv and summary.md.
+    Pipeline(commands::pipeline::PipelineArgs),
     /// Solve for the equilibrium shape a design takes with no external load.
     Simulate(commands::simulate::SimulateArgs),
     /// Equilibrium branches in a parameter range: CSV, SVG diagram, critical points.
@@ -54,6 +57,7 @@ fn main() {
         }
         None => commands::design::run_design(cli.design),
         Some(Command::Design(a)) => commands::design::run_design(a),
+        Some(Command::Pipeline(a)) => commands::pipeline::run(a),
         Some(Command::Simulate(a)) => commands::simulate::run(a),
         Some(Command::Branches(a)) => commands::branches::run(a),
         Some(Command::Critical(a)) => commands::critical::run(a),

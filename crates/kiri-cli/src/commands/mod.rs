@@ -10,6 +10,7 @@ pub mod input;
 pub mod make_target;
 pub mod output;
 pub mod paper;
+pub mod pipeline;
 pub mod plot;
 pub mod progress;
 pub mod simulate;
