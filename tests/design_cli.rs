@@ -33,6 +33,8 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
         "4",
         "--polish",
         "1",
+        "--starts",
+        "2",
         "--quiet",
     ]);
     let code = o.status.code();
@@ -51,6 +53,15 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
     let lambda = r["lambda"].as_f64().unwrap();
     assert!((1.0..=1.4).contains(&lambda));
     assert!(r["margin_ratio"].as_f64().unwrap() >= 1.0);
+    // The DXF cut sheet is there beside the SVG: one closed outline with the 8 gaps' 4·8
+    // corners (its geometry is checked against πR²(1 − α) in the optimizer crate).
+    let dxf = std::fs::read_to_string(out.join("cuts.dxf")).unwrap();
+    let lw = dxf
+        .find("LWPOLYLINE")
+        .expect("top-layer outline in cuts.dxf");
+    let count: Vec<&str> = dxf[lw..].lines().map(str::trim).collect();
+    let at = count.iter().position(|l| *l == "90").unwrap();
+    assert_eq!(count[at + 1], "32", "vertex count of the top-layer outline");
     // The objective fell: last accepted trial below the start.
     let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let header: Vec<&str> = hist.lines().next().unwrap().split(',').collect();
@@ -60,12 +71,45 @@ fn coarse_design_improves_keeps_constraints_and_round_trips() {
             .position(|h| h.starts_with(name))
             .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
     };
-    let (c_obj, c_acc) = (col("objective"), col("accepted"));
+    let (c_obj, c_acc, c_start) = (col("objective"), col("accepted"), col("start"));
+    // Two starts: the one kept is the better after the first round (feasible first, by
+    // objective D: its last accepted D is the lower when both are feasible), and
+    // history.csv holds both runs.
+    let row = &r["counts"][0];
+    let kept = row["start"].as_u64().unwrap() as usize;
+    let other = &row["other_starts"][0];
+    assert_eq!(row["other_starts"].as_array().unwrap().len(), 1);
+    assert_eq!(other["start"].as_u64().unwrap() as usize, 1 - kept);
+    let starts_seen: std::collections::BTreeSet<&str> = hist
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(c_start).unwrap())
+        .collect();
+    assert_eq!(starts_seen.len(), 2, "{starts_seen:?}");
+    if other["feasible"] == true {
+        let kept_obj = hist
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[c_start] == kept.to_string() && f[c_acc] == "true")
+            .map(|f| f[c_obj].parse::<f64>().unwrap())
+            .last()
+            .unwrap();
+        let other_obj: f64 = hist
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[c_start] == (1 - kept).to_string() && f[c_acc] == "true")
+            .map(|f| f[c_obj].parse::<f64>().unwrap())
+            .last()
+            .unwrap();
+        assert!(kept_obj <= other_obj, "{kept_obj} vs {other_obj}");
+    }
     let accepted: Vec<f64> = hist
         .lines()
         .skip(1)
         .map(|l| l.split(',').collect::<Vec<_>>())
-        .filter(|f| f[c_acc] == "true")
+        .filter(|f| f[c_acc] == "true" && f[c_start] == kept.to_string())
         .map(|f| f[c_obj].parse().unwrap())
         .collect();
     assert!(accepted.len() >= 2, "no accepted step:\n{hist}");

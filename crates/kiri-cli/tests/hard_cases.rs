@@ -115,19 +115,23 @@ fn lambda_one_is_the_flat_stress_free_state() {
 }
 
 #[test]
-fn lambda_1_5_folds_the_paper_disc_through_itself_and_says_so() {
-    // λ = 1.5 on the paper pattern: the equilibrium Newton finds passes through itself (no
-    // contact model by default). That is a diagnostic, not a result: exit 1, valid false,
-    // the intersections counted, the energy still finite.
+fn lambda_1_5_on_the_paper_disc_is_diagnosed_not_returned() {
+    // λ = 1.5 on the paper pattern: the contact-free equilibrium passes through itself, and
+    // re-solved with the contact barrier (solver.contact.auto) an edge folds beyond π/2.
+    // Neither is a result: exit 1, valid false, the cause named, the energy still finite.
     let (code, err, s) = simulate(
         "lambda15",
         &bilayer(20.0, &wedges(10, 0.1, 0.4), 1.5, 2.5, PAPER),
         &[],
     );
     assert_eq!(code, Some(1), "{err}");
-    assert!(err.contains("passes through itself"), "{err}");
+    assert!(err.contains("not a physical state"), "{err}");
+    assert!(
+        err.contains("passes through itself") || err.contains("folded"),
+        "{err}"
+    );
     assert_eq!(s["valid"], false);
-    assert!(s["self_intersections"].as_u64().unwrap() > 0);
+    assert!(s["diagnosis"].as_str().is_some_and(|d| !d.is_empty()));
     assert!(f(&s, "energy").is_finite() && f(&s, "energy") > 0.0);
 }
 

@@ -1,5 +1,5 @@
 //! The files a design run writes into its output folder (`design.json`, `history.csv`,
-//! `cuts.svg`, `shape.obj`, `shape.vtk`, `report.md` and its pictures), each atomically, and
+//! `cuts.svg`, `cuts.dxf`, `shape.obj`, `shape.vtk`, `report.md` and its pictures), each atomically, and
 //! the reference designs measured beside the result. Shared by `kiri-design design` and the
 //! pipeline, so that both hand back the same artifacts.
 
@@ -11,7 +11,7 @@ use kiri_shell::design::Design;
 use rayon::prelude::*;
 
 use crate::artifacts::{ArtifactError, BEST_PER_NC_PNG, DISTANCE_MAP_PNG, HISTORY_PNG};
-use crate::artifacts::{CUTS_SVG, HISTORY_CSV, REPORT_MD, SHAPE_VIEWS_PNG};
+use crate::artifacts::{CUTS_DXF, CUTS_SVG, HISTORY_CSV, REPORT_MD, SHAPE_VIEWS_PNG};
 use crate::search::{verify_design, Outcome, Request};
 use crate::summary::{count_rows, verified, Reference, ResultBlock};
 
@@ -24,10 +24,11 @@ pub const SHAPE_VTK: &str = "shape.vtk";
 
 /// Every file a design run may write into its folder: removed before a new run writes, so
 /// that a run's files are never mixed with an earlier run's.
-pub const ALL_FILES: [&str; 10] = [
+pub const ALL_FILES: [&str; 11] = [
     DESIGN_JSON,
     HISTORY_CSV,
     CUTS_SVG,
+    CUTS_DXF,
     SHAPE_OBJ,
     SHAPE_VTK,
     REPORT_MD,
@@ -82,7 +83,7 @@ pub fn measure_references(
 }
 
 /// Writes a search's files into `out` (which must exist): `history.csv` always; with a
-/// winner (`block`), `cuts.svg`, `design.json` (the winner at the verification edge, with
+/// winner (`block`), `cuts.svg`, `cuts.dxf`, `design.json` (the winner at the verification edge, with
 /// `result` = `block`), `shape.obj`/`shape.vtk` when the fine verification ran, and
 /// `report.md` with its pictures; without one, a `design.json` holding only
 /// `result: {reached: false, counts}`.
@@ -109,10 +110,9 @@ pub fn write_design_outputs(
         .state()
         .ok_or_else(|| ArtifactError::InvalidData("the winner has no state".into()))?;
     let design = space.design(&state.p, req.verify_edge_mm);
-    crate::artifacts::write_cuts_svg(
-        &out.join(CUTS_SVG),
-        &crate::summary::cut_pattern(b, &req.layers),
-    )?;
+    let pattern = crate::summary::cut_pattern(b, &req.layers);
+    crate::artifacts::write_cuts_svg(&out.join(CUTS_SVG), &pattern)?;
+    crate::artifacts::write_cuts_dxf(&out.join(CUTS_DXF), &pattern)?;
     let mut value = serde_json::to_value(&design)
         .map_err(|e| ArtifactError::InvalidData(format!("design: {e}")))?;
     value["result"] = serde_json::to_value(b)

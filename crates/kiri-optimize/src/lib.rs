@@ -25,5 +25,6 @@ pub mod search;
 pub mod space;
 pub mod sqp;
 pub mod start;
+pub mod study;
 pub mod summary;
 pub mod target_spec;

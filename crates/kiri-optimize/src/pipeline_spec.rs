@@ -85,6 +85,8 @@ pub struct Options {
     pub first_round: Option<usize>,
     /// Counts continuing to `max_iterations` [2].
     pub finalists: Option<usize>,
+    /// Start patterns per polished count, 1..=6 [1].
+    pub starts: Option<usize>,
     /// SQP iterations of a finalist [30].
     pub max_iterations: Option<usize>,
     /// Fine RMS (% of the target's size L) that counts as reached [5].
@@ -116,6 +118,7 @@ impl Options {
             polish,
             first_round,
             finalists,
+            starts,
             max_iterations,
             tolerance_pct,
             refine_edge_mm,
@@ -209,7 +212,7 @@ fn flags_as_fields(message: &str) -> String {
 /// The first word of a message naming a field, if it is one of the option names.
 fn field_of(message: &str) -> String {
     let word = message.split([' ', ':']).next().unwrap_or_default();
-    const FIELDS: [&str; 17] = [
+    const FIELDS: [&str; 18] = [
         "n_c",
         "lambda_max",
         "radius_mm",
@@ -222,6 +225,7 @@ fn field_of(message: &str) -> String {
         "polish",
         "first_round",
         "finalists",
+        "starts",
         "max_iterations",
         "tolerance_pct",
         "refine_edge_mm",
@@ -353,6 +357,7 @@ fn plan_options(o: &Options, base: &Path) -> Result<Planned, (String, String)> {
         polish: o.polish.unwrap_or(d.polish),
         first_round: o.first_round.unwrap_or(d.first_round),
         finalists: o.finalists.unwrap_or(d.finalists),
+        starts: o.starts.unwrap_or(d.starts),
         ..d.clone()
     };
     r.sqp.max_iterations = o.max_iterations.unwrap_or(d.sqp.max_iterations);
