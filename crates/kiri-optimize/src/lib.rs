@@ -11,10 +11,14 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod artifacts;
+pub mod design_outputs;
 pub mod diagnose;
 pub mod distance;
 pub mod evaluate;
 pub mod morph;
+pub mod pipeline;
+pub mod pipeline_spec;
+pub mod pipeline_summary;
 pub mod qp;
 pub mod schedule;
 pub mod search;
@@ -23,3 +27,4 @@ pub mod sqp;
 pub mod start;
 pub mod study;
 pub mod summary;
+pub mod target_spec;
