@@ -41,15 +41,17 @@ pub fn diagnose(
     }
     if self_intersections > 0 {
         why.push(format!(
-            "the sheet passes through itself ({self_intersections} intersecting triangle pairs)"
+            "the sheet passes through itself ({self_intersections} intersecting triangle pairs; \
+             contact was off: without --no-contact, i.e. with solver.contact.auto, such a \
+             state is solved again with the contact barrier)"
         ));
     }
     if why.is_empty() {
         None
     } else {
         Some(format!(
-            "not a physical state: {} (the model has no contact, and its energy is finite \
-             there)",
+            "not a physical state: {} (the elastic energy is finite there, so a solver can \
+             reach it)",
             why.join("; ")
         ))
     }
