@@ -420,8 +420,14 @@ pub fn run(
     for (slot, mut tries) in by_count.into_iter().enumerate() {
         let i = ranked[slot];
         tries.sort_by_key(|t| t.0);
+        // Feasible by objective, then infeasible runs, then failed starts; ties to the
+        // earlier start.
         let best = (0..tries.len())
-            .min_by(|&a, &b| rank(&tries[a].2).total_cmp(&rank(&tries[b].2)))
+            .min_by(|&a, &b| {
+                rank(&tries[a].2)
+                    .total_cmp(&rank(&tries[b].2))
+                    .then(tries[a].2.is_err().cmp(&tries[b].2.is_err()))
+            })
             .expect("at least one start");
         let (k_best, p_best, run_best) = tries.remove(best);
         for (k, p0, run) in tries {
