@@ -23,7 +23,8 @@ use super::output::print_stdout;
 /// (--screen-edge-mm); for --polish of them (the best start of each band of a log-spaced
 /// split of the range), the wedge pattern (gap width dθ, inner-radius
 /// ratio r̄), the prestretch λ and the disc radius R are optimized by trust-region SQP on a
-/// conforming design mesh (--edge-mm), --first-round iterations each, after which the
+/// conforming design mesh (--edge-mm), --first-round iterations each (from each of --starts
+/// start patterns, the best going on), after which the
 /// --finalists best continue to --max-iterations: each step solves the released equilibrium (continuation from
 /// flat in λ, warm-started from the previous iterate on the same mesh), requires it to be
 /// stable with margin and free of self-intersection, and keeps the cuts manufacturable.
