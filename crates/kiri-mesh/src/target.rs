@@ -98,6 +98,12 @@ impl TargetSurface {
         crate::target_load::load_obj(path)
     }
 
+    /// Parses and checks OBJ text already in memory, as [`TargetSurface::load_obj`] does after
+    /// reading the file; `name` labels the errors (a path). Never panics, whatever the bytes.
+    pub fn parse_obj(bytes: &[u8], name: &str) -> Result<TargetSurface, TargetError> {
+        crate::target_load::parse_obj(bytes, name)
+    }
+
     /// A hemisphere of radius `radius_mm` (pole at +z, rim in z = 0), `rings` latitude rings.
     pub fn hemisphere(radius_mm: f64, rings: usize) -> TargetSurface {
         let rings = rings.max(2);

@@ -107,11 +107,17 @@ pub(crate) fn load_obj(path: &Path) -> Result<TargetSurface, TargetError> {
             _ => e.to_string(),
         },
     })?;
-    let text = String::from_utf8(bytes).map_err(|e| TargetError::Parse {
+    parse_obj(&bytes, &name)
+}
+
+/// Parses and checks the bytes of an OBJ file (see [`TargetSurface::parse_obj`]).
+pub(crate) fn parse_obj(bytes: &[u8], name: &str) -> Result<TargetSurface, TargetError> {
+    let name = name.to_string();
+    let text = std::str::from_utf8(bytes).map_err(|e| TargetError::Parse {
         path: name.clone(),
-        reason: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        reason: format!("not UTF-8 text (byte {})", e.valid_up_to()),
     })?;
-    let s = scan(&name, &text)?;
+    let s = scan(&name, text)?;
     if s.vertices == 0 && s.points == 0 && s.lines == 0 && s.faces == 0 {
         return Err(TargetError::Empty { path: name });
     }

@@ -249,54 +249,30 @@ fn is_toml(path: &Path, text: &str) -> bool {
 
 impl Pipeline {
     /// Reads `path` (JSON, or TOML when it ends in `.toml` or does not start with `{`),
-    /// loads every target and checks every option; the first problem is returned.
+    /// checks the whole file against the schema, then loads every target and checks every
+    /// option; the first problem is returned.
     pub fn load(path: &Path) -> Result<Pipeline, SpecError> {
         let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SpecError {
+            file: file.clone(),
+            entry: "file".into(),
+            field: "-".into(),
+            message: format!("cannot read: {e}"),
+        })?;
+        let (defaults, entries) = Pipeline::parse(&text, &file, is_toml(path, &text))?;
         let err = |entry: &str, field: &str, message: String| SpecError {
             file: file.clone(),
             entry: entry.to_string(),
             field: field.to_string(),
             message,
         };
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| err("file", "-", format!("cannot read: {e}")))?;
-        let value: serde_json::Value = if is_toml(path, &text) {
-            let t: toml::Table =
-                toml::from_str(&text).map_err(|e| err("file", "-", format!("TOML: {e}")))?;
-            serde_json::to_value(t).map_err(|e| err("file", "-", format!("TOML: {e}")))?
-        } else {
-            serde_json::from_str(&text).map_err(|e| err("file", "-", format!("JSON: {e}")))?
-        };
-        let raw: FileRaw = serde_path_to_error::deserialize(value).map_err(|e| {
-            let p = e.path().to_string();
-            err(
-                "file",
-                if p == "." { "-" } else { &p },
-                e.inner().to_string(),
-            )
-        })?;
-        if raw.targets.is_empty() {
-            return Err(err(
-                "file",
-                "targets",
-                "the list of targets is empty".into(),
-            ));
-        }
         let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
-        let defaults: Options = if raw.defaults.is_null() {
-            Options::default()
-        } else {
-            serde_path_to_error::deserialize(raw.defaults)
-                .map_err(|e| err("defaults", &e.path().to_string(), e.inner().to_string()))?
-        };
         // The defaults alone must be valid (so that their errors are reported as theirs).
         plan_options(&defaults, &base).map_err(|(f, m)| err("defaults", &f, m))?;
         let mut targets: Vec<PlannedTarget> = Vec::new();
-        for (i, v) in raw.targets.into_iter().enumerate() {
+        for (i, entry) in entries.iter().enumerate() {
             let here = format!("targets[{i}]");
-            let entry: TargetEntry = serde_path_to_error::deserialize(v)
-                .map_err(|e| err(&here, &e.path().to_string(), e.inner().to_string()))?;
-            let t = plan_target(&entry, &defaults, &base).map_err(|(name, f, m)| {
+            let t = plan_target(entry, &defaults, &base).map_err(|(name, f, m)| {
                 let at = match name {
                     Some(n) => format!("{here} ({n})"),
                     None => here.clone(),
@@ -318,6 +294,63 @@ impl Pipeline {
             file: path.to_path_buf(),
             targets,
         })
+    }
+
+    /// Parses the text of a pipeline file (TOML if `toml`, else JSON) and checks it against
+    /// the schema — unknown keys, wrong types, an empty `targets` — without reading any file
+    /// it names or building any surface: `(defaults, targets as written)`. `file` labels the
+    /// errors. Never panics, whatever the text.
+    pub fn parse(
+        text: &str,
+        file: &str,
+        toml: bool,
+    ) -> Result<(Options, Vec<TargetEntry>), SpecError> {
+        let err = |entry: &str, field: &str, message: String| SpecError {
+            file: file.to_string(),
+            entry: entry.to_string(),
+            field: field.to_string(),
+            message,
+        };
+        let value: serde_json::Value = if toml {
+            let t: toml::Table =
+                toml::from_str(text).map_err(|e| err("file", "-", format!("TOML: {e}")))?;
+            serde_json::to_value(t).map_err(|e| err("file", "-", format!("TOML: {e}")))?
+        } else {
+            serde_json::from_str(text).map_err(|e| err("file", "-", format!("JSON: {e}")))?
+        };
+        let raw: FileRaw = serde_path_to_error::deserialize(value).map_err(|e| {
+            let p = e.path().to_string();
+            err(
+                "file",
+                if p == "." { "-" } else { &p },
+                e.inner().to_string(),
+            )
+        })?;
+        if raw.targets.is_empty() {
+            return Err(err(
+                "file",
+                "targets",
+                "the list of targets is empty".into(),
+            ));
+        }
+        let defaults: Options = if raw.defaults.is_null() {
+            Options::default()
+        } else {
+            serde_path_to_error::deserialize(raw.defaults)
+                .map_err(|e| err("defaults", &e.path().to_string(), e.inner().to_string()))?
+        };
+        let mut entries = Vec::with_capacity(raw.targets.len());
+        for (i, v) in raw.targets.into_iter().enumerate() {
+            let entry: TargetEntry = serde_path_to_error::deserialize(v).map_err(|e| {
+                err(
+                    &format!("targets[{i}]"),
+                    &e.path().to_string(),
+                    e.inner().to_string(),
+                )
+            })?;
+            entries.push(entry);
+        }
+        Ok((defaults, entries))
     }
 }
 

@@ -375,8 +375,14 @@ impl Design {
             path: path.display().to_string(),
             source,
         })?;
-        let design: Design = serde_json::from_str(&text).map_err(|e| DesignError::Parse {
-            path: path.display().to_string(),
+        Design::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates the JSON text of a design file, as [`Design::load`] does after
+    /// reading it; `path` labels the errors. Never panics, whatever the text.
+    pub fn parse(text: &str, path: &str) -> Result<Design, DesignError> {
+        let design: Design = serde_json::from_str(text).map_err(|e| DesignError::Parse {
+            path: path.to_string(),
             message: e.to_string(),
         })?;
         design.validate()?;
