@@ -13,7 +13,9 @@ struct Scan {
     lines: usize,
     faces: usize,
     /// The text without `p` and `l` elements (tobj would read an `l` of three vertices as a
-    /// polygon).
+    /// polygon), without texture coordinates and normals (`vt`, `vn`, `vp`), and with each
+    /// face's corners cut to their vertex index (`f 1/2/3 …` → `f 1 …`): only positions are
+    /// used, and tobj overflows on a texture index far out of range (found by fuzzing).
     surface_text: String,
 }
 
@@ -54,6 +56,7 @@ fn scan(path: &str, text: &str) -> Result<Scan, TargetError> {
                 s.lines += 1;
                 continue;
             }
+            Some("vt" | "vn" | "vp") => continue,
             Some("f") => {
                 let corners: Vec<&str> = words.collect();
                 match corners.len() {
@@ -62,6 +65,7 @@ fn scan(path: &str, text: &str) -> Result<Scan, TargetError> {
                     2 => s.lines += 1,
                     _ => s.faces += 1,
                 }
+                s.surface_text.push('f');
                 for c in corners {
                     let Ok(index) = c.split('/').next().unwrap_or("").parse::<i64>() else {
                         return Err(TargetError::Parse {
@@ -86,7 +90,10 @@ fn scan(path: &str, text: &str) -> Result<Scan, TargetError> {
                             vertices: total_vertices,
                         });
                     }
+                    s.surface_text.push_str(&format!(" {index}"));
                 }
+                s.surface_text.push('\n');
+                continue;
             }
             _ => {}
         }
@@ -223,6 +230,23 @@ mod tests {
         )
         .unwrap();
         assert_eq!(t.faces.len(), 2);
+    }
+
+    #[test]
+    fn texture_and_normal_indices_are_ignored() {
+        // Found by `cargo fuzz run obj_target`: a texture index far out of range (`-12` of
+        // one `vt`) overflowed inside tobj (a panic with overflow checks on). Only positions
+        // are read, so the face is the triangle of its vertex indices.
+        let t = TargetSurface::parse_obj(b"v 0 0 0\nv 1 1 0\nv 0 1 0\nf 1 3/-12 2\nvt 2 -1\n", "t")
+            .unwrap();
+        assert_eq!(t.faces.len(), 1);
+        // Malformed or missing texture coordinates and normals do not matter either.
+        let t = TargetSurface::parse_obj(
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt x\nvn 0 0\nf 1/9/9 2/-7/-8 3//5\n",
+            "t",
+        )
+        .unwrap();
+        assert!((t.area() - 0.5).abs() < 1e-15);
     }
 
     #[test]
