@@ -17,3 +17,4 @@ pub mod scene;
 pub mod sequencing;
 pub mod solve;
 pub mod stability;
+pub mod warm_start;

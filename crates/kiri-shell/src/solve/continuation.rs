@@ -145,23 +145,24 @@ pub fn continue_to(
             settings.step_iterations.min(saved_cap)
         };
         let reference = g_ref(&shell, newton);
-        let outcome = newton.solve(&shell, &mut trial, reference).or_else(|e| {
-            // The secant predictor can overshoot: retry from the last equilibrium.
-            if prev.is_some() {
-                trial.copy_from_slice(x);
-                newton.solve(&shell, &mut trial, reference)
-            } else {
-                Err(e)
-            }
-        });
-        let mut outcome = outcome;
+        let mut outcome = newton.solve(&shell, &mut trial, reference);
+        // The secant predictor can overshoot into a state Newton cannot leave (a failed line
+        // search, a degenerate face): retry from the last equilibrium. A solve that ran out
+        // of iterations was making progress from there; the same step from the last
+        // equilibrium fails the same way (measured), so the step is shortened instead.
+        let retry = matches!(&outcome, Err(e) if !matches!(e, NewtonError::NotConverged { .. }));
+        if retry && prev.is_some() {
+            rejected += 1;
+            total_iterations += failed_iterations(outcome.as_ref().err());
+            trial.copy_from_slice(x);
+            outcome = newton.solve(&shell, &mut trial, reference);
+        }
         let mut jumped = false;
+        let capped = matches!(&outcome, Err(NewtonError::NotConverged { .. }));
         if let Err(cause) = &outcome {
             rejected += 1;
             consecutive_failures += 1;
-            if let NewtonError::NotConverged { iterations, .. } = cause {
-                total_iterations += iterations;
-            }
+            total_iterations += failed_iterations(Some(cause));
             if consecutive_failures >= settings.jump_after_failures {
                 // Past a fold (snap-through): minimize from the last equilibrium at the next
                 // parameter with a long iteration budget, letting the shell travel to the
@@ -222,7 +223,9 @@ pub fn continue_to(
                 }
             }
             Err(cause) => {
-                let next = 0.5 * (t_next - t);
+                // A step that ran out of iterations was too long by more than a factor 2
+                // (measured at the kirigami discs' loss of symmetry: halving fails again).
+                let next = if capped { 0.25 } else { 0.5 } * (t_next - t);
                 if next.abs() < min_step {
                     break Err(ContinuationError {
                         param_name: param_name.to_string(),
@@ -238,4 +241,14 @@ pub fn continue_to(
     };
     newton.settings.max_iterations = saved_cap;
     result
+}
+
+/// Newton iterations spent by a failed solve.
+fn failed_iterations(error: Option<&NewtonError>) -> usize {
+    match error {
+        Some(NewtonError::NotConverged { iterations, .. }) => *iterations,
+        Some(NewtonError::LineSearch { iteration, .. })
+        | Some(NewtonError::NonFinite { iteration }) => *iteration,
+        _ => 0,
+    }
 }

@@ -5,7 +5,8 @@
 //! inertia and a sixth of its factor), factorize with LDLᵀ reusing the symbolic analysis,
 //! read the inertia; if it is not positive definite, shift the matrix (`+ μ diag(|M|)`, μ
 //! grown until the Cholesky factorization succeeds) so the step is a descent direction;
-//! backtracking (Armijo) line search on the energy. Near the solution the
+//! backtracking (Armijo) line search on the energy, extended past an accepted full step
+//! while the energy keeps falling (see [`NewtonSettings::max_extrapolation`]). Near the solution the
 //! factorization is reused: the Newton system is solved by PCG (see [`super::pcg`]) with the
 //! held factorization as preconditioner, which costs a few triangular solves instead of a new
 //! factorization. Converged when `|g| ≤ rel_tol · g_ref` on the free DOFs; the inertia
@@ -61,6 +62,12 @@ pub struct NewtonSettings {
     /// Most PCG iterations of an inexact Newton step preconditioned by the last
     /// factorization (see [`NewtonSolver::solve`]); 0 refactorizes at every iteration [8].
     pub max_pcg_iterations: usize,
+    /// Largest step-length multiple tried beyond a full step that the line search accepted
+    /// (2, 3, 6, … while the energy keeps falling); 1 disables it [4]. Along the soft modes of
+    /// a buckled or cut disc the energy is quartic, where Newton's step covers a third of the
+    /// distance to the minimum (linear convergence at 2/3 per iteration); the longer step
+    /// lets the energy decide.
+    pub max_extrapolation: f64,
 }
 
 impl Default for NewtonSettings {
@@ -72,6 +79,7 @@ impl Default for NewtonSettings {
             armijo: 1e-4,
             rigid_free_steps: true,
             max_pcg_iterations: 8,
+            max_extrapolation: 4.0,
         }
     }
 }
@@ -926,9 +934,7 @@ impl NewtonSolver {
             }
             let tol_e = 1e-12 * energy.abs().max(1e-300);
             for _ in 0..max_backtracks.max(1) {
-                for ((t, &xi), &p) in trial.iter_mut().zip(x.iter()).zip(self.full_step.iter()) {
-                    *t = xi + alpha * p;
-                }
+                self.step_point(x, alpha, trial);
                 let e_trial = shell
                     .energy(trial)
                     .map(|e| e + self.contact.as_mut().map_or(0.0, |c| c.swept_energy(trial)));
@@ -937,6 +943,9 @@ impl NewtonSolver {
                         && e_new <= energy + self.settings.armijo * alpha * slope + tol_e
                     {
                         accepted = Some(alpha);
+                        if alpha == 1.0 && self.contact.is_none() {
+                            self.extrapolate(shell, x, e_new, trial, &mut accepted);
+                        }
                         break;
                     }
                 }
@@ -957,6 +966,43 @@ impl NewtonSolver {
         }
         timings.line_search_s += t3.elapsed().as_secs_f64();
         Ok(accepted)
+    }
+
+    /// After an accepted full step (energy `e_full`), tries the multiples 2, 3, 6, 12, … of
+    /// `self.full_step` up to `max_extrapolation` while the energy keeps falling; `trial` and
+    /// `accepted` end at the lowest-energy length.
+    fn extrapolate(
+        &mut self,
+        shell: &Shell,
+        x: &[f64],
+        e_full: f64,
+        trial: &mut [f64],
+        accepted: &mut Option<f64>,
+    ) {
+        let mut best = (1.0, e_full);
+        // 3 is the exact multiple along a quartic; then doubling.
+        let mut alpha = 2.0;
+        while alpha <= self.settings.max_extrapolation {
+            self.step_point(x, alpha, trial);
+            match shell.energy(trial) {
+                Ok(e) if e.is_finite() && e < best.1 => best = (alpha, e),
+                _ => break,
+            }
+            alpha = if alpha == 2.0 {
+                3.0
+            } else {
+                2.0 * alpha.floor().max(2.0)
+            };
+        }
+        self.step_point(x, best.0, trial);
+        *accepted = Some(best.0);
+    }
+
+    /// `trial = x + α p`, `p` = `self.full_step`.
+    fn step_point(&self, x: &[f64], alpha: f64, trial: &mut [f64]) {
+        for ((t, &xi), &p) in trial.iter_mut().zip(x.iter()).zip(self.full_step.iter()) {
+            *t = xi + alpha * p;
+        }
     }
 
     /// Equilibrium with the state's components along the orthonormal free-DOF directions

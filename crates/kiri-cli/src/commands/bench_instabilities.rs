@@ -1,0 +1,102 @@
+//! `bench --set instabilities`: the forward solves that cross a loss of symmetry (kirigami
+//! discs at edge 1 mm with neo-Hookean layers, and the buckled uniform disc at 0.62 mm), each
+//! from flat on one thread, then a warm start at a 1% larger load. Reports Newton
+//! iterations over every solve (rejected ones included), steps, the final state, and the
+//! warm start's iterations and verdict.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use kiri_mesh::write_atomic;
+use kiri_shell::design::Design;
+use kiri_shell::forward::simulate;
+use kiri_shell::warm_start::{resolve_from, WarmStartSettings};
+
+/// The set: a label and the design file under `targets/designs/instabilities/`.
+const DESIGNS: &[(&str, &str)] = &[
+    (
+        "paper disc 10, 0.1, 0.4, λ 1.2",
+        include_str!("../../../../targets/designs/instabilities/paper-10-0.1-0.4-1.2.json"),
+    ),
+    (
+        "20, 0.113, 0.3, λ 1.14",
+        include_str!("../../../../targets/designs/instabilities/kirigami-20-0.113-0.3-1.14.json"),
+    ),
+    (
+        "20, 0.113, 0.3, λ 1.18",
+        include_str!("../../../../targets/designs/instabilities/kirigami-20-0.113-0.3-1.18.json"),
+    ),
+    (
+        "16, 0.14, 0.3, λ 1.12",
+        include_str!("../../../../targets/designs/instabilities/kirigami-16-0.14-0.3-1.12.json"),
+    ),
+    (
+        "30, 0.075, 0.25, λ 1.14",
+        include_str!("../../../../targets/designs/instabilities/kirigami-30-0.075-0.25-1.14.json"),
+    ),
+    (
+        "uniform disc κ0R = 1.5",
+        include_str!("../../../../targets/designs/instabilities/uniform-buckled-k1.5.json"),
+    ),
+];
+
+/// Runs the set and writes the Markdown report to `out`; `command` is the line that
+/// regenerates it.
+pub fn run(out: &Path, command: &str) -> Result<()> {
+    let mut md = String::new();
+    writeln!(md, "# Continuation through instabilities\n")?;
+    writeln!(
+        md,
+        "Regenerate: `{command}` (one thread; designs in `targets/designs/instabilities/`: \
+         kirigami discs at edge 1 mm with neo-Hookean layers, the uniform disc at 0.62 mm). \
+         Newton iterations count every solve, rejected ones included; the uniform disc's \
+         fine-mesh iterations come after its coarse level's. Wall times depend on the \
+         machine's load; iterations do not.\n"
+    )?;
+    writeln!(
+        md,
+        "| design (n_c, dθ, r̄, λ) | faces | Newton it. | coarse it. | steps | rejected | snap-throughs | wall s | energy kPa·mm³ | stable | k | H mm | warm start +1%: it. | outcome | wall s |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    for (name, json) in DESIGNS {
+        eprintln!("{name} ...");
+        let d: Design = serde_json::from_str(json).context("built-in design")?;
+        let t0 = Instant::now();
+        let sim = pool.install(|| simulate(&d, &mut |_| {}))?;
+        let wall = t0.elapsed().as_secs_f64();
+        let s = sim.summary();
+        let p_new = d.param_rest() + 1.01 * (d.param() - d.param_rest());
+        let t1 = Instant::now();
+        let warm =
+            pool.install(|| resolve_from(&sim.scene, p_new, &sim, &WarmStartSettings::default()))?;
+        let warm_wall = t1.elapsed().as_secs_f64();
+        writeln!(
+            md,
+            "| {name} | {} | {} | {} | {} | {} | {} | {wall:.2} | {:.9e} | {} | {} | {:.4} | {} | {:?} | {warm_wall:.2} |",
+            s.faces,
+            s.newton_iterations,
+            s.sequencing.as_ref().map_or(0, |q| q.coarse_newton_iterations),
+            s.continuation_steps,
+            s.rejected_steps,
+            s.snap_throughs,
+            s.energy,
+            s.stable,
+            s.mode_k.unwrap_or(0),
+            s.height_mm.unwrap_or(f64::NAN),
+            warm.warm_iterations,
+            warm.outcome,
+        )?;
+    }
+    writeln!(
+        md,
+        "\nWarm start: `kiri_shell::warm_start::resolve_from` from the equilibrium at the \
+         design's load to 1 + 1.01·(λ − 1) (1.01·κ0 for the uniform disc); \"it.\" are its \
+         Newton iterations, \"outcome\" whether it stayed on the branch (same inertia, rim mode \
+         and continuous energy) or fell back to continuation from flat."
+    )?;
+    write_atomic(out, md.as_bytes()).with_context(|| format!("writing {}", out.display()))?;
+    super::output::print_stdout(&md)
+}
