@@ -82,6 +82,47 @@ pub fn measure_references(
         .collect()
 }
 
+/// The content of `design.json`: with a winner (`block`), the winner's design at the
+/// verification edge (a design file `simulate` accepts) with `result` = `block`; without
+/// one, only `result: {reached: false, counts}`.
+pub fn design_file(
+    req: &Request,
+    outcome: &Outcome,
+    block: Option<&ResultBlock>,
+) -> Result<serde_json::Value, ArtifactError> {
+    let (Some(b), Some(best)) = (block, outcome.best) else {
+        return Ok(
+            serde_json::json!({ "result": { "reached": false, "counts": count_rows(outcome) } }),
+        );
+    };
+    let design = winner_design(req, outcome, best)?;
+    let mut value = serde_json::to_value(&design)
+        .map_err(|e| ArtifactError::InvalidData(format!("design: {e}")))?;
+    value["result"] = serde_json::to_value(b)
+        .map_err(|e| ArtifactError::InvalidData(format!("result block: {e}")))?;
+    Ok(value)
+}
+
+/// The design of the cut count `best` (an index into `outcome.counts`) at the verification
+/// edge.
+fn winner_design(req: &Request, outcome: &Outcome, best: usize) -> Result<Design, ArtifactError> {
+    let best = &outcome.counts[best];
+    let (space, _) = req
+        .space(best.n_c, &outcome.shape)
+        .map_err(ArtifactError::InvalidData)?;
+    let state = best
+        .state()
+        .ok_or_else(|| ArtifactError::InvalidData("the winner has no state".into()))?;
+    Ok(space.design(&state.p, req.verify_edge_mm))
+}
+
+/// The fine equilibrium of a verification placed onto its target (mm): what `shape.obj`
+/// holds.
+pub fn placed_shape(v: &crate::search::Verification) -> Vec<[f64; 3]> {
+    let sim = &v.simulation;
+    v.alignment.apply(&sim.x, sim.scene.mesh.vertices.len())
+}
+
 /// Writes a search's files into `out` (which must exist): `history.csv` always; with a
 /// winner (`block`), `cuts.svg`, `cuts.dxf`, `design.json` (the winner at the verification edge, with
 /// `result` = `block`), `shape.obj`/`shape.vtk` when the fine verification ran, and
@@ -96,32 +137,17 @@ pub fn write_design_outputs(
 ) -> Result<(), ArtifactError> {
     let history = crate::summary::history_rows(outcome);
     crate::artifacts::write_history_csv(&out.join(HISTORY_CSV), &history)?;
-    let (Some(b), Some(best)) = (block, outcome.best) else {
-        return write_json(
-            &out.join(DESIGN_JSON),
-            &serde_json::json!({ "result": { "reached": false, "counts": count_rows(outcome) } }),
-        );
+    let value = design_file(req, outcome, block)?;
+    let (Some(b), Some(_)) = (block, outcome.best) else {
+        return write_json(&out.join(DESIGN_JSON), &value);
     };
-    let best = &outcome.counts[best];
-    let (space, _) = req
-        .space(best.n_c, &outcome.shape)
-        .map_err(ArtifactError::InvalidData)?;
-    let state = best
-        .state()
-        .ok_or_else(|| ArtifactError::InvalidData("the winner has no state".into()))?;
-    let design = space.design(&state.p, req.verify_edge_mm);
     let pattern = crate::summary::cut_pattern(b, &req.layers);
     crate::artifacts::write_cuts_svg(&out.join(CUTS_SVG), &pattern)?;
     crate::artifacts::write_cuts_dxf(&out.join(CUTS_DXF), &pattern)?;
-    let mut value = serde_json::to_value(&design)
-        .map_err(|e| ArtifactError::InvalidData(format!("design: {e}")))?;
-    value["result"] = serde_json::to_value(b)
-        .map_err(|e| ArtifactError::InvalidData(format!("result block: {e}")))?;
     write_json(&out.join(DESIGN_JSON), &value)?;
     if let Some(Ok(v)) = &outcome.verified {
         let sim = &v.simulation;
-        let nv = sim.scene.mesh.vertices.len();
-        let placed = v.alignment.apply(&sim.x, nv);
+        let placed = placed_shape(v);
         let faces = &sim.scene.mesh.faces;
         let obj = out.join(SHAPE_OBJ);
         kiri_mesh::write_obj(&obj, &placed, faces).map_err(|e| ArtifactError::io(obj, e))?;

@@ -22,6 +22,7 @@ pub mod pipeline_summary;
 pub mod qp;
 pub mod schedule;
 pub mod search;
+pub mod simulation;
 pub mod space;
 pub mod sqp;
 pub mod start;

@@ -8,7 +8,7 @@ use clap::Args;
 use kiri_shell::design::Design;
 use kiri_shell::stability::branches::{trace_branches, BranchSettings};
 
-use super::input::{bad, check_loads};
+use super::input::bad;
 use super::output::{prepare_out_dir, write_json};
 use super::plot::branch_diagram;
 use super::progress::spinner;
@@ -69,25 +69,8 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     }
     design.validate().map_err(bad)?;
     let size = check_size(&design, a.allow_large_mesh)?;
-    for v in [a.from, a.to].iter().chain(&a.at) {
-        if !v.is_finite() {
-            return Err(bad("parameter values must be finite"));
-        }
-    }
-    check_loads(&design, "--from", &[a.from])?;
-    check_loads(&design, "--to", &[a.to])?;
-    check_loads(&design, "--at", &a.at)?;
-    let settings = BranchSettings {
-        from: a.from,
-        to: a.to,
-        intervals: a.intervals,
-        starts_at: a.at.clone(),
-        modes: a.modes.clone(),
-        ..Default::default()
-    };
-    settings
-        .validate(design.param_rest())
-        .map_err(|e| bad(format!("invalid --from/--to/--intervals/--at/--modes: {e}")))?;
+    let settings = BranchSettings::for_design(&design, a.from, a.to, a.intervals, &a.at, &a.modes)
+        .map_err(bad)?;
     prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
     let bar = spinner(false, format!("tracing branches on ~{} faces", size.faces));
     let report = trace_branches(&design, &settings);

@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 use kiri_shell::design::Design;
 use kiri_shell::stability::critical::{find_critical, CriticalSettings};
 
-use super::input::{bad, check_loads};
+use super::input::bad;
 use super::progress::spinner;
 use super::size_check::check_size;
 
@@ -64,29 +64,7 @@ pub fn run(a: CriticalArgs) -> Result<()> {
     }
     design.validate().map_err(bad)?;
     let size = check_size(&design, a.allow_large_mesh)?;
-    if let Some(s) = a.step {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(bad(format!("--step must be > 0 (got {s})")));
-        }
-    }
-    if let Some(m) = a.max {
-        let rest = design.param_rest();
-        if !(m.is_finite() && m > rest) {
-            return Err(bad(format!(
-                "--max must be finite and above the stress-free {} = {rest} (got {m})",
-                design.param_name()
-            )));
-        }
-        check_loads(&design, "--max", &[m])?;
-    }
-    let settings = CriticalSettings {
-        step: a.step,
-        max_param: a.max.unwrap_or(match design {
-            Design::Bilayer(_) => kiri_shell::design::LAMBDA_LIMIT,
-            Design::Uniform(_) => f64::INFINITY,
-        }),
-        ..Default::default()
-    };
+    let settings = CriticalSettings::for_design(&design, a.step, a.max).map_err(bad)?;
     let bar = spinner(
         false,
         format!("searching for the critical load on ~{} faces", size.faces),

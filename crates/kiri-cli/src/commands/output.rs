@@ -3,35 +3,18 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use kiri_mesh::{write_atomic, write_obj, write_vtk};
+use kiri_mesh::write_atomic;
 use kiri_shell::forward::Simulation;
 
-/// Writes `shape.obj` and `shape.vtk` of `sim` (in the canonical frame, with the
-/// rigid-motion-free displacement; docs/formats.md) and `summary` as `summary.json` into
-/// `dir` (created if needed).
+/// Writes `shape.obj`, `shape.vtk` and `summary.json` of `sim` into `dir`
+/// ([`kiri_optimize::simulation::write_simulation`]).
 pub fn write_simulation<T: serde::Serialize>(
     dir: &Path,
     sim: &Simulation,
     summary: &T,
 ) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("creating output directory {}", dir.display()))?;
-    let shape = sim
-        .canonical_shape()
-        .context("placing the shape in the canonical frame")?;
-    let (pos, disp) = (&shape.positions, &shape.displacements);
-    let faces = &sim.scene.mesh.faces;
-    write_obj(&dir.join("shape.obj"), pos, faces).context("writing shape.obj")?;
-    write_vtk(
-        &dir.join("shape.vtk"),
-        "kiri-design equilibrium shape (mm)",
-        pos,
-        faces,
-        &[("top_layer_coverage", &sim.scene.coverage)],
-        &[("displacement_mm", disp)],
-    )
-    .context("writing shape.vtk")?;
-    write_json(&dir.join("summary.json"), summary)
+    kiri_optimize::simulation::write_simulation(dir, sim, summary)?;
+    Ok(())
 }
 
 /// Creates `dir` if needed and checks that a file can be written in it: run before any
@@ -46,17 +29,10 @@ pub fn prepare_out_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Removes the shape files a previous run left in `dir`, so that a failed run's
-/// `summary.json` never sits beside another run's shapes.
+/// Removes the shape files a previous run left in `dir`
+/// ([`kiri_optimize::simulation::remove_stale_shapes`]).
 pub fn remove_stale_shapes(dir: &Path) -> Result<()> {
-    for name in ["shape.obj", "shape.vtk"] {
-        let path = dir.join(name);
-        match std::fs::remove_file(&path) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(e).with_context(|| format!("removing stale {}", path.display())),
-        }
-    }
+    kiri_optimize::simulation::remove_stale_shapes(dir)?;
     Ok(())
 }
 

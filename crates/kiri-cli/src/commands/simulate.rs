@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use kiri_shell::design::Design;
+use kiri_optimize::simulation::{failure_json, summary_json, Target};
+use kiri_shell::design::{Design, Overrides};
 use kiri_shell::forward::simulate;
 
 use super::input::bad;
@@ -108,44 +109,17 @@ const PROGRESS_FACES: usize = 20_000;
 /// Runs the command.
 pub fn run(a: SimulateArgs) -> Result<()> {
     let mut design = Design::load(&a.design).map_err(bad)?;
-    if let Some(l) = a.lambda {
-        if !matches!(design, Design::Bilayer(_)) {
-            return Err(bad(
-                "--lambda applies to bilayer designs; this design is a uniform layer (use --kappa0)",
-            ));
-        }
-        design.set_param(l);
+    Overrides {
+        lambda: a.lambda,
+        kappa0: a.kappa0,
+        edge_mm: a.edge_mm,
+        material_law: a.material_law.clone(),
+        tol: a.tol,
+        contact: a.contact,
+        no_contact: a.no_contact,
     }
-    if let Some(k) = a.kappa0 {
-        if !matches!(design, Design::Uniform(_)) {
-            return Err(bad(
-                "--kappa0 applies to uniform designs; this design is a bilayer (use --lambda)",
-            ));
-        }
-        design.set_param(k);
-    }
-    if let Some(h) = a.edge_mm {
-        design.mesh_mut().edge_mm = h;
-    }
-    if let Some(law) = &a.material_law {
-        design.set_material_law(
-            serde_json::from_value(serde_json::Value::String(law.clone())).map_err(bad)?,
-        );
-    }
-    if let Some(t) = a.tol {
-        if !(t.is_finite() && t > 0.0 && t < 1.0) {
-            return Err(bad(format!("--tol must lie in (0, 1) (got {t})")));
-        }
-        design.solver_mut().newton.rel_tol = t;
-    }
-    if a.contact {
-        design.solver_mut().contact.enabled = true;
-    }
-    if a.no_contact {
-        let c = &mut design.solver_mut().contact;
-        c.enabled = false;
-        c.auto = false;
-    }
+    .apply(&mut design)
+    .map_err(bad)?;
     design.validate().map_err(bad)?;
     let size = check_size(&design, a.allow_large_mesh)?;
     let target = match &a.target {
@@ -193,23 +167,16 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     match result {
         Ok(sim) => {
             let s = sim.summary();
-            let mut summary = serde_json::to_value(&s)?;
-            if let Some(j) = target {
-                let al = j.align(&sim.x, &sim.scene.mesh.faces, sim.scene.mesh.vertices.len());
-                summary["target_distance"] = serde_json::json!({
-                    "target": a.target.as_ref().map(|p| p.display().to_string()),
-                    "rms_mm": al.rms_mm,
-                    "max_mm": al.max_mm,
-                    "objective": al.value,
-                    "icp_iterations": al.iterations,
-                    "icp_converged": al.converged,
-                });
-                if !quiet {
-                    eprintln!(
-                        "target distance: RMS {:.4} mm, max {:.4} mm",
-                        al.rms_mm, al.max_mm
-                    );
-                }
+            let target = target.as_ref().map(|distance| Target {
+                distance,
+                label: a.target.as_ref().map(|p| p.display().to_string()),
+            });
+            let (summary, alignment) = summary_json(&sim, target.as_ref())?;
+            if let (Some(al), false) = (alignment, quiet) {
+                eprintln!(
+                    "target distance: RMS {:.4} mm, max {:.4} mm",
+                    al.rms_mm, al.max_mm
+                );
             }
             write_simulation(&a.out, &sim, &summary)?;
             let law = sim.scene.design.material_law();
@@ -256,12 +223,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         }
         Err(e) => {
             remove_stale_shapes(&a.out)?;
-            let failure = serde_json::json!({
-                "converged": false,
-                "error": e.to_string(),
-                "param_name": design.param_name(),
-                "param": design.param(),
-            });
+            let failure = failure_json(&design, &e.to_string());
             write_json(&a.out.join("summary.json"), &failure)?;
             let hint = if matches!(design, Design::Bilayer(_))
                 && design.material_law() == kiri_shell::design::MaterialLaw::Stvk

@@ -6,9 +6,10 @@ use std::sync::Mutex;
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
+use kiri_optimize::study::request::input_error;
 use kiri_optimize::study::{
-    merge, parse_values, run_alpha_lambda, AlphaLambdaStudy, Event, InvalidStudy, PointRecord,
-    Shard, StudyError, DEFAULT_LAMBDA_MAX, DEFAULT_STOP_FRACTION,
+    merge, run_alpha_lambda, Event, PointRecord, Shard, StudyError, StudyRequest,
+    DEFAULT_LAMBDA_MAX, DEFAULT_STOP_FRACTION,
 };
 use kiri_shell::design::Design;
 
@@ -117,47 +118,10 @@ pub fn run(a: StudyArgs) -> Result<()> {
     }
 }
 
-/// The command-line option behind a study setting.
-fn option_of(field: &str) -> &'static str {
-    match field {
-        "n_c" => "--n-c",
-        "rbar" => "--rbar",
-        "alpha" => "--alpha",
-        "edge_mm" => "--edge-mm",
-        "lambda_max" => "--lambda-max",
-        "stop_fraction" => "--stop-fraction",
-        _ => "--design",
-    }
-}
-
-fn invalid(e: InvalidStudy) -> anyhow::Error {
-    bad(format!("{}: {}", option_of(e.field), e.message))
-}
-
 fn study_error(e: StudyError) -> anyhow::Error {
-    match e {
-        StudyError::Invalid(e) => invalid(e),
-        StudyError::Mismatch(m) => bad(m),
-        other => other.into(),
-    }
-}
-
-/// Gap counts: `10`, `8,10,12` or `8:12`.
-fn parse_counts(text: &str) -> Result<Vec<usize>, String> {
-    let whole = |s: &str| -> Result<usize, String> {
-        s.trim()
-            .parse()
-            .map_err(|_| format!("`{}` is not a whole number", s.trim()))
-    };
-    match text.split_once(':') {
-        Some((a, b)) => {
-            let (a, b) = (whole(a)?, whole(b)?);
-            if a > b {
-                return Err(format!("`{text}`: the range is empty ({a} > {b})"));
-            }
-            Ok((a..=b).collect())
-        }
-        None => text.split(',').map(whole).collect(),
+    match input_error(&e) {
+        Some(m) => bad(m),
+        None => e.into(),
     }
 }
 
@@ -178,9 +142,6 @@ fn point_line(done: usize, total: usize, r: &PointRecord, elapsed_s: f64) -> Str
 }
 
 fn run_alpha(a: AlphaLambdaArgs) -> Result<()> {
-    let n_c = parse_counts(&a.n_c).map_err(|e| bad(format!("--n-c: {e}")))?;
-    let rbar = parse_values(&a.rbar).map_err(|e| bad(format!("--rbar: {e}")))?;
-    let alpha = parse_values(&a.alpha).map_err(|e| bad(format!("--alpha: {e}")))?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s).map_err(|e| bad(format!("--shard: {e}")))?,
         None => Shard::ALL,
@@ -188,33 +149,21 @@ fn run_alpha(a: AlphaLambdaArgs) -> Result<()> {
     if a.threads == Some(0) {
         return Err(bad("--threads must be ≥ 1 (got 0)"));
     }
-    let (base, design_edge) = match &a.design {
-        Some(path) => match Design::load(path).map_err(bad)? {
-            Design::Bilayer(b) => {
-                let e = b.mesh.edge_mm;
-                (b, Some(e))
-            }
-            Design::Uniform(_) => {
-                return Err(bad("--design: a study of α needs a bilayer design"));
-            }
-        },
-        None => match serde_json::from_str::<Design>(
-            r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.0}"#,
-        )? {
-            Design::Bilayer(b) => (b, None),
-            Design::Uniform(_) => unreachable!("the built-in disc is a bilayer"),
-        },
+    let design = match &a.design {
+        Some(path) => Some(Design::load(path).map_err(bad)?),
+        None => None,
     };
-    let study = AlphaLambdaStudy {
-        base,
-        n_c,
-        rbar,
-        alpha,
-        edge_mm: a.edge_mm.or(design_edge).unwrap_or(1.5),
+    let study = StudyRequest {
+        n_c: a.n_c.clone(),
+        rbar: a.rbar.clone(),
+        alpha: a.alpha.clone(),
+        design,
+        edge_mm: a.edge_mm,
         lambda_max: a.lambda_max,
         stop_fraction: a.stop_fraction,
-    };
-    study.validate().map_err(invalid)?;
+    }
+    .study()
+    .map_err(bad)?;
     // The finest mesh of the study bounds its memory.
     let points = study.points();
     if let Some(finest) = points
@@ -312,19 +261,4 @@ fn run_merge(a: MergeArgs) -> Result<()> {
         a.out.display()
     );
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn counts_parse() {
-        assert_eq!(parse_counts("10").unwrap(), vec![10]);
-        assert_eq!(parse_counts("8,10").unwrap(), vec![8, 10]);
-        assert_eq!(parse_counts("8:10").unwrap(), vec![8, 9, 10]);
-        assert!(parse_counts("10:8").is_err());
-        assert!(parse_counts("x").is_err());
-        assert!(parse_counts("-2").is_err());
-    }
 }

@@ -12,6 +12,7 @@
 //! (the `wall_s` column aside). `--shard i/N` runs the points whose index in that order is i
 //! mod N; [`merge`] joins shard directories.
 
+pub mod request;
 pub mod store;
 
 use std::path::{Path, PathBuf};
@@ -22,6 +23,7 @@ use kiri_shell::stability::critical::{find_critical, CriticalSettings};
 use serde::Serialize;
 
 use crate::artifacts::ArtifactError;
+pub use request::{parse_counts, StudyRequest};
 pub use store::{load_points, LoadedPoints, PointRecord, PointWriter, POINTS_FILE};
 
 /// File name of the study's settings in its directory.

@@ -9,6 +9,7 @@
 pub const LAMBDA_LIMIT: f64 = 3.0;
 
 pub mod material;
+pub mod overrides;
 pub mod pattern;
 
 use std::path::Path;
@@ -16,6 +17,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use material::{paper_vhb, LayerSpec};
+pub use overrides::Overrides;
 pub use pattern::Pattern;
 
 pub use crate::energy::face_law::MaterialLaw;
@@ -540,6 +542,20 @@ impl Design {
             Design::Bilayer(_) => 1.0,
             Design::Uniform(_) => 0.0,
         }
+    }
+
+    /// Checks that the design is valid at every load value in `values` (λ in [1, 3] for a
+    /// bilayer, any finite κ0 for a uniform layer: the rule [`Design::validate`] applies to
+    /// the design's own load); the message names `option` (a command-line option such as
+    /// `--to`) and the value.
+    pub fn validate_loads(&self, option: &str, values: &[f64]) -> Result<(), String> {
+        for &v in values {
+            let mut d = self.clone();
+            d.set_param(v);
+            d.validate()
+                .map_err(|e| format!("{option} {} = {v}: {e}", self.param_name()))?;
+        }
+        Ok(())
     }
 }
 

@@ -267,6 +267,40 @@ fn perturb(scene: &Scene, x: &[f64], k: usize, amplitude: f64) -> Vec<f64> {
 pub const MAX_MODE: usize = 8;
 
 impl BranchSettings {
+    /// The settings of a study of `design` from `from` to `to` as `kiri-design branches`
+    /// takes them (the perturbation amplitude at its default), checked: every value finite,
+    /// valid loads for the design ([`Design::validate_loads`]) and a consistent grid
+    /// ([`BranchSettings::validate`]). Errors name the options.
+    pub fn for_design(
+        design: &Design,
+        from: f64,
+        to: f64,
+        intervals: usize,
+        starts_at: &[f64],
+        modes: &[usize],
+    ) -> Result<BranchSettings, String> {
+        for v in [from, to].iter().chain(starts_at) {
+            if !v.is_finite() {
+                return Err("parameter values must be finite".into());
+            }
+        }
+        design.validate_loads("--from", &[from])?;
+        design.validate_loads("--to", &[to])?;
+        design.validate_loads("--at", starts_at)?;
+        let settings = BranchSettings {
+            from,
+            to,
+            intervals,
+            starts_at: starts_at.to_vec(),
+            modes: modes.to_vec(),
+            ..Default::default()
+        };
+        settings
+            .validate(design.param_rest())
+            .map_err(|e| format!("invalid --from/--to/--intervals/--at/--modes: {e}"))?;
+        Ok(settings)
+    }
+
     /// The load grid: `intervals + 1` equally spaced values from `from` to `to`.
     pub fn grid(&self) -> Vec<f64> {
         let n = self.intervals;

@@ -48,6 +48,43 @@ impl Default for CriticalSettings {
     }
 }
 
+impl CriticalSettings {
+    /// The settings of a search on `design` with an optional first step and upper bound, as
+    /// `kiri-design critical --step --max` takes them: the step must be > 0, the bound finite,
+    /// above the stress-free load and valid for the design ([`Design::validate_loads`]); the
+    /// bound defaults to the model's λ limit for a bilayer and to none for a uniform layer.
+    /// Errors name the option.
+    pub fn for_design(
+        design: &Design,
+        step: Option<f64>,
+        max: Option<f64>,
+    ) -> Result<CriticalSettings, String> {
+        if let Some(s) = step {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(format!("--step must be > 0 (got {s})"));
+            }
+        }
+        if let Some(m) = max {
+            let rest = design.param_rest();
+            if !(m.is_finite() && m > rest) {
+                return Err(format!(
+                    "--max must be finite and above the stress-free {} = {rest} (got {m})",
+                    design.param_name()
+                ));
+            }
+            design.validate_loads("--max", &[m])?;
+        }
+        Ok(CriticalSettings {
+            step,
+            max_param: max.unwrap_or(match design {
+                Design::Bilayer(_) => crate::design::LAMBDA_LIMIT,
+                Design::Uniform(_) => f64::INFINITY,
+            }),
+            ..Default::default()
+        })
+    }
+}
+
 /// One sample of the stable branch.
 #[derive(Clone, Debug, Serialize)]
 pub struct BranchSample {
