@@ -79,6 +79,34 @@ impl Default for Request {
     }
 }
 
+/// Cut counts from text, as `--n-c` takes them: `A:B` (inclusive) or one count `N`.
+pub fn parse_count_range(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--n-c '{s}' must be A:B (e.g. 4:24) or one count N");
+    match s.split_once(':') {
+        Some((a, b)) => Ok((
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        )),
+        None => {
+            let n = s.trim().parse().map_err(|_| bad())?;
+            Ok((n, n))
+        }
+    }
+}
+
+/// Layers from text, as `--layers` takes them: a preset name (`paper-vhb`), or a JSON file
+/// `{"bottom": {...}, "top": {...}}` when the text names an existing file or ends in
+/// `.json`.
+pub fn parse_layers(s: &str) -> Result<Layers, String> {
+    let path = std::path::Path::new(s);
+    if !path.exists() && !s.ends_with(".json") {
+        return Ok(Layers::Preset(s.to_string()));
+    }
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("--layers {s}: cannot read: {e}"))?;
+    serde_json::from_str(&text).map_err(|e| format!("--layers {s}: {e}"))
+}
+
 /// Why a request cannot be run.
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum RequestError {

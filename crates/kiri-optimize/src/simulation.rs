@@ -107,3 +107,17 @@ pub fn remove_stale_shapes(dir: &Path) -> Result<(), ArtifactError> {
     }
     Ok(())
 }
+
+/// A hint to add to the message of a failed solve of `design`: St Venant–Kirchhoff
+/// bilayers fail in strongly compressed regions, where neo-Hookean layers do not (empty for
+/// other designs).
+pub fn failure_hint(design: &Design) -> &'static str {
+    if matches!(design, Design::Bilayer(_))
+        && design.material_law() == kiri_shell::design::MaterialLaw::Stvk
+    {
+        "\nhint: strongly compressed regions (e.g. bare gap strips at large λ on fine \
+         meshes) defeat St Venant–Kirchhoff layers; try --material-law neo_hookean"
+    } else {
+        ""
+    }
+}

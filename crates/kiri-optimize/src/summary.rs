@@ -709,3 +709,39 @@ pub fn report_data(
         )),
     })
 }
+
+/// What a search without a feasible state says: no cut count of the request's range gave a
+/// stable, intersection-free state.
+pub fn no_state_message(request: &Request) -> String {
+    format!(
+        "no cut count in {}:{} gave a stable, intersection-free state",
+        request.n_c.0, request.n_c.1
+    )
+}
+
+/// What a search whose best design is farther from the target than the tolerance says:
+/// its distance, the tolerance, what binds, why its SQP stopped and the physics around it.
+pub fn not_reached_message(b: &ResultBlock) -> String {
+    format!(
+        "the best design (n_c = {}) is {} from the target, above the {}% tolerance; binding: {} (SQP: {}){}",
+        b.n_c,
+        b.verified.as_ref().map_or("unverified".to_string(), |v| format!(
+            "{:.3} mm RMS ({:.1}%)",
+            v.distances.rms_mm, v.distances.rms_pct
+        )),
+        b.tolerance_pct,
+        if b.binding.is_empty() {
+            "no constraint or bound".to_string()
+        } else {
+            b.binding.join("; ")
+        },
+        b.counts
+            .iter()
+            .find(|c| c.n_c == b.n_c)
+            .and_then(|c| c.stop.clone())
+            .unwrap_or_default(),
+        b.physics_note
+            .as_ref()
+            .map_or(String::new(), |n| format!("; physics: {n}"))
+    )
+}

@@ -1,7 +1,7 @@
 //! `kiri-design --target X.obj` (also `kiri-design design --target X.obj`): the cut pattern,
 //! prestretch and radius whose released disc takes the target's shape.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -11,8 +11,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use kiri_adjoint::target_distance::TargetDistance;
 use kiri_mesh::TargetSurface;
 use kiri_optimize::design_outputs::{measure_references, remove_stale, write_design_outputs};
-use kiri_optimize::search::{run, Event, Outcome, Request};
-use kiri_optimize::summary::{count_rows, result_block};
+use kiri_optimize::search::{parse_count_range, parse_layers, run, Event, Outcome, Request};
+use kiri_optimize::summary::{count_rows, no_state_message, not_reached_message, result_block};
 use kiri_shell::design::{Design, Layers};
 
 use super::output::print_stdout;
@@ -153,41 +153,13 @@ impl std::fmt::Display for NotReached {
 
 impl std::error::Error for NotReached {}
 
-fn parse_range(s: &str) -> Result<(usize, usize), BadInput> {
-    let bad = || {
-        BadInput(format!(
-            "--n-c '{s}' must be A:B (e.g. 4:24) or one count N"
-        ))
-    };
-    match s.split_once(':') {
-        Some((a, b)) => Ok((
-            a.trim().parse().map_err(|_| bad())?,
-            b.trim().parse().map_err(|_| bad())?,
-        )),
-        None => {
-            let n = s.trim().parse().map_err(|_| bad())?;
-            Ok((n, n))
-        }
-    }
-}
-
-fn parse_layers(s: &str) -> Result<Layers, BadInput> {
-    let path = Path::new(s);
-    if !path.exists() && !s.ends_with(".json") {
-        return Ok(Layers::Preset(s.to_string()));
-    }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| BadInput(format!("--layers {s}: cannot read: {e}")))?;
-    serde_json::from_str(&text).map_err(|e| BadInput(format!("--layers {s}: {e}")))
-}
-
 /// Builds the request from the arguments (bad values → [`BadInput`]).
 pub fn request(a: &DesignArgs) -> Result<Request, BadInput> {
     let mut r = Request {
-        n_c: parse_range(&a.n_c)?,
+        n_c: parse_count_range(&a.n_c).map_err(BadInput)?,
         lambda_max: a.lambda_max,
         radius_mm: a.radius_mm,
-        layers: parse_layers(&a.layers)?,
+        layers: parse_layers(&a.layers).map_err(BadInput)?,
         min_gap_mm: a.min_gap_mm,
         min_petal_mm: a.min_petal_mm,
         edge_mm: a.edge_mm,
@@ -330,39 +302,13 @@ pub fn run_design(a: DesignArgs) -> Result<()> {
         None => Err(NotReached(
             1,
             format!(
-                "no cut count in {}:{} gave a stable, intersection-free state; see {}",
-                req.n_c.0,
-                req.n_c.1,
+                "{}; see {}",
+                no_state_message(&req),
                 out.join("design.json").display()
             ),
         )
         .into()),
-        Some(b) if !b.reached => Err(NotReached(
-            3,
-            format!(
-                "the best design (n_c = {}) is {} from the target, above the {}% tolerance; binding: {} (SQP: {}){}",
-                b.n_c,
-                b.verified.as_ref().map_or("unverified".to_string(), |v| format!(
-                    "{:.3} mm RMS ({:.1}%)",
-                    v.distances.rms_mm, v.distances.rms_pct
-                )),
-                b.tolerance_pct,
-                if b.binding.is_empty() {
-                    "no constraint or bound".to_string()
-                } else {
-                    b.binding.join("; ")
-                },
-                b.counts
-                    .iter()
-                    .find(|c| c.n_c == b.n_c)
-                    .and_then(|c| c.stop.clone())
-                    .unwrap_or_default(),
-                b.physics_note
-                    .as_ref()
-                    .map_or(String::new(), |n| format!("; physics: {n}"))
-            ),
-        )
-        .into()),
+        Some(b) if !b.reached => Err(NotReached(3, not_reached_message(&b)).into()),
         Some(_) => Ok(()),
     }
 }

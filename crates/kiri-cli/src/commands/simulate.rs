@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use kiri_optimize::simulation::{failure_json, summary_json, Target};
+use kiri_optimize::simulation::{failure_hint, failure_json, summary_json, Target};
 use kiri_shell::design::{Design, Overrides};
 use kiri_shell::forward::simulate;
 
@@ -225,14 +225,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             remove_stale_shapes(&a.out)?;
             let failure = failure_json(&design, &e.to_string());
             write_json(&a.out.join("summary.json"), &failure)?;
-            let hint = if matches!(design, Design::Bilayer(_))
-                && design.material_law() == kiri_shell::design::MaterialLaw::Stvk
-            {
-                "\nhint: strongly compressed regions (e.g. bare gap strips at large λ on fine \
-                 meshes) defeat St Venant–Kirchhoff layers; try --material-law neo_hookean"
-            } else {
-                ""
-            };
+            let hint = failure_hint(&design);
             bail!("simulation failed: {e}{hint}");
         }
     }
