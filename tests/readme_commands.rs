@@ -92,11 +92,13 @@ fn out_arg(args: &[String]) -> Option<&str> {
 fn readme_examples_run_and_match_their_quoted_output() {
     let readme = std::fs::read_to_string(root().join("README.md")).expect("README.md");
     assert!(
-        readme.contains("\n    cargo test --workspace --release\n"),
+        readme.contains("\n    scripts/test-all\n"),
         "README must give the CI test command verbatim"
     );
     let ci = std::fs::read_to_string(root().join(".ci/run")).expect(".ci/run");
-    assert!(ci.contains("\ncargo test --workspace --release\n"));
+    assert!(ci.contains("\nscripts/test-all\n"));
+    let all = std::fs::read_to_string(root().join("scripts/test-all")).expect("scripts/test-all");
+    assert!(all.contains("\ncargo test --workspace --release\n") && all.contains("pytest"));
 
     let (commands, quoted) = readme_examples(&readme);
     assert!(

@@ -1,0 +1,48 @@
+"""kiri.critical, kiri.branches and kiri.study against the CLI on coarse meshes."""
+
+import csv
+import json
+
+import pytest
+
+import kiri
+from conftest import PAPER, run_cli, without_times
+
+
+def test_critical_matches_the_cli_json(cli):
+    p = run_cli(cli, "critical", "--design", str(PAPER), "--param", "lambda", "--edge-mm", "3")
+    c = kiri.critical(PAPER, edge_mm=3.0)
+    assert without_times(c) == without_times(json.loads(p.stdout))
+    assert c["param"] == "lambda" and c["mode_k"] >= 2 and 1.0 < c["critical"] < 1.5
+
+
+def test_branches_report_matches_the_cli_files(cli, tmp_path):
+    args = ["--from", "1.0", "--to", "1.1", "--intervals", "2", "--modes", "2", "--edge-mm", "3"]
+    run_cli(cli, "branches", "--design", str(PAPER), *args, "--out", str(tmp_path))
+    b = kiri.branches(PAPER, 1.0, 1.1, intervals=2, modes=[2], edge_mm=3.0)
+    cli_critical = json.loads((tmp_path / "critical.json").read_text())
+    assert without_times({k: v for k, v in b.items() if k != "points"}) == without_times(cli_critical)
+    rows = list(csv.DictReader((tmp_path / "branches.csv").open()))
+    assert len(rows) == len(b["points"])
+    for row, p in zip(rows, b["points"]):
+        assert int(row["branch"]) == p["branch"] and int(row["mode_k"]) == p["mode_k"]
+        assert row["stable"] == str(p["stable"]).lower()
+        assert float(row["energy_kpa_mm3"]) == float(f"{p['energy']:.9e}")
+    assert {p["param"] for p in b["points"]} == {1.0, 1.05, 1.1}
+
+
+def test_study_matches_the_cli_map(cli, tmp_path):
+    args = ["--n-c", "10", "--rbar", "0.4", "--alpha", "0.1,0.2", "--edge-mm", "3"]
+    run_cli(cli, "study", "alpha-lambda", *args, "--out", str(tmp_path / "cli"))
+    s = kiri.study(tmp_path / "py", n_c=10, rbar=0.4, alpha=[0.1, 0.2], edge_mm=3.0)
+    assert s["solved"] == 2 and s["skipped"] == 0
+    cli_records = [json.loads(l) for l in (tmp_path / "cli" / "points.jsonl").read_text().splitlines()]
+    cli_records.sort(key=lambda r: r["alpha"])
+    assert without_times(s["records"]) == without_times(cli_records)
+    assert (tmp_path / "py" / "study.json").read_bytes() == (tmp_path / "cli" / "study.json").read_bytes()
+    # A rerun resumes: nothing is solved again.
+    again = kiri.study(tmp_path / "py", n_c=10, rbar=0.4, alpha=[0.1, 0.2], edge_mm=3.0)
+    assert again["solved"] == 0 and again["skipped"] == 2
+    with pytest.raises(ValueError) as e:
+        kiri.study(tmp_path / "py", alpha="zero")
+    assert str(e.value) == "--alpha: `zero` is not a number"
