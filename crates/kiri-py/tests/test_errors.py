@@ -1,6 +1,7 @@
 """Each kind of error: bad input → ValueError (or TypeError) with the CLI's message, a failed
 solve → SolveError with its diagnostics, Ctrl-C → KeyboardInterrupt mid-solve."""
 
+import json
 import os
 import signal
 import threading
@@ -63,10 +64,10 @@ def test_wrong_argument_types_are_type_errors():
 
 
 def test_failed_solve_is_a_solve_error_with_the_cli_diagnostics(cli, tmp_path):
-    design = dict(PAPER_DICT, solver={"newton": {"max_iterations": 1}})
+    # One Newton iteration per step and no step below 0.1: fails at once.
+    solver = {"newton": {"max_iterations": 1}, "continuation": {"max_step": 0.2, "min_step": 0.1}}
+    design = dict(PAPER_DICT, solver=solver)
     path = tmp_path / "one-iteration.json"
-    import json
-
     path.write_text(json.dumps(design))
     cli_msg = cli_error(cli, "simulate", "--design", str(path), "--out", str(tmp_path / "o"), expect=1)
     cli_summary = json.loads((tmp_path / "o" / "summary.json").read_text())
