@@ -13,7 +13,7 @@ use kiri_mesh::TargetSurface;
 use kiri_optimize::design_outputs::{measure_references, remove_stale, write_design_outputs};
 use kiri_optimize::search::{parse_count_range, parse_layers, run, Event, Outcome, Request};
 use kiri_optimize::summary::{count_rows, no_state_message, not_reached_message, result_block};
-use kiri_shell::design::{Design, Layers};
+use kiri_shell::design::Design;
 
 use super::output::print_stdout;
 
