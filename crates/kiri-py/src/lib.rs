@@ -29,6 +29,7 @@ use kiri_optimize::simulation::{
 use kiri_optimize::study::request::input_error;
 use kiri_optimize::study::{run_alpha_lambda, Shard, StudyRequest};
 use kiri_optimize::summary::{no_state_message, not_reached_message, result_block, ResultBlock};
+use kiri_shell::design::size::check_size;
 use kiri_shell::design::{Design, Layers, Overrides};
 use kiri_shell::forward::Simulation;
 use kiri_shell::stability::branches::{trace_branches, BranchSettings};
@@ -176,7 +177,7 @@ impl Simulated {
 /// `kiri-design simulate`: the equilibrium of a design (a file or JSON text) with the
 /// command's overrides; see `kiri.simulate`.
 #[pyfunction]
-#[pyo3(signature = (design, is_path, lambda_=None, kappa0=None, edge_mm=None, material_law=None, tol=None, contact=false, no_contact=false, target=None, threads=1))]
+#[pyo3(signature = (design, is_path, lambda_=None, kappa0=None, edge_mm=None, material_law=None, tol=None, contact=false, no_contact=false, target=None, threads=1, allow_large_mesh=false))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -191,6 +192,7 @@ fn simulate(
     no_contact: bool,
     target: Option<String>,
     threads: usize,
+    allow_large_mesh: bool,
 ) -> PyResult<Simulated> {
     let mut design = load_design(design, is_path)?;
     Overrides {
@@ -205,6 +207,7 @@ fn simulate(
     .apply(&mut design)
     .map_err(value_error)?;
     design.validate().map_err(value_error)?;
+    check_size(&design, allow_large_mesh).map_err(value_error)?;
     if threads == 0 {
         return Err(value_error("--threads must be ≥ 1 (got 0)"));
     }
@@ -485,7 +488,8 @@ fn design(
 /// `kiri-design critical`: where the symmetric branch first loses stability; the
 /// command's JSON as text. See `kiri.critical`.
 #[pyfunction]
-#[pyo3(signature = (design, is_path, param=None, edge_mm=None, step=None, max=None))]
+#[pyo3(signature = (design, is_path, param=None, edge_mm=None, step=None, max=None, allow_large_mesh=false))]
+#[allow(clippy::too_many_arguments)]
 fn critical(
     py: Python<'_>,
     design: &str,
@@ -494,6 +498,7 @@ fn critical(
     edge_mm: Option<f64>,
     step: Option<f64>,
     max: Option<f64>,
+    allow_large_mesh: bool,
 ) -> PyResult<String> {
     let mut design = load_design(design, is_path)?;
     match (param, &design) {
@@ -511,6 +516,7 @@ fn critical(
         design.mesh_mut().edge_mm = h;
     }
     design.validate().map_err(value_error)?;
+    check_size(&design, allow_large_mesh).map_err(value_error)?;
     let settings: CriticalSettings =
         CriticalSettings::for_design(&design, step, max).map_err(value_error)?;
     let found = run_interruptible(py, |_| find_critical(&design, &settings))?;
@@ -527,7 +533,7 @@ fn critical(
 /// `kiri-design branches`: every equilibrium branch between two loads; the report (points,
 /// bifurcations, energy crossings, branch origins) as JSON text. See `kiri.branches`.
 #[pyfunction]
-#[pyo3(signature = (design, is_path, from_, to, intervals=12, at=Vec::new(), modes=vec![2, 3, 4, 5], edge_mm=None))]
+#[pyo3(signature = (design, is_path, from_, to, intervals=12, at=Vec::new(), modes=vec![2, 3, 4, 5], edge_mm=None, allow_large_mesh=false))]
 #[allow(clippy::too_many_arguments)]
 fn branches(
     py: Python<'_>,
@@ -539,12 +545,14 @@ fn branches(
     at: Vec<f64>,
     modes: Vec<usize>,
     edge_mm: Option<f64>,
+    allow_large_mesh: bool,
 ) -> PyResult<String> {
     let mut design = load_design(design, is_path)?;
     if let Some(h) = edge_mm {
         design.mesh_mut().edge_mm = h;
     }
     design.validate().map_err(value_error)?;
+    check_size(&design, allow_large_mesh).map_err(value_error)?;
     let settings = BranchSettings::for_design(&design, from_, to, intervals, &at, &modes)
         .map_err(value_error)?;
     let report = run_interruptible(py, |_| trace_branches(&design, &settings))?;
@@ -570,7 +578,7 @@ fn branches(
 /// `kiri-design study alpha-lambda`: λ_bif over a grid of patterns, resumable in `out`; the
 /// records (map.csv's rows) and counts as JSON text. See `kiri.study`.
 #[pyfunction]
-#[pyo3(signature = (out, n_c, rbar, alpha, design=None, is_path=true, edge_mm=None, lambda_max=kiri_optimize::study::DEFAULT_LAMBDA_MAX, stop_fraction=kiri_optimize::study::DEFAULT_STOP_FRACTION, threads=None, shard=None))]
+#[pyo3(signature = (out, n_c, rbar, alpha, design=None, is_path=true, edge_mm=None, lambda_max=kiri_optimize::study::DEFAULT_LAMBDA_MAX, stop_fraction=kiri_optimize::study::DEFAULT_STOP_FRACTION, threads=None, shard=None, allow_large_mesh=false))]
 #[allow(clippy::too_many_arguments)]
 fn study(
     py: Python<'_>,
@@ -585,6 +593,7 @@ fn study(
     stop_fraction: f64,
     threads: Option<usize>,
     shard: Option<&str>,
+    allow_large_mesh: bool,
 ) -> PyResult<String> {
     let shard = match shard {
         Some(s) => Shard::parse(s).map_err(|e| value_error(format!("--shard: {e}")))?,
@@ -608,6 +617,15 @@ fn study(
     }
     .study()
     .map_err(value_error)?;
+    // The finest mesh of the study bounds its memory.
+    if let Some(finest) = study
+        .points()
+        .iter()
+        .filter_map(|p| study.point_design(p).ok())
+        .min_by(|x, y| x.mesh().edge_mm.total_cmp(&y.mesh().edge_mm))
+    {
+        check_size(&finest, allow_large_mesh).map_err(value_error)?;
+    }
     let dir = Path::new(out);
     let outcome = run_interruptible(py, |cancel| {
         let mut b = rayon::ThreadPoolBuilder::new();

@@ -105,3 +105,20 @@ def test_ctrl_c_interrupts_a_long_simulation():
     assert elapsed < 30.0, elapsed
     # The package still works after the interruption.
     assert kiri.simulate(PAPER, lambda_=1.05, edge_mm=3.0).summary["converged"] is True
+
+
+def test_a_mesh_too_large_for_the_machine_is_refused_with_the_cli_message(cli, tmp_path):
+    """0.01 mm edges on the 20 mm disc: about 3·10⁷ faces and 300 GB, refused before any
+    work (the machine has 24 GB)."""
+    cli_msg = cli_error(
+        cli, "simulate", "--design", str(PAPER), "--edge-mm", "0.01",
+        "--out", str(tmp_path), expect=2,
+    )  # fmt: skip
+    with pytest.raises(ValueError) as e:
+        kiri.simulate(PAPER, edge_mm=0.01)
+    assert str(e.value).startswith("mesh too large for this machine: edge 0.01 mm gives about")
+    # The same numbers but the available memory, which moves between the two runs.
+    same = lambda m: m.split(" GB of memory available")[0].rsplit(" ", 1)[0]
+    assert same(str(e.value)) == same(cli_msg)
+    with pytest.raises(ValueError, match="mesh too large"):
+        kiri.critical(PAPER, edge_mm=0.01)

@@ -139,6 +139,7 @@ def simulate(
     no_contact: bool = False,
     target: Optional[Union[str, "os.PathLike[str]"]] = None,
     threads: int = 1,
+    allow_large_mesh: bool = False,
 ) -> Result:
     """The equilibrium shape of a design, as ``kiri-design simulate`` computes it.
 
@@ -156,6 +157,8 @@ def simulate(
         no_contact: no self-contact, not even the automatic re-solve.
         target: a target surface (OBJ): adds ``summary["target_distance"]``.
         threads: assembly threads (results are identical for any count).
+        allow_large_mesh: run even when the mesh is estimated to need more than 80% of the
+            machine's available memory (refused with ValueError otherwise).
 
     Returns:
         A :class:`Result`.
@@ -180,6 +183,7 @@ def simulate(
         no_contact=no_contact,
         target=None if target is None else os.fspath(target),
         threads=threads,
+        allow_large_mesh=allow_large_mesh,
     )
     result = Result(native)
     why = native.invalid()
@@ -307,6 +311,7 @@ def critical(
     edge_mm: Optional[float] = None,
     step: Optional[float] = None,
     max: Optional[float] = None,
+    allow_large_mesh: bool = False,
 ) -> Dict[str, Any]:
     """Where the symmetric branch first loses stability, as ``kiri-design critical``.
 
@@ -319,6 +324,7 @@ def critical(
         edge_mm: mesh edge length override (mm).
         step: first march step (default 0.02 in λ, 0.4·h/R² in κ0).
         max: search no further than this load.
+        allow_large_mesh: run a mesh estimated to exceed 80% of the available memory.
 
     Returns:
         The command's JSON as a dict: ``param``, ``critical``, ``critical_dimensionless``
@@ -332,7 +338,15 @@ def critical(
     """
     text, is_path = _design_arg(design)
     return json.loads(
-        _native.critical(text, is_path, param=param, edge_mm=edge_mm, step=step, max=max)
+        _native.critical(
+            text,
+            is_path,
+            param=param,
+            edge_mm=edge_mm,
+            step=step,
+            max=max,
+            allow_large_mesh=allow_large_mesh,
+        )
     )
 
 
@@ -345,6 +359,7 @@ def branches(
     at: Sequence[float] = (),
     modes: Sequence[int] = (2, 3, 4, 5),
     edge_mm: Optional[float] = None,
+    allow_large_mesh: bool = False,
 ) -> Dict[str, Any]:
     """Every equilibrium branch between two loads, as ``kiri-design branches``.
 
@@ -356,6 +371,7 @@ def branches(
         at: grid values at which to multi-start (default: ``to``).
         modes: rim wavenumbers of the multi-start perturbations.
         edge_mm: mesh edge length override (mm).
+        allow_large_mesh: run a mesh estimated to exceed 80% of the available memory.
 
     Returns:
         A dict: ``points`` (one dict per equilibrium: branch, param, energy, height_mm,
@@ -379,6 +395,7 @@ def branches(
             at=[float(a) for a in at],
             modes=[int(m) for m in modes],
             edge_mm=edge_mm,
+            allow_large_mesh=allow_large_mesh,
         )
     )
 
@@ -405,6 +422,7 @@ def study(
     stop_fraction: float = 0.05,
     threads: Optional[int] = None,
     shard: Optional[str] = None,
+    allow_large_mesh: bool = False,
 ) -> Dict[str, Any]:
     """The α–λ map, as ``kiri-design study alpha-lambda``: for every n_c × r̄ × α, where the
     n_c-fold symmetric state first loses stability (λ_bif) and its mode k.
@@ -423,6 +441,8 @@ def study(
         stop_fraction: stop approaching λ_bif below this fraction of the first eigenvalue.
         threads: worker threads (default all cores).
         shard: ``"i/N"``: run every N-th point only.
+        allow_large_mesh: run even when the finest point's mesh is estimated to exceed 80%
+            of the available memory.
 
     Returns:
         ``{"records": [...], "solved": int, "skipped": int, "wall_s": float}``: the records
@@ -448,5 +468,6 @@ def study(
             stop_fraction=stop_fraction,
             threads=threads,
             shard=shard,
+            allow_large_mesh=allow_large_mesh,
         )
     )

@@ -60,6 +60,7 @@ def simulate(
     no_contact: bool = False,
     target: Optional[str] = None,
     threads: int = 1,
+    allow_large_mesh: bool = False,
 ) -> Simulated:
     """``kiri-design simulate`` (see ``kiri.simulate``)."""
 
@@ -78,6 +79,7 @@ def critical(
     edge_mm: Optional[float] = None,
     step: Optional[float] = None,
     max: Optional[float] = None,
+    allow_large_mesh: bool = False,
 ) -> str:
     """``kiri-design critical``: its JSON (see ``kiri.critical``)."""
 
@@ -90,6 +92,7 @@ def branches(
     at: List[float] = ...,
     modes: List[int] = ...,
     edge_mm: Optional[float] = None,
+    allow_large_mesh: bool = False,
 ) -> str:
     """``kiri-design branches``: the report as JSON (see ``kiri.branches``)."""
 
@@ -105,5 +108,6 @@ def study(
     stop_fraction: float = 0.05,
     threads: Optional[int] = None,
     shard: Optional[str] = None,
+    allow_large_mesh: bool = False,
 ) -> str:
     """``kiri-design study alpha-lambda``: records and counts as JSON (see ``kiri.study``)."""

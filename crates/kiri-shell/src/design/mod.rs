@@ -11,6 +11,7 @@ pub const LAMBDA_LIMIT: f64 = 3.0;
 pub mod material;
 pub mod overrides;
 pub mod pattern;
+pub mod size;
 
 use std::path::Path;
 
