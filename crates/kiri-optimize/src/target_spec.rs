@@ -143,6 +143,32 @@ impl ShapeSpec {
         }
     }
 
+    /// The first line of the OBJ file `make-target` writes: what the surface is and the
+    /// command that makes it (without `#`).
+    pub fn obj_header(&self) -> String {
+        let (r, n) = (self.radius_mm, self.rings);
+        match self.kind {
+            ShapeKind::Hemisphere => format!(
+                "hemisphere target, radius {r} mm, {n} rings; \
+                 kiri-design make-target --radius-mm {r} --rings {n}"
+            ),
+            ShapeKind::Cap => {
+                let deg = self.angle_deg.unwrap_or(f64::NAN);
+                format!(
+                    "spherical cap target, sphere radius {r} mm, half-angle {deg} deg, {n} rings; \
+                     kiri-design make-target --shape cap --radius-mm {r} --angle-deg {deg} --rings {n}"
+                )
+            }
+            ShapeKind::Paraboloid => {
+                let h = self.height_mm.unwrap_or(f64::NAN);
+                format!(
+                    "paraboloid target z = H(1 - r^2/R^2), R {r} mm, H {h} mm, {n} rings; \
+                     kiri-design make-target --shape paraboloid --radius-mm {r} --height-mm {h} --rings {n}"
+                )
+            }
+        }
+    }
+
     /// The default name of a target of this shape (`hemisphere`, `cap`, `paraboloid`).
     pub fn default_name(&self) -> &'static str {
         match self.kind {

@@ -1,14 +1,16 @@
 //! `kiri-design make-target`: write a target surface as OBJ (how `targets/` files are made).
+//! The shapes, their parameters and checks are kiri-optimize's [`ShapeSpec`], the same
+//! definition a pipeline file's generated targets use.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{bail, ensure, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use kiri_mesh::TargetSurface;
+use kiri_optimize::target_spec::{ShapeKind, ShapeSpec, DEFAULT_RADIUS_MM, DEFAULT_RINGS};
 
 /// The surfaces `make-target` can write (all surfaces of revolution about z, apex at +z,
-/// rim in z = 0).
+/// rim in z = 0): the command-line names of [`ShapeKind`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Shape {
     /// Hemisphere of radius `--radius-mm`.
@@ -17,6 +19,16 @@ pub enum Shape {
     Cap,
     /// Paraboloid z = H(1 − r²/R²): rim radius `--radius-mm` R, height `--height-mm` H.
     Paraboloid,
+}
+
+impl From<Shape> for ShapeKind {
+    fn from(s: Shape) -> ShapeKind {
+        match s {
+            Shape::Hemisphere => ShapeKind::Hemisphere,
+            Shape::Cap => ShapeKind::Cap,
+            Shape::Paraboloid => ShapeKind::Paraboloid,
+        }
+    }
 }
 
 /// Write a target surface (OBJ, mm): a hemisphere, a spherical cap or a paraboloid, apex at
@@ -30,7 +42,7 @@ pub struct MakeTargetArgs {
     #[arg(long, value_enum, default_value_t = Shape::Hemisphere)]
     pub shape: Shape,
     /// Radius (mm): the sphere's for `hemisphere` and `cap`, the rim's for `paraboloid`.
-    #[arg(long, default_value_t = 12.73)]
+    #[arg(long, default_value_t = DEFAULT_RADIUS_MM)]
     pub radius_mm: f64,
     /// Half-angle of a `cap` seen from the sphere's centre (degrees, 0 < θ < 180).
     #[arg(long)]
@@ -38,74 +50,41 @@ pub struct MakeTargetArgs {
     /// Apex height of a `paraboloid` above its rim (mm, > 0).
     #[arg(long)]
     pub height_mm: Option<f64>,
-    /// Rings along the meridian (resolution; the triangles' size is about the meridian
-    /// length divided by this).
-    #[arg(long, default_value_t = 24)]
+    /// Rings along the meridian, 2..=400 (resolution; the triangles' size is about the
+    /// meridian length divided by this).
+    #[arg(long, default_value_t = DEFAULT_RINGS)]
     pub rings: usize,
     /// Output OBJ file.
     #[arg(long)]
     pub out: PathBuf,
 }
 
-/// Builds the surface `a` asks for, with a one-line description and the command that makes it.
-fn surface(a: &MakeTargetArgs) -> Result<(TargetSurface, String)> {
-    ensure!(
-        a.radius_mm.is_finite() && a.radius_mm > 0.0,
-        "--radius-mm must be > 0"
-    );
-    ensure!((2..=400).contains(&a.rings), "--rings must lie in 2..=400");
-    if a.shape != Shape::Cap && a.angle_deg.is_some() {
-        bail!("--angle-deg applies to --shape cap only");
-    }
-    if a.shape != Shape::Paraboloid && a.height_mm.is_some() {
-        bail!("--height-mm applies to --shape paraboloid only");
-    }
-    let (r, n) = (a.radius_mm, a.rings);
-    Ok(match a.shape {
-        Shape::Hemisphere => (
-            TargetSurface::hemisphere(r, n),
-            format!(
-                "hemisphere target, radius {r} mm, {n} rings; \
-                 kiri-design make-target --radius-mm {r} --rings {n}"
-            ),
-        ),
-        Shape::Cap => {
-            let deg = a
-                .angle_deg
-                .context("--shape cap needs --angle-deg (half-angle, degrees)")?;
-            ensure!(
-                deg.is_finite() && deg > 0.0 && deg < 180.0,
-                "--angle-deg must lie strictly between 0 and 180"
-            );
-            (
-                TargetSurface::spherical_cap(r, deg.to_radians(), n)?,
-                format!(
-                    "spherical cap target, sphere radius {r} mm, half-angle {deg} deg, {n} rings; \
-                     kiri-design make-target --shape cap --radius-mm {r} --angle-deg {deg} --rings {n}"
-                ),
-            )
+impl MakeTargetArgs {
+    /// The shape the options describe.
+    fn spec(&self) -> ShapeSpec {
+        ShapeSpec {
+            kind: self.shape.into(),
+            radius_mm: self.radius_mm,
+            angle_deg: self.angle_deg,
+            height_mm: self.height_mm,
+            rings: self.rings,
         }
-        Shape::Paraboloid => {
-            let h = a
-                .height_mm
-                .context("--shape paraboloid needs --height-mm (apex height, mm)")?;
-            ensure!(h.is_finite() && h > 0.0, "--height-mm must be > 0");
-            (
-                TargetSurface::paraboloid(r, h, n)?,
-                format!(
-                    "paraboloid target z = H(1 - r^2/R^2), R {r} mm, H {h} mm, {n} rings; \
-                     kiri-design make-target --shape paraboloid --radius-mm {r} --height-mm {h} --rings {n}"
-                ),
-            )
-        }
-    })
+    }
+}
+
+/// Builds the surface `a` asks for and the OBJ header line; a bad option is named by its
+/// flag (`--angle-deg: …`).
+fn surface(a: &MakeTargetArgs) -> Result<(kiri_mesh::TargetSurface, String)> {
+    let spec = a.spec();
+    let t = spec.surface().map_err(|e| {
+        super::design::BadInput(format!("--{}: {}", e.field.replace('_', "-"), e.message))
+    })?;
+    Ok((t, spec.obj_header()))
 }
 
 /// Runs the command.
 pub fn run(a: MakeTargetArgs) -> Result<()> {
     let (t, header) = surface(&a)?;
-    // What is written must be a target `--target` accepts.
-    let t = TargetSurface::from_triangles(t.vertices, t.faces, "generated surface")?;
     let mut obj = format!("# {header}\n");
     for v in &t.vertices {
         writeln!(obj, "v {:.9} {:.9} {:.9}", v[0], v[1], v[2])?;
@@ -128,6 +107,7 @@ pub fn run(a: MakeTargetArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use kiri_mesh::TargetSurface;
 
     fn args(shape: Shape, angle_deg: Option<f64>, height_mm: Option<f64>) -> MakeTargetArgs {
         MakeTargetArgs {
@@ -166,5 +146,54 @@ mod tests {
         assert!(surface(&args(Shape::Hemisphere, Some(45.0), None)).is_err());
         assert!(surface(&args(Shape::Cap, Some(45.0), Some(8.0))).is_err());
         assert!(surface(&args(Shape::Paraboloid, None, Some(8.0))).is_ok());
+        let mut a = args(Shape::Hemisphere, None, None);
+        a.rings = 1;
+        let e = surface(&a).unwrap_err().to_string();
+        assert!(e.starts_with("--rings: "), "{e}");
+        let e = surface(&args(Shape::Cap, Some(180.0), None))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("--angle-deg: "), "{e}");
+    }
+
+    #[test]
+    fn the_shipped_targets_are_what_make_target_writes() {
+        // The shipped targets as regenerated by the
+        // commands in their first lines: the same vertices and faces.
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        for (file, a) in [
+            (
+                "targets/cap-20mm-45deg.obj",
+                args(Shape::Cap, Some(45.0), None),
+            ),
+            (
+                "targets/paraboloid.obj",
+                args(Shape::Paraboloid, None, Some(8.0)),
+            ),
+            (
+                "targets/hemisphere.obj",
+                MakeTargetArgs {
+                    radius_mm: DEFAULT_RADIUS_MM,
+                    ..args(Shape::Hemisphere, None, None)
+                },
+            ),
+        ] {
+            let shipped = TargetSurface::load_obj(&root.join(file)).unwrap();
+            let (made, header) = surface(&a).unwrap();
+            let first = std::fs::read_to_string(root.join(file)).unwrap();
+            assert_eq!(
+                first.lines().next().unwrap(),
+                format!("# {header}"),
+                "{file}"
+            );
+            assert_eq!(shipped.faces, made.faces, "{file}");
+            let worst = shipped
+                .vertices
+                .iter()
+                .zip(&made.vertices)
+                .flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()))
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-8, "{file}: {worst}");
+        }
     }
 }
