@@ -11,23 +11,15 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&text).unwrap()
 }
 
-/// Splits one CSV line (fields quoted when they hold commas, `""` for a quote).
-fn csv_fields(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
+/// The records of a CSV text, header included (through the `csv` crate: RFC 4180 quoting,
+/// every record the header's length).
+fn csv_records(text: &str) -> Vec<Vec<String>> {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(text.as_bytes())
+        .records()
+        .map(|r| r.unwrap().iter().map(str::to_string).collect())
+        .collect()
 }
 
 /// The two targets: the shipped hemisphere (OBJ) and a generated 20 mm 45° cap, each one
@@ -76,7 +68,7 @@ fn run_pipeline(file: &Path, out: &Path, threads: &str) -> Vec<Vec<String>> {
         String::from_utf8_lossy(&o.stderr)
     );
     let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
-    csv.lines().map(csv_fields).collect()
+    csv_records(&csv)
 }
 
 /// Each summary row carries its target's `design.json` figures exactly (the CSV writes

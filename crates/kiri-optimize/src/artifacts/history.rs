@@ -128,23 +128,15 @@ pub(crate) mod tests {
         }
     }
 
-    /// Splits one CSV line into fields (RFC 4180 quoting).
-    fn split(line: &str) -> Vec<String> {
-        let (mut out, mut cur, mut quoted, mut chars) =
-            (Vec::new(), String::new(), false, line.chars().peekable());
-        while let Some(c) = chars.next() {
-            match (c, quoted) {
-                ('"', true) if chars.peek() == Some(&'"') => {
-                    cur.push('"');
-                    chars.next();
-                }
-                ('"', _) => quoted = !quoted,
-                (',', false) => out.push(std::mem::take(&mut cur)),
-                _ => cur.push(c),
-            }
-        }
-        out.push(cur);
-        out
+    /// The records of a CSV text, header included (RFC 4180, through the `csv` crate; every
+    /// record must have the header's length).
+    fn records(text: &str) -> Vec<Vec<String>> {
+        csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_reader(text.as_bytes())
+            .records()
+            .map(|r| r.unwrap().iter().map(str::to_string).collect())
+            .collect()
     }
 
     #[test]
@@ -154,14 +146,14 @@ pub(crate) mod tests {
         r1.ratio = -0.25;
         r1.trust_radius = f64::INFINITY;
         let csv = history_csv(&[row(0, 12, 2.5, true), r1.clone()]);
-        let lines: Vec<&str> = csv.lines().collect();
+        let lines = records(&csv);
         assert_eq!(lines.len(), 3);
-        let header = split(lines[0]);
+        let header = &lines[0];
         assert_eq!(header.len(), 17);
         assert!(
             header.contains(&"radius_mm".to_string()) && header.contains(&"wall_s".to_string())
         );
-        let f = split(lines[2]);
+        let f = &lines[2];
         assert_eq!(f.len(), header.len());
         let col = |name: &str| &f[header.iter().position(|h| h == name).unwrap()];
         assert_eq!(col("iteration"), "3");
@@ -172,7 +164,7 @@ pub(crate) mod tests {
         assert_eq!(col("ratio"), "-0.25");
         assert_eq!(col("accepted"), "false");
         assert_eq!(col("note"), &r1.note);
-        assert_eq!(split(lines[1])[13], "NaN");
+        assert_eq!(lines[1][13], "NaN");
         assert_eq!(history_csv(&[]), format!("{HISTORY_HEADER}\n"));
     }
 }
