@@ -6,7 +6,8 @@
 //! bifurcation the energy follows the smooth E ∝ (λ − 1)² scaling (no jump); two gaps give a
 //! two-fold shape, forty an axisymmetric cup; a nearly uncut disc behaves like the uncut
 //! one; a nearly flat target needs almost no prestretch; a target too big for the disc is
-//! reported as not reached with what binds.
+//! reported as not reached with what binds; a target whose every face holds a sliver
+//! designs like the clean one.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -395,4 +396,83 @@ fn target_larger_than_the_disc_is_reported_not_reached() {
     assert_eq!(f(r, "radius_mm"), 10.0);
     let pct = f(&r["verified"]["distances"], "rms_pct");
     assert!(pct > 5.0 && pct.is_finite(), "RMS {pct}% of L");
+}
+
+/// `targets/hemisphere.obj` with every triangle (a, b, c) split into the two triangles
+/// (a, p, c), (p, b, c) and the sliver (a, b, p), p the midpoint of ab moved towards c by
+/// `rel` of the triangle's height over ab: the same surface (to O(rel) of the height), one
+/// sliver per original face, still a consistently oriented manifold. Returns the OBJ text
+/// and the sliver's smallest angle (degrees).
+fn hemisphere_with_slivers(rel: f64) -> (String, f64) {
+    let t = kiri_mesh::TargetSurface::load_obj(&repo().join("targets/hemisphere.obj")).unwrap();
+    let mut v = t.vertices.clone();
+    let mut faces = Vec::new();
+    let mut least_angle = f64::INFINITY;
+    let sub = |p: [f64; 3], q: [f64; 3]| [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+    let dot = |p: [f64; 3], q: [f64; 3]| p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+    for &[a, b, c] in &t.faces {
+        let (pa, pb, pc) = (v[a], v[b], v[c]);
+        let mid = [0, 1, 2].map(|k| 0.5 * (pa[k] + pb[k]));
+        let p = [0, 1, 2].map(|k| mid[k] + rel * (pc[k] - mid[k]));
+        let ip = v.len();
+        v.push(p);
+        faces.extend([[a, ip, c], [ip, b, c], [a, b, ip]]);
+        // The sliver's angle at a: between ab and ap.
+        let (u, w) = (sub(pb, pa), sub(p, pa));
+        let cos = dot(u, w) / (dot(u, u).sqrt() * dot(w, w).sqrt());
+        least_angle = least_angle.min(cos.clamp(-1.0, 1.0).acos().to_degrees());
+    }
+    let mut obj = String::from("# targets/hemisphere.obj with a sliver in every face\n");
+    for p in &v {
+        obj.push_str(&format!("v {:.12} {:.12} {:.12}\n", p[0], p[1], p[2]));
+    }
+    for f in &faces {
+        obj.push_str(&format!("f {} {} {}\n", f[0] + 1, f[1] + 1, f[2] + 1));
+    }
+    (obj, least_angle)
+}
+
+#[test]
+fn target_with_slivers_designs_like_the_clean_one() {
+    // Every face of the hemisphere target gets a sliver whose least angle is below 0.1°:
+    // the closest-point queries and the alignment must not care. The surface is the same
+    // (to 1e-3 of a face height), so the coarse design must come out as for the clean target.
+    let d = scratch("slivers");
+    let obj = d.join("slivers.obj");
+    let (text, angle) = hemisphere_with_slivers(1e-3);
+    assert!(angle < 0.1, "least sliver angle {angle}°");
+    std::fs::write(&obj, text).unwrap();
+    // The two coarse designs side by side.
+    let clean_target = repo().join("targets/hemisphere.obj");
+    let ((code, err, v), (clean_code, clean_err, clean)) = std::thread::scope(|s| {
+        let sliver = s.spawn(|| coarse_design("slivers-design", &obj, &[]));
+        let clean = coarse_design("slivers-clean", &clean_target, &[]);
+        (sliver.join().unwrap(), clean)
+    });
+    assert!(code == Some(0) || code == Some(3), "{code:?}: {err}");
+    assert!(
+        clean_code == Some(0) || clean_code == Some(3),
+        "{clean_code:?}: {clean_err}"
+    );
+    let (r, c) = (&v["result"], &clean["result"]);
+    for k in ["lambda", "radius_mm", "gap_rad", "inner_ratio"] {
+        assert!(f(r, k).is_finite(), "{k} = {}", r[k]);
+    }
+    assert_eq!(r["verified"]["stable"], true, "{}", r["verified"]);
+    let (rms, rms_clean) = (
+        f(&r["verified"]["distances"], "rms_mm"),
+        f(&c["verified"]["distances"], "rms_mm"),
+    );
+    eprintln!(
+        "slivers: λ {} R {} rms {rms} mm; clean: λ {} R {} rms {rms_clean} mm",
+        r["lambda"], r["radius_mm"], c["lambda"], c["radius_mm"]
+    );
+    // Measured: 2.390 mm with slivers, 2.404 mm clean (0.6%); the sliver vertices sample the
+    // target→shell half of the distance differently, which moves the optimum a little. 5%
+    // is well above that and far below what a sliver-induced failure would give.
+    assert!(
+        (rms - rms_clean).abs() <= 0.05 * rms_clean,
+        "RMS {rms} mm with slivers vs {rms_clean} mm clean"
+    );
+    let _ = std::fs::remove_dir_all(&d);
 }
