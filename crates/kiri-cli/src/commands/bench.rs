@@ -2,24 +2,47 @@
 //! h = 2.1 mm, E = 300 kPa, ν = 0.45, κ0 = 0.025/mm) at about 1k, 4k and 8k faces and the
 //! paper's kirigami disc (paper-vhb, n_c = 10, r̄ = 0.4, dθ = 0.1) at λ = 1.05, 1.15, 1.25
 //! with St Venant–Kirchhoff and with neo-Hookean layers, one thread, and writes a Markdown
-//! report.
+//! report. Other sets: `--set adjoint` (the adjoint-gradient cost) and `--set
+//! speed-vs-error` (error against a converged reference vs time over meshes and model
+//! options; [`super::speed_error`]).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use kiri_mesh::write_atomic;
 use kiri_shell::design::Design;
 use kiri_shell::forward::{simulate, Simulation};
+
+/// Which benchmark to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BenchSet {
+    /// Forward solver: times and iteration counts (`results/forward_benchmark.md`).
+    Forward,
+    /// Adjoint-gradient cost only (`results/adjoint_benchmark.md`; same as --adjoint-only).
+    Adjoint,
+    /// Error against a converged reference vs wall and CPU time, over mesh sizes and model
+    /// options, with a log-log picture and a CSV beside the report
+    /// (`results/speed_vs_error.md`; about 15 min of CPU; run from the repository root).
+    SpeedVsError,
+}
 
 /// Forward-solver benchmark (build with --release). Single-threaded; writes a Markdown table.
 #[derive(Args)]
 pub struct BenchArgs {
     /// Report file to write (the committed copies are regenerated with `--out
-    /// results/forward_benchmark.md`, or `--adjoint-only --out results/adjoint_benchmark.md`).
+    /// results/forward_benchmark.md`, `--set adjoint --out results/adjoint_benchmark.md` and
+    /// `--set speed-vs-error --out results/speed_vs_error.md`).
     #[arg(long, default_value = "out/forward_benchmark.md")]
     pub out: PathBuf,
+    /// Which benchmark.
+    #[arg(long, value_enum, default_value_t = BenchSet::Forward)]
+    pub set: BenchSet,
+    /// With `--set speed-vs-error`: the uniform disc on three coarse meshes only (seconds;
+    /// checks the machinery, not a result).
+    #[arg(long)]
+    pub quick: bool,
     /// Mesh edge length (mm) of the kirigami runs.
     #[arg(long, default_value_t = 0.62)]
     pub kirigami_edge_mm: f64,
@@ -77,8 +100,21 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(dir) = a.out.parent() {
         super::output::prepare_out_dir(dir)?;
     }
+    if a.quick && a.set != BenchSet::SpeedVsError {
+        return Err(
+            super::design::BadInput("--quick applies to --set speed-vs-error only".into()).into(),
+        );
+    }
+    if a.set == BenchSet::SpeedVsError {
+        let command = format!(
+            "kiri-design bench --set speed-vs-error{} --out {}",
+            if a.quick { " --quick" } else { "" },
+            a.out.display()
+        );
+        return super::speed_error::run(&a.out, &command, std::path::Path::new("."), a.quick);
+    }
     let mut md = String::new();
-    if a.adjoint_only {
+    if a.adjoint_only || a.set == BenchSet::Adjoint {
         writeln!(md, "# Adjoint-gradient benchmark\n")?;
         writeln!(
             md,

@@ -15,4 +15,5 @@ pub mod plot;
 pub mod progress;
 pub mod simulate;
 pub mod size_check;
+pub mod speed_error;
 pub mod study;
