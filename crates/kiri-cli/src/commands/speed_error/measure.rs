@@ -2,10 +2,11 @@
 //! errors against the reference run of its series.
 
 use anyhow::Result;
-use kiri_adjoint::target_distance::TargetDistance;
+use kiri_adjoint::target_distance::{Alignment, TargetDistance};
 use kiri_mesh::TargetSurface;
 use kiri_shell::design::Design;
 use kiri_shell::forward::simulate;
+use nalgebra::{Matrix3, Vector3};
 
 use super::cpu::process_cpu_s;
 
@@ -122,12 +123,33 @@ impl Comparer {
         })
     }
 
-    /// The errors of `run` (the reference itself gives zeros).
+    /// The errors of `run` (the reference itself gives zeros). Both shapes are in the
+    /// canonical frame, so the alignment starts from it (and from it turned upside down,
+    /// for a nearly flat shape whose "up" a mesh may flip) rather than from the four
+    /// principal-axes starts of [`TargetDistance::align`], which cost minutes on fine meshes.
     pub fn errors(&self, run: &Solved) -> Errors {
         let r = &self.reference;
         let x: Vec<f64> = run.shape.vertices.iter().flatten().copied().collect();
         let n = run.shape.vertices.len();
-        let shape_rms_mm = self.distance.align(&x, &run.shape.faces, n).rms_mm;
+        let start = |rotation: Matrix3<f64>| Alignment {
+            rotation,
+            translation: Vector3::zeros(),
+            value: f64::INFINITY,
+            rms_mm: f64::INFINITY,
+            max_mm: f64::INFINITY,
+            iterations: 0,
+            converged: false,
+        };
+        let flip = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0));
+        let shape_rms_mm = [Matrix3::identity(), flip]
+            .map(|rot| {
+                self.distance
+                    .align_from(&x, &run.shape.faces, n, Some(&start(rot)))
+            })
+            .into_iter()
+            .min_by(|a, b| a.value.total_cmp(&b.value))
+            .map(|a| a.rms_mm)
+            .unwrap_or(f64::NAN);
         Errors {
             height_rel: relative(run.height_mm, r.height_mm),
             shape_rms_mm,
