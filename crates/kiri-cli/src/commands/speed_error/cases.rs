@@ -135,7 +135,7 @@ fn uncut_disc(lambda: f64) -> Design {
 
 /// The full set, files read relative to `root` (the repository).
 pub fn full(root: &Path) -> Result<Vec<Case>> {
-    let forward = vec![2.0, 1.4, 1.0, 0.7, 0.5, 0.35];
+    let forward = vec![2.0, 1.4, 1.0, 0.7, 0.5];
     let uniform = load(root, UNIFORM_DISC)?;
     let kirigami = load(root, PAPER_KIRIGAMI)?;
     let k115 = with_lambda(&kirigami, 1.15);
@@ -171,7 +171,7 @@ pub fn full(root: &Path) -> Result<Vec<Case>> {
                 series("neo-Hookean", uniform.clone()),
                 series("St Venant–Kirchhoff", with_law(&uniform, MaterialLaw::Stvk)),
             ],
-            edges_mm: forward.clone(),
+            edges_mm: vec![2.0, 1.4, 1.0, 0.7, 0.5, 0.35],
             target: None,
             closed_form_height_mm: None,
             dashed: false,
@@ -209,13 +209,13 @@ pub fn full(root: &Path) -> Result<Vec<Case>> {
                    height is near zero, so its relative error means little; read the RMS \
                    shape distance. Which state a mesh lands on can change between meshes. \
                    Contact makes fine meshes slow (many active pairs), so this case stops at \
-                   0.5 mm."
+                   0.7 mm."
                 .into(),
             series: vec![
                 series("neo-Hookean, contact auto", k125.clone()),
                 series("neo-Hookean, contact off", without_contact(&k125)),
             ],
-            edges_mm: vec![2.0, 1.4, 1.0, 0.7, 0.5],
+            edges_mm: vec![2.0, 1.4, 1.0, 0.7],
             target: None,
             closed_form_height_mm: None,
             dashed: true,
@@ -229,10 +229,10 @@ pub fn full(root: &Path) -> Result<Vec<Case>> {
             note: "The design the default `kiri-design --target targets/hemisphere.obj` finds \
                    (n_c = 6), simulated from flat on a fresh mesh as its verification is; \
                    \"RMS to target\" is the design's figure of merit (two-way, after rigid \
-                   alignment), the default verification mesh is 0.62 mm."
+                   alignment). The reference is the default verification mesh, 0.62 mm."
                 .into(),
             series: vec![series("neo-Hookean, contact auto", hemisphere)],
-            edges_mm: vec![2.0, 1.4, 1.0, 0.62, 0.44],
+            edges_mm: vec![2.0, 1.4, 1.0, 0.62],
             target: Some(root.join(HEMISPHERE_TARGET)),
             closed_form_height_mm: None,
             dashed: false,

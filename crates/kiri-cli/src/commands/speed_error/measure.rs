@@ -2,7 +2,7 @@
 //! errors against the reference run of its series.
 
 use anyhow::Result;
-use kiri_adjoint::target_distance::{Alignment, TargetDistance};
+use kiri_adjoint::target_distance::{Alignment, IcpSettings, TargetDistance};
 use kiri_mesh::TargetSurface;
 use kiri_shell::design::Design;
 use kiri_shell::forward::simulate;
@@ -117,8 +117,17 @@ pub struct Comparer {
 impl Comparer {
     /// A comparer against `reference`.
     pub fn new(reference: &Solved) -> Result<Comparer> {
+        let mut distance = TargetDistance::new(reference.shape.clone())?;
+        // An error measure needs D to a few digits, not to round-off: the design's
+        // settings (relative decrease 1e-10) run the full 100 iterations on fine meshes.
+        distance.settings = IcpSettings {
+            max_iterations: 30,
+            rel_tol: 1e-6,
+            step_tol: 1e-6,
+            ..IcpSettings::default()
+        };
         Ok(Comparer {
-            distance: TargetDistance::new(reference.shape.clone())?,
+            distance,
             reference: reference.clone(),
         })
     }
