@@ -2,9 +2,10 @@
 //! h = 2.1 mm, E = 300 kPa, ν = 0.45, κ0 = 0.025/mm) at about 1k, 4k and 8k faces and the
 //! paper's kirigami disc (paper-vhb, n_c = 10, r̄ = 0.4, dθ = 0.1) at λ = 1.05, 1.15, 1.25
 //! with St Venant–Kirchhoff and with neo-Hookean layers, one thread, and writes a Markdown
-//! report. Other sets: `--set adjoint` (the adjoint-gradient cost) and `--set
+//! report. Other sets: `--set adjoint` (the adjoint-gradient cost), `--set
 //! speed-vs-error` (error against a converged reference vs time over meshes and model
-//! options; [`super::speed_error`]).
+//! options; [`super::speed_error`]) and `--set instabilities` (solves through a loss of
+//! symmetry, and warm starts; [`super::bench_instabilities`]).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -26,14 +27,18 @@ pub enum BenchSet {
     /// options, with a log-log picture and a CSV beside the report
     /// (`results/speed_vs_error.md`; about 15 min of CPU; run from the repository root).
     SpeedVsError,
+    /// Forward solves through a loss of symmetry (kirigami discs, the buckled uniform
+    /// disc) and warm starts (`results/continuation_benchmark.md`; about 3 min of CPU).
+    Instabilities,
 }
 
 /// Forward-solver benchmark (build with --release). Single-threaded; writes a Markdown table.
 #[derive(Args)]
 pub struct BenchArgs {
     /// Report file to write (the committed copies are regenerated with `--out
-    /// results/forward_benchmark.md`, `--set adjoint --out results/adjoint_benchmark.md` and
-    /// `--set speed-vs-error --out results/speed_vs_error.md`).
+    /// results/forward_benchmark.md`, `--set adjoint --out results/adjoint_benchmark.md`,
+    /// `--set speed-vs-error --out results/speed_vs_error.md` and `--set instabilities --out
+    /// results/continuation_benchmark.md`).
     #[arg(long, default_value = "out/forward_benchmark.md")]
     pub out: PathBuf,
     /// Which benchmark.
@@ -104,6 +109,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
         return Err(
             super::design::BadInput("--quick applies to --set speed-vs-error only".into()).into(),
         );
+    }
+    if a.set == BenchSet::Instabilities {
+        let command = format!(
+            "kiri-design bench --set instabilities --out {}",
+            a.out.display()
+        );
+        return super::bench_instabilities::run(&a.out, &command);
     }
     if a.set == BenchSet::SpeedVsError {
         let command = format!(
