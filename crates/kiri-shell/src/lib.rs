@@ -12,6 +12,7 @@ pub mod analysis;
 pub mod design;
 pub mod energy;
 pub mod forward;
+pub mod reduced;
 pub mod geometry;
 pub mod scene;
 pub mod sequencing;

@@ -123,86 +123,7 @@ impl Scene {
 
     /// The layer laws of the scene at load parameter `param`: `(law, is_cut_layer)`.
     pub fn layer_laws(&self, param: f64) -> Vec<(LayerLaw, bool)> {
-        match &self.design {
-            Design::Bilayer(b) => {
-                let (bottom, top, stretched) = b.layers.resolve().expect("validated");
-                let lam = param;
-                let (p, q) = match b.prestrain_law {
-                    PrestrainLaw::Exact => (lam * lam, 0.5 * (lam * lam - 1.0)),
-                    PrestrainLaw::Linear => (1.0, lam - 1.0),
-                };
-                let thin = lam * lam;
-                match stretched {
-                    Stretched::Bottom => vec![
-                        (
-                            LayerLaw::new(
-                                bottom.youngs_kpa,
-                                bottom.poisson,
-                                -bottom.thickness_mm / thin,
-                                0.0,
-                                p,
-                                q,
-                                0.0,
-                            ),
-                            false,
-                        ),
-                        (
-                            LayerLaw::new(
-                                top.youngs_kpa,
-                                top.poisson,
-                                0.0,
-                                top.thickness_mm,
-                                1.0,
-                                0.0,
-                                0.0,
-                            ),
-                            true,
-                        ),
-                    ],
-                    Stretched::Top => vec![
-                        (
-                            LayerLaw::new(
-                                bottom.youngs_kpa,
-                                bottom.poisson,
-                                -bottom.thickness_mm,
-                                0.0,
-                                1.0,
-                                0.0,
-                                0.0,
-                            ),
-                            true,
-                        ),
-                        (
-                            LayerLaw::new(
-                                top.youngs_kpa,
-                                top.poisson,
-                                0.0,
-                                top.thickness_mm / thin,
-                                p,
-                                q,
-                                0.0,
-                            ),
-                            false,
-                        ),
-                    ],
-                }
-            }
-            Design::Uniform(u) => {
-                let h = u.layer.thickness_mm;
-                vec![(
-                    LayerLaw::new(
-                        u.layer.youngs_kpa,
-                        u.layer.poisson,
-                        -0.5 * h,
-                        0.5 * h,
-                        1.0,
-                        0.0,
-                        -param,
-                    ),
-                    false,
-                )]
-            }
-        }
+        layer_laws(&self.design, param)
     }
 
     /// Squared reference edge lengths of face `f`, edge `j` opposite local vertex `j` (mm²).
@@ -248,6 +169,92 @@ impl Scene {
                     .sum()
             })
             .collect()
+    }
+}
+
+/// The layer laws of `design` at load parameter `param` (λ or κ0): `(law, is_cut_layer)`,
+/// thicknesses through the reference surface in mm (the prestretched layer at its natural
+/// thickness over λ²). No mesh is needed: the reduced models use the same laws.
+pub fn layer_laws(design: &Design, param: f64) -> Vec<(LayerLaw, bool)> {
+    match design {
+        Design::Bilayer(b) => {
+            let (bottom, top, stretched) = b.layers.resolve().expect("validated");
+            let lam = param;
+            let (p, q) = match b.prestrain_law {
+                PrestrainLaw::Exact => (lam * lam, 0.5 * (lam * lam - 1.0)),
+                PrestrainLaw::Linear => (1.0, lam - 1.0),
+            };
+            let thin = lam * lam;
+            match stretched {
+                Stretched::Bottom => vec![
+                    (
+                        LayerLaw::new(
+                            bottom.youngs_kpa,
+                            bottom.poisson,
+                            -bottom.thickness_mm / thin,
+                            0.0,
+                            p,
+                            q,
+                            0.0,
+                        ),
+                        false,
+                    ),
+                    (
+                        LayerLaw::new(
+                            top.youngs_kpa,
+                            top.poisson,
+                            0.0,
+                            top.thickness_mm,
+                            1.0,
+                            0.0,
+                            0.0,
+                        ),
+                        true,
+                    ),
+                ],
+                Stretched::Top => vec![
+                    (
+                        LayerLaw::new(
+                            bottom.youngs_kpa,
+                            bottom.poisson,
+                            -bottom.thickness_mm,
+                            0.0,
+                            1.0,
+                            0.0,
+                            0.0,
+                        ),
+                        true,
+                    ),
+                    (
+                        LayerLaw::new(
+                            top.youngs_kpa,
+                            top.poisson,
+                            0.0,
+                            top.thickness_mm / thin,
+                            p,
+                            q,
+                            0.0,
+                        ),
+                        false,
+                    ),
+                ],
+            }
+        }
+        Design::Uniform(u) => {
+            let h = u.layer.thickness_mm;
+            vec![(
+                LayerLaw::new(
+                    u.layer.youngs_kpa,
+                    u.layer.poisson,
+                    -0.5 * h,
+                    0.5 * h,
+                    1.0,
+                    0.0,
+                    -param,
+                ),
+                false,
+            )]
+        }
     }
 }
 

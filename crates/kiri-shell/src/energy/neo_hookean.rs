@@ -54,7 +54,7 @@ pub const DET_FLOOR: f64 = 1e-2;
 
 /// `(L, L', L'')` of the continued logarithm `L(det)` (see [`DET_FLOOR`]).
 #[inline]
-fn log_det(det: f64) -> (f64, f64, f64) {
+pub(crate) fn log_det(det: f64) -> (f64, f64, f64) {
     if det >= DET_FLOOR {
         (det.ln(), 1.0 / det, -1.0 / (det * det))
     } else {

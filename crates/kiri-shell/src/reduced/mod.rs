@@ -1,0 +1,17 @@
+//! Reduced models of the disc, each the same continuum energy as the full shell on a
+//! smaller space, and the choice among them:
+//!
+//! - [`clt`]: the closed-form laminate estimate (Timoshenko curvature, spherical cap);
+//! - [`axisym`]: the axisymmetric, geometrically exact 1D shell of an uncut disc;
+//! - [`fourier`]: the stability of an axisymmetric state against `cos kΘ` modes;
+//! - [`select`]: which model a scene needs (`--model auto|clt|axisym|full`).
+
+pub mod axisym;
+pub mod band;
+pub mod clt;
+pub mod density;
+pub mod fourier;
+pub mod hermite;
+pub mod hyperdual;
+pub mod kinematics;
+pub mod select;
