@@ -582,31 +582,21 @@ mod tests {
         }
     }
 
-    /// Convergence of the cup height under refinement (printed).
+    /// The cup height converges at fourth order under uniform refinement (cubic Hermite
+    /// elements): the ratio of successive differences at 8/16/32/64 elements is
+    /// 2^p with 3.5 ≤ p ≤ 4.5 (paper-vhb uncut disc, λ = 1.1, neo-Hookean).
     #[test]
-    fn probe_convergence() {
-        {
-            let m = Axisym::new(&paper_uncut(1.02), 16, 1.0).unwrap();
-            let lam = m.laminate(1.02);
-            let x = m.flat();
-            let t = std::time::Instant::now();
-            for _ in 0..10 { m.derivatives(&lam, &x, true).unwrap(); }
-            println!("derivatives: {:.3} ms", t.elapsed().as_secs_f64() * 100.0);
-            let t = std::time::Instant::now();
-            for _ in 0..10 { m.energy(&lam, &x).unwrap(); }
-            println!("energy: {:.3} ms", t.elapsed().as_secs_f64() * 100.0);
-        }
-        for lam in [1.001, 1.02, 1.03, 1.1] {
-            for g in [1.0, 1.5, 2.0] {
-                let mut prev = 0.0;
-                for n in [4, 8, 16, 32, 64, 128] {
-                    let t = std::time::Instant::now();
-                    let m = Axisym::new(&paper_uncut(lam), n, g).unwrap();
-                    let s = m.solve().unwrap();
-                    println!("lam {lam} g {g} n {n}: H = {:.9} dH {:.3e} E = {:.6} it {} steps {} stable {} {:.2} ms", s.height_mm(), s.height_mm()-prev, s.energy, s.newton_iterations, s.continuation_steps, s.axisym_stable, t.elapsed().as_secs_f64()*1e3);
-                    prev = s.height_mm();
-                }
-            }
+    fn height_converges_at_fourth_order() {
+        let h: Vec<f64> = [8, 16, 32, 64]
+            .iter()
+            .map(|&n| Axisym::new(&paper_uncut(1.1), n, 1.0).unwrap().solve().unwrap().height_mm())
+            .collect();
+        let rates: Vec<f64> = (0..2)
+            .map(|i| ((h[i + 1] - h[i]) / (h[i + 2] - h[i + 1])).log2())
+            .collect();
+        println!("H = {h:?} mm, fitted orders {rates:?}");
+        for p in rates {
+            assert!((3.5..=4.5).contains(&p), "order {p}");
         }
     }
 

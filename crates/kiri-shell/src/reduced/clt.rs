@@ -20,9 +20,15 @@ use crate::design::{Design, Domain};
 use crate::energy::layer_law::LayerLaw;
 
 /// Relative height error of the estimate against the axisymmetric shell, divided by `η²`
-/// (`η = |κ|R²/h`), at small η: measured by
-/// `reduced::clt::tests::error_grows_as_eta_squared` (paper-vhb uncut disc, R = 20 mm).
-pub const CLT_ERROR_COEFFICIENT: f64 = 0.0;
+/// (`η = |κ|R²/h`), at small η: 0.0542 for a uniform disc (ν = 0.45,
+/// `reduced::clt::tests::membrane_error_grows_as_eta_squared`), 0.055 ± 0.001 for the
+/// paper-vhb bilayer at 0.6 ≤ η ≤ 1.2; rounded up.
+pub const CLT_ERROR_COEFFICIENT: f64 = 0.06;
+
+/// For a bilayer, the relative height error from linearizing the prestrain and the
+/// thinning, per unit `λ − 1`: the CLT-vs-axisymmetric difference at λ = 1.0005 (η = 0.06,
+/// membrane part 2e-4) is −4.2e-4, 0.85 (λ − 1); rounded up.
+pub const CLT_LINEARIZATION_COEFFICIENT: f64 = 1.0;
 
 /// The laminate estimate of an uncut disc at its load.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -39,7 +45,8 @@ pub struct CltEstimate {
     /// Laminate thickness h in the bonded state (mm).
     pub thickness_mm: f64,
     /// Estimated relative error of the height against the axisymmetric shell,
-    /// [`CLT_ERROR_COEFFICIENT`]·η².
+    /// [`CLT_ERROR_COEFFICIENT`]·η² (+ [`CLT_LINEARIZATION_COEFFICIENT`]·(λ − 1) for a
+    /// bilayer); meaningless past the loss of axisymmetry (η ≈ 4–6).
     pub estimated_relative_error: f64,
 }
 
@@ -98,7 +105,11 @@ impl CltEstimate {
             height_mm: height,
             eta,
             thickness_mm: h,
-            estimated_relative_error: CLT_ERROR_COEFFICIENT * eta * eta,
+            estimated_relative_error: CLT_ERROR_COEFFICIENT * eta * eta
+                + match design {
+                    Design::Bilayer(b) => CLT_LINEARIZATION_COEFFICIENT * (b.lambda - 1.0).abs(),
+                    Design::Uniform(_) => 0.0,
+                },
         })
     }
 }
@@ -150,5 +161,28 @@ mod tests {
         let c = CltEstimate::of(&d).unwrap();
         assert!((c.curvature_per_mm - 0.001).abs() < 1e-15, "{c:?}");
         assert!(c.interface_strain.abs() < 1e-15);
+    }
+
+    /// The membrane (Gaussian-curvature) correction the estimate neglects is quadratic in
+    /// `η`: for a uniform disc, (H_CLT − H_axisym)/H_axisym over η² is the same constant at
+    /// η = 0.019 and 0.095 (within 2%), and below [`CLT_ERROR_COEFFICIENT`].
+    #[test]
+    fn membrane_error_grows_as_eta_squared() {
+        let ratio = |k0: f64| {
+            let d: Design = serde_json::from_str(&format!(
+                r#"{{"kind":"uniform","domain":{{"disc":{{"radius_mm":20}}}},
+                    "layer":{{"thickness_mm":2.1,"youngs_kpa":300,"poisson":0.45}},
+                    "kappa0_per_mm":{k0}}}"#
+            ))
+            .unwrap();
+            let c = CltEstimate::of(&d).unwrap();
+            let m = crate::reduced::axisym::Axisym::new(&d, 32, 1.0).unwrap();
+            let h = m.solve().unwrap().height_mm();
+            (c.height_mm / h - 1.0) / (c.eta * c.eta)
+        };
+        let (a, b) = (ratio(0.0001), ratio(0.0005));
+        println!("(H_CLT/H - 1)/eta^2 = {a:.5} (eta 0.019), {b:.5} (eta 0.095)");
+        assert!((a / b - 1.0).abs() < 0.02, "{a} vs {b}");
+        assert!(a > 0.0 && a < CLT_ERROR_COEFFICIENT, "{a}");
     }
 }

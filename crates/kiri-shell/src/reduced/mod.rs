@@ -15,3 +15,4 @@ pub mod hermite;
 pub mod hyperdual;
 pub mod kinematics;
 pub mod select;
+pub mod summary;
