@@ -13,6 +13,7 @@ pub mod paper;
 pub mod pipeline;
 pub mod plot;
 pub mod progress;
+pub mod reduced_output;
 pub mod simulate;
 pub mod size_check;
 pub mod study;

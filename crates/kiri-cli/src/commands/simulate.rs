@@ -7,6 +7,9 @@ use clap::Args;
 use kiri_shell::design::Design;
 use kiri_shell::forward::simulate;
 
+use kiri_shell::reduced::select::{select, ModelRequest, Outcome, SelectError};
+use kiri_shell::reduced::summary::ReducedSummary;
+
 use super::input::bad;
 use super::output::{prepare_out_dir, remove_stale_shapes, write_json, write_simulation};
 use super::progress::spinner;
@@ -30,6 +33,16 @@ use super::size_check::check_size;
 ///                 more than 3 mean edge lengths apart on the flat sheet; 0 if it intersects),
 ///                 contact (enabled; auto_after_pairs; when on the active pairs, least
 ///                 clearance, d̂, κ, re-analyses, CCD cuts and time at the solution).
+///
+/// --model picks the model: `full` (the default: the discrete shell on a mesh), `axisym`
+/// (the axisymmetric 1D shell, uncut discs only: milliseconds; tested against the harmonics
+/// k = 0, 2..6, and refused with exit 1 when the state is unstable), `clt` (the closed-form
+/// laminate estimate, uncut discs only) or `auto` (the cheapest of them that represents the
+/// scene within --accuracy: an uncut disc whose axisymmetric state is stable runs axisym,
+/// anything else the full shell). summary.json's model_selection says which model ran, why,
+/// and its estimated relative height error. A reduced run writes summary.json, shape.obj
+/// and shape.vtk (the surface of revolution) and profile.csv (the meridian); the closed form
+/// writes summary.json only.
 ///
 /// Self-contact is `auto` by default: a state that passes through itself is solved again
 /// from flat with the barrier (as --contact does from the start), and summary.json's
@@ -95,6 +108,13 @@ pub struct SimulateArgs {
     /// available (otherwise refused with exit status 2 before any work).
     #[arg(long)]
     pub allow_large_mesh: bool,
+    /// Model: full (discrete shell, default), axisym (uncut discs), clt (closed-form
+    /// laminate estimate, uncut discs) or auto (the cheapest that represents the scene).
+    #[arg(long, value_name = "MODEL", default_value = "full", value_parser = ["auto", "clt", "axisym", "full"])]
+    pub model: String,
+    /// Relative accuracy of the centre height that `--model auto` must meet.
+    #[arg(long, value_name = "REL", default_value_t = 1e-3)]
+    pub accuracy: f64,
     /// Target surface (OBJ, mm): adds `target_distance` (two-way, after optimal rigid
     /// alignment: RMS and max/Hausdorff in mm, and the normalized objective) to the summary.
     #[arg(long, value_name = "TARGET.obj")]
@@ -147,6 +167,37 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         c.auto = false;
     }
     design.validate().map_err(bad)?;
+    if !(a.accuracy.is_finite() && a.accuracy > 0.0) {
+        return Err(bad(format!("--accuracy must be > 0 (got {})", a.accuracy)));
+    }
+    let request: ModelRequest = a.model.parse().map_err(bad)?;
+    if request != ModelRequest::Full && a.target.is_some() {
+        return Err(bad(
+            "--target needs the full model's mesh (use --model full)",
+        ));
+    }
+    let start = std::time::Instant::now();
+    let selection = match select(&design, request, a.accuracy) {
+        Ok(Outcome::Full(sel, _)) => sel,
+        Ok(outcome) => return write_reduced(&a, &design, outcome, start),
+        Err(SelectError::NotApplicable(m)) => return Err(bad(m)),
+        Err(SelectError::Axisym(e)) => {
+            prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
+            remove_stale_shapes(&a.out)?;
+            let failure = serde_json::json!({
+                "converged": false,
+                "error": e.to_string(),
+                "model_selection": {"requested": request, "ran": "axisym"},
+                "param_name": design.param_name(),
+                "param": design.param(),
+            });
+            write_json(&a.out.join("summary.json"), &failure)?;
+            bail!("simulation failed: {e}");
+        }
+    };
+    if !a.quiet && request != ModelRequest::Full {
+        eprintln!("model: full ({})", selection.reason);
+    }
     let size = check_size(&design, a.allow_large_mesh)?;
     let target = match &a.target {
         Some(p) => Some(
@@ -194,6 +245,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         Ok(sim) => {
             let s = sim.summary();
             let mut summary = serde_json::to_value(&s)?;
+            summary["model_selection"] = serde_json::to_value(&selection)?;
             if let Some(j) = target {
                 let al = j.align(&sim.x, &sim.scene.mesh.faces, sim.scene.mesh.vertices.len());
                 summary["target_distance"] = serde_json::json!({
@@ -273,5 +325,63 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             };
             bail!("simulation failed: {e}{hint}");
         }
+    }
+}
+
+/// Writes the files of a reduced run and reports it; an unstable axisymmetric state is not a
+/// result (exit 1, files written for inspection).
+fn write_reduced(
+    a: &SimulateArgs,
+    design: &Design,
+    outcome: Outcome,
+    start: std::time::Instant,
+) -> Result<()> {
+    prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
+    match outcome {
+        Outcome::Clt(c, sel) => {
+            remove_stale_shapes(&a.out)?;
+            let summary = ReducedSummary::clt(design, &c, sel, start.elapsed().as_secs_f64());
+            write_json(&a.out.join("summary.json"), &summary)?;
+            if !a.quiet {
+                eprintln!(
+                    "laminate estimate: H = {:.4} mm (H/R = {:.4}), κ = {:.5} 1/mm, η = {:.3}, estimated error {:.1e} → {}",
+                    summary.height_mm,
+                    summary.height_over_size,
+                    c.curvature_per_mm,
+                    c.eta,
+                    c.estimated_relative_error,
+                    a.out.display()
+                );
+            }
+            Ok(())
+        }
+        Outcome::Axisym(run, sel) => {
+            let summary = ReducedSummary::axisym(&run, sel);
+            super::reduced_output::write_axisym(&a.out, &run, &summary)?;
+            if let Some(k) = run.unstable_mode() {
+                bail!(
+                    "the axisymmetric state at {} = {} is unstable to the k = {k} mode: the disc \
+                     does not take it, so it is not a result (summary.json says \"valid\": false); \
+                     run --model full (or auto)",
+                    summary.param_name,
+                    summary.param
+                );
+            }
+            if !a.quiet {
+                eprintln!(
+                    "converged (axisym): H = {:.4} mm (H/R = {:.4}), mode k = 0, stable = true (k = 0, 2..6), {} elements, {} DOFs, {} Newton iterations, estimated error {:.1e}, {:.3} s → {}",
+                    summary.height_mm,
+                    summary.height_over_size,
+                    run.model.elements(),
+                    run.model.dofs(),
+                    run.state.newton_iterations,
+                    run.estimated_relative_error,
+                    run.wall_s,
+                    a.out.display()
+                );
+            }
+            Ok(())
+        }
+        Outcome::Full(..) => bail!("internal: the full model is run by the caller"),
     }
 }

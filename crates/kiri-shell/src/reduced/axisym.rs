@@ -11,7 +11,6 @@
 //! large rotations are exact. The centre `R = 0` is held at `r = z = z' = 0` (regularity and
 //! the rigid vertical translation); the rim is free.
 
-
 use super::band::Band;
 use super::density::Laminate;
 use super::hermite::{nodes, shape, GAUSS4};
@@ -96,10 +95,7 @@ impl AxisymState {
 
     /// Nodal `(r, z)` of the meridian (mm).
     pub fn profile(&self) -> Vec<(f64, f64)> {
-        self.dofs
-            .chunks(NODE_DOFS)
-            .map(|c| (c[0], c[2]))
-            .collect()
+        self.dofs.chunks(NODE_DOFS).map(|c| (c[0], c[2])).collect()
     }
 }
 
@@ -317,7 +313,12 @@ impl Axisym {
     fn restrict(&self, h: &Band, free: &[usize]) -> Band {
         let mut out = Band::zeros(free.len(), ELEM_DOFS - 1);
         for (i, &fi) in free.iter().enumerate() {
-            for (j, &fj) in free.iter().enumerate().take(i + 1).skip(i.saturating_sub(ELEM_DOFS - 1)) {
+            for (j, &fj) in free
+                .iter()
+                .enumerate()
+                .take(i + 1)
+                .skip(i.saturating_sub(ELEM_DOFS - 1))
+            {
                 out.add(i, j, h.get(fi, fj));
             }
         }
@@ -505,7 +506,11 @@ impl Axisym {
     /// The surface of revolution of `state`: vertices (mm) on the node rings at `segments`
     /// angles (the centre once) and triangles, counter-clockwise seen from `+z` in the
     /// reference.
-    pub fn revolve(&self, state: &AxisymState, segments: usize) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+    pub fn revolve(
+        &self,
+        state: &AxisymState,
+        segments: usize,
+    ) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
         let segments = segments.max(3);
         let prof = state.profile();
         let mut v = vec![[0.0, 0.0, prof[0].1]];
@@ -522,7 +527,12 @@ impl Axisym {
         }
         for i in 1..prof.len() - 1 {
             for k in 0..segments {
-                let (a, b, c, d) = (ring(i, k), ring(i, k + 1), ring(i + 1, k), ring(i + 1, k + 1));
+                let (a, b, c, d) = (
+                    ring(i, k),
+                    ring(i, k + 1),
+                    ring(i + 1, k),
+                    ring(i + 1, k + 1),
+                );
                 f.push([a, c, d]);
                 f.push([a, d, b]);
             }
@@ -557,7 +567,12 @@ mod tests {
                 .enumerate()
                 .flat_map(|(i, &r)| {
                     let t = r / 30.0;
-                    [30.0 * t.sin() * 0.97, 0.97 * t.cos() + 0.01 * i as f64, 30.0 * (1.0 - t.cos()), t.sin()]
+                    [
+                        30.0 * t.sin() * 0.97,
+                        0.97 * t.cos() + 0.01 * i as f64,
+                        30.0 * (1.0 - t.cos()),
+                        t.sin(),
+                    ]
                 })
                 .enumerate()
                 .map(|(i, v)| if FIXED.contains(&i) { 0.0 } else { v })
@@ -569,14 +584,23 @@ mod tests {
                 let (mut xp, mut xm) = (x.clone(), x.clone());
                 xp[i] += step;
                 xm[i] -= step;
-                let fd = (m.energy(&lam, &xp).unwrap() - m.energy(&lam, &xm).unwrap()) / (2.0 * step);
-                assert!((fd - g[i]).abs() <= 1e-6 * g[i].abs().max(1.0), "{law} g[{i}]: {} vs {fd}", g[i]);
+                let fd =
+                    (m.energy(&lam, &xp).unwrap() - m.energy(&lam, &xm).unwrap()) / (2.0 * step);
+                assert!(
+                    (fd - g[i]).abs() <= 1e-6 * g[i].abs().max(1.0),
+                    "{law} g[{i}]: {} vs {fd}",
+                    g[i]
+                );
                 let gp = m.derivatives(&lam, &xp, false).unwrap().1;
                 let gm = m.derivatives(&lam, &xm, false).unwrap().1;
                 for j in 0..m.dofs() {
                     let fd = (gp[j] - gm[j]) / (2.0 * step);
                     let scale = h.get(i, i).abs().max(h.get(j, j).abs());
-                    assert!((fd - h.get(i, j)).abs() <= 1e-6 * scale, "{law} H[{i}][{j}]: {} vs {fd}", h.get(i, j));
+                    assert!(
+                        (fd - h.get(i, j)).abs() <= 1e-6 * scale,
+                        "{law} H[{i}][{j}]: {} vs {fd}",
+                        h.get(i, j)
+                    );
                 }
             }
         }
@@ -589,7 +613,13 @@ mod tests {
     fn height_converges_at_fourth_order() {
         let h: Vec<f64> = [8, 16, 32, 64]
             .iter()
-            .map(|&n| Axisym::new(&paper_uncut(1.1), n, 1.0).unwrap().solve().unwrap().height_mm())
+            .map(|&n| {
+                Axisym::new(&paper_uncut(1.1), n, 1.0)
+                    .unwrap()
+                    .solve()
+                    .unwrap()
+                    .height_mm()
+            })
             .collect();
         let rates: Vec<f64> = (0..2)
             .map(|i| ((h[i + 1] - h[i]) / (h[i + 2] - h[i + 1])).log2())

@@ -43,7 +43,11 @@ impl Band {
     /// Adds `v` to `A[i][j]` (and so to `A[j][i]`); `|i − j|` must be within the band.
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
         let (i, j) = if i >= j { (i, j) } else { (j, i) };
-        assert!(i - j <= self.bw, "entry ({i}, {j}) outside the band {}", self.bw);
+        assert!(
+            i - j <= self.bw,
+            "entry ({i}, {j}) outside the band {}",
+            self.bw
+        );
         let k = self.at(i, j);
         self.data[k] += v;
     }
@@ -58,7 +62,9 @@ impl Band {
 
     /// Largest |diagonal entry|.
     pub fn max_diagonal(&self) -> f64 {
-        (0..self.n).map(|i| self.data[self.at(i, i)].abs()).fold(0.0, f64::max)
+        (0..self.n)
+            .map(|i| self.data[self.at(i, i)].abs())
+            .fold(0.0, f64::max)
     }
 
     /// The Cholesky factor `L` (`A = L Lᵀ`), or `None` when `A` is not positive definite

@@ -162,7 +162,10 @@ mod tests {
                 let (ep, gp, _) = lam.density(&sp);
                 let (em, gm, _) = lam.density(&sm);
                 let fd = (ep - em) / (2.0 * step);
-                assert!((fd - g[m]).abs() <= 1e-6 * g[m].abs().max(1.0), "{law:?} g[{m}]");
+                assert!(
+                    (fd - g[m]).abs() <= 1e-6 * g[m].abs().max(1.0),
+                    "{law:?} g[{m}]"
+                );
                 for n in 0..6 {
                     let fd = (gp[n] - gm[n]) / (2.0 * step);
                     let scale = h[m][m].abs().max(h[n][n].abs());
@@ -197,7 +200,10 @@ mod tests {
             let e_face = face.energy(&sf).unwrap() / 0.5;
             let s = [a[0], a[1], a[2], b[0], b[1], b[2]];
             let e = lam.density(&s).0;
-            assert!((e - e_face).abs() <= 1e-12 * e.abs(), "{law:?}: {e} vs {e_face}");
+            assert!(
+                (e - e_face).abs() <= 1e-12 * e.abs(),
+                "{law:?}: {e} vs {e_face}"
+            );
         }
     }
 }

@@ -184,13 +184,7 @@ pub const DEFAULT_HARMONICS: std::ops::RangeInclusive<usize> = 2..=6;
 /// (`K_k` stops being positive definite), between the rest load and `param_max`: the
 /// branch is followed in steps of `step` and the crossing bisected to `tol`. `None` if it
 /// stays stable up to `param_max` or the branch cannot be followed.
-pub fn critical_load(
-    model: &Axisym,
-    k: usize,
-    param_max: f64,
-    step: f64,
-    tol: f64,
-) -> Option<f64> {
+pub fn critical_load(model: &Axisym, k: usize, param_max: f64, step: f64, tol: f64) -> Option<f64> {
     let stable_at = |s: &AxisymState| harmonic_hessian(model, s, k).cholesky().is_some();
     let mut lo = model.design.param_rest();
     let mut lo_state: Option<AxisymState> = None;
@@ -264,7 +258,10 @@ mod tests {
             for i in 0..LOCAL {
                 for l in 0..LOCAL {
                     let two = 0.5 * (a[i][l] + b[i][l]);
-                    assert!((two - fine[i][l]).abs() <= 1e-9 * (1.0 + fine[i][i].abs()), "k {k} [{i}][{l}]");
+                    assert!(
+                        (two - fine[i][l]).abs() <= 1e-9 * (1.0 + fine[i][i].abs()),
+                        "k {k} [{i}][{l}]"
+                    );
                 }
             }
         }

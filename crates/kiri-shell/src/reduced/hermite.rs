@@ -52,7 +52,13 @@ mod tests {
     /// A cubic is interpolated exactly, with its first and second derivatives.
     #[test]
     fn reproduces_cubics() {
-        let f = |x: f64| (1.0 + 2.0 * x - 0.5 * x * x + 0.3 * x * x * x, 2.0 - x + 0.9 * x * x, -1.0 + 1.8 * x);
+        let f = |x: f64| {
+            (
+                1.0 + 2.0 * x - 0.5 * x * x + 0.3 * x * x * x,
+                2.0 - x + 0.9 * x * x,
+                -1.0 + 1.8 * x,
+            )
+        };
         let (a, len) = (0.7, 1.3);
         let (fa, fb) = (f(a), f(a + len));
         let dofs = [fa.0, fa.1, fb.0, fb.1];
@@ -62,7 +68,9 @@ mod tests {
             let dv: f64 = (0..4).map(|k| d[k] * dofs[k]).sum();
             let ddv: f64 = (0..4).map(|k| dd[k] * dofs[k]).sum();
             let e = f(a + xi * len);
-            assert!((v - e.0).abs() < 1e-13 && (dv - e.1).abs() < 1e-13 && (ddv - e.2).abs() < 1e-12);
+            assert!(
+                (v - e.0).abs() < 1e-13 && (dv - e.1).abs() < 1e-13 && (ddv - e.2).abs() < 1e-12
+            );
         }
     }
 

@@ -49,12 +49,20 @@ impl<const N: usize> HyperDual<N> {
     pub fn variable(v: f64, i: usize) -> Self {
         let mut g = [0.0; N];
         g[i] = 1.0;
-        HyperDual { v, g, h: [[0.0; N]; N] }
+        HyperDual {
+            v,
+            g,
+            h: [[0.0; N]; N],
+        }
     }
 
     /// `f(self)` from `f`, `f'`, `f''` at the value.
     fn chain(self, f: f64, d1: f64, d2: f64) -> Self {
-        let mut out = HyperDual { v: f, g: [0.0; N], h: [[0.0; N]; N] };
+        let mut out = HyperDual {
+            v: f,
+            g: [0.0; N],
+            h: [[0.0; N]; N],
+        };
         for i in 0..N {
             out.g[i] = d1 * self.g[i];
             for j in 0..N {
@@ -73,7 +81,11 @@ impl<const N: usize> HyperDual<N> {
 
 impl<const N: usize> From<f64> for HyperDual<N> {
     fn from(v: f64) -> Self {
-        HyperDual { v, g: [0.0; N], h: [[0.0; N]; N] }
+        HyperDual {
+            v,
+            g: [0.0; N],
+            h: [[0.0; N]; N],
+        }
     }
 }
 
@@ -114,7 +126,11 @@ impl<const N: usize> Sub for HyperDual<N> {
 impl<const N: usize> Mul for HyperDual<N> {
     type Output = Self;
     fn mul(self, o: Self) -> Self {
-        let mut out = HyperDual { v: self.v * o.v, g: [0.0; N], h: [[0.0; N]; N] };
+        let mut out = HyperDual {
+            v: self.v * o.v,
+            g: [0.0; N],
+            h: [[0.0; N]; N],
+        };
         for i in 0..N {
             out.g[i] = self.v * o.g[i] + o.v * self.g[i];
             for j in 0..N {
@@ -193,7 +209,13 @@ mod tests {
     /// A rational, square-root expression against num-dual's second-order duals.
     #[test]
     fn matches_num_dual() {
-        fn f<T: Clone + std::ops::Mul<Output = T> + std::ops::Add<Output = T> + std::ops::Div<Output = T> + std::ops::Sub<Output = T>>(
+        fn f<
+            T: Clone
+                + std::ops::Mul<Output = T>
+                + std::ops::Add<Output = T>
+                + std::ops::Div<Output = T>
+                + std::ops::Sub<Output = T>,
+        >(
             x: &[T; 3],
             sqrt: impl Fn(T) -> T,
         ) -> T {

@@ -43,7 +43,11 @@ fn cross<D: Real>(a: &V3<D>, b: &V3<D>) -> V3<D> {
 pub fn strains<D: Real>(r_ref: f64, jet: &PointJet<D>) -> [D; 6] {
     let nr = cross(&jet.x_r, &jet.x_t);
     let len = dot(&nr, &nr).sqrt();
-    let n = [nr[0].clone() / len.clone(), nr[1].clone() / len.clone(), nr[2].clone() / len];
+    let n = [
+        nr[0].clone() / len.clone(),
+        nr[1].clone() / len.clone(),
+        nr[2].clone() / len,
+    ];
     let (ir, ir2) = (1.0 / r_ref, 1.0 / (r_ref * r_ref));
     [
         dot(&jet.x_r, &jet.x_r),
