@@ -46,9 +46,10 @@ fn axisymmetric_height_matches_the_full_disc() {
 }
 
 /// The uncut disc loses axisymmetry to k = 2: the Fourier-harmonic stability of the
-/// axisymmetric model puts it at λ_c within 2e-3 of the full shell's eigenvalue search
-/// (`critical` on a 1.0 mm mesh, λ_c = 1.0348; on 1.5 mm, 1.0350), and no harmonic
-/// k = 3..6 goes first.
+/// axisymmetric model puts it at λ_c within 1e-3 of the full shell's eigenvalue search
+/// (`kiri-design critical --design targets/designs/paper-uncut.json --param lambda
+/// --edge-mm 0.7 --step 0.005 --max 1.05`: λ_c = 1.03284, k = 2, 6302 faces; 1.03280 on
+/// 1.0 mm), and no harmonic k = 3..6 goes first.
 #[test]
 fn fourier_stability_finds_the_full_disc_bifurcation() {
     let d = paper_uncut(1.02, 1.0);
@@ -60,5 +61,5 @@ fn fourier_stability_finds_the_full_disc_bifurcation() {
             assert!(ck > c2, "k = {k} at {ck} before k = 2 at {c2}");
         }
     }
-    assert!((c2 - 1.0348).abs() < 2e-3, "{c2}");
+    assert!((c2 - 1.03284).abs() < 1e-3, "{c2}");
 }

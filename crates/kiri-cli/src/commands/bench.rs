@@ -32,6 +32,11 @@ pub struct BenchArgs {
     /// Only the adjoint-gradient cost (e.g. `--out results/adjoint_benchmark.md`).
     #[arg(long)]
     pub adjoint_only: bool,
+    /// Only the reduced-model set: uncut discs with the axisymmetric model (as `--model
+    /// auto` runs it) against the full shell at equal answers (e.g. `--out
+    /// results/reduced_benchmark.md`).
+    #[arg(long)]
+    pub reduced_only: bool,
 }
 
 /// The benchmark's uniform disc: St Venant–Kirchhoff, set explicitly (the solver was tuned
@@ -61,7 +66,7 @@ fn seq(s: &kiri_shell::forward::Summary) -> String {
     }
 }
 
-fn run_one(d: &Design, sequencing: bool) -> Result<Simulation> {
+pub(crate) fn run_one(d: &Design, sequencing: bool) -> Result<Simulation> {
     let mut d = d.clone();
     d.solver_mut().sequencing.enabled = sequencing;
     let d = &d;
@@ -88,6 +93,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         )?;
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
         pool.install(|| adjoint_section(&mut md, a.kirigami_edge_mm))?;
+        write_atomic(&a.out, md.as_bytes())
+            .with_context(|| format!("writing {}", a.out.display()))?;
+        return super::output::print_stdout(&md);
+    }
+    if a.reduced_only {
+        super::bench_reduced::reduced_section(&mut md, &a.out)?;
         write_atomic(&a.out, md.as_bytes())
             .with_context(|| format!("writing {}", a.out.display()))?;
         return super::output::print_stdout(&md);
