@@ -245,3 +245,65 @@ fn stress_free_load_converges_flat_at_once() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(read_summary(&out)["newton_iterations"], 0);
 }
+
+/// `--model`: `auto` on the uncut disc below its k = 2 bifurcation runs the axisymmetric
+/// model (summary says so, with its height within 0.5% of the full shell's on the same
+/// command line, and the revolved shape and the meridian written); past it (λ = 1.05) `auto`
+/// runs the full shell and says why; `--model axisym` there is refused with exit 1 naming
+/// k = 2; `--model axisym` on the kirigami disc is bad input (exit 2, nothing written).
+#[test]
+fn model_auto_chooses_axisym_where_it_is_stable() {
+    let out = scratch_dir("simulate_model_auto");
+    let o = simulate_uncut(&out, &["--lambda", "1.02", "--model", "auto"]);
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = read_summary(&out);
+    assert_eq!(s["model_selection"]["ran"], "axisym");
+    assert_eq!(s["stable"], true);
+    assert!(out.join("shape.obj").exists() && out.join("profile.csv").exists());
+    let full_out = scratch_dir("simulate_model_full");
+    let o = simulate_uncut(&full_out, &["--lambda", "1.02", "--edge-mm", "1.0"]);
+    assert!(o.status.success());
+    let f = read_summary(&full_out);
+    assert_eq!(f["model_selection"]["ran"], "full");
+    let (ha, hf) = (
+        s["height_mm"].as_f64().unwrap(),
+        f["height_mm"].as_f64().unwrap(),
+    );
+    assert!((ha / hf - 1.0).abs() < 5e-3, "{ha} vs {hf}");
+
+    let past = scratch_dir("simulate_model_past");
+    let o = simulate_uncut(&past, &["--lambda", "1.05", "--model", "auto"]);
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let p = read_summary(&past);
+    assert_eq!(p["model_selection"]["ran"], "full");
+    assert!(p["model_selection"]["reason"]
+        .as_str()
+        .unwrap()
+        .contains("k = 2"));
+    let o = simulate_uncut(&past, &["--lambda", "1.05", "--model", "axisym"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("k = 2"));
+
+    let cut = scratch_dir("simulate_model_cut");
+    let design = root().join("targets/designs/paper-kirigami.json");
+    let o = run(&[
+        "simulate",
+        "--design",
+        design.to_str().unwrap(),
+        "--out",
+        cut.to_str().unwrap(),
+        "--model",
+        "axisym",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("n_c = 10"));
+    assert!(!cut.join("summary.json").exists());
+}

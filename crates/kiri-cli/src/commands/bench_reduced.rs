@@ -31,6 +31,9 @@ fn uniform(kappa0: f64, edge: f64) -> Design {
     .expect("built-in design")
 }
 
+/// A benchmark case: scene, load, and the design on a mesh of a given edge (mm).
+type Case = (String, String, Box<dyn Fn(f64) -> Design>);
+
 /// Writes the section into `md`.
 pub fn reduced_section(md: &mut String, out: &Path) -> Result<()> {
     writeln!(md, "# Reduced models: uncut discs, axisymmetric vs full\n")?;
@@ -54,11 +57,27 @@ pub fn reduced_section(md: &mut String, out: &Path) -> Result<()> {
         "| scene | load | axisym H (mm) | axisym stable (k = 0, 2..6) | axisym est. error | axisym (s) | full edge (mm) | faces | full H (mm) | ΔH | full (s) | speed-up |"
     )?;
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|")?;
-    let cases: Vec<(String, String, Box<dyn Fn(f64) -> Design>)> = vec![
-        ("paper-vhb uncut, R = 20".into(), "λ = 1.01".into(), Box::new(|e| paper_uncut(1.01, e))),
-        ("paper-vhb uncut, R = 20".into(), "λ = 1.02".into(), Box::new(|e| paper_uncut(1.02, e))),
-        ("paper-vhb uncut, R = 20".into(), "λ = 1.03".into(), Box::new(|e| paper_uncut(1.03, e))),
-        ("uniform, R = 20, h = 2.1, ν = 0.45".into(), "κ0 = 0.01".into(), Box::new(|e| uniform(0.01, e))),
+    let cases: Vec<Case> = vec![
+        (
+            "paper-vhb uncut, R = 20".into(),
+            "λ = 1.01".into(),
+            Box::new(|e| paper_uncut(1.01, e)),
+        ),
+        (
+            "paper-vhb uncut, R = 20".into(),
+            "λ = 1.02".into(),
+            Box::new(|e| paper_uncut(1.02, e)),
+        ),
+        (
+            "paper-vhb uncut, R = 20".into(),
+            "λ = 1.03".into(),
+            Box::new(|e| paper_uncut(1.03, e)),
+        ),
+        (
+            "uniform, R = 20, h = 2.1, ν = 0.45".into(),
+            "κ0 = 0.01".into(),
+            Box::new(|e| uniform(0.01, e)),
+        ),
     ];
     for (scene, load, make) in &cases {
         eprintln!("{scene}, {load}: axisymmetric ...");

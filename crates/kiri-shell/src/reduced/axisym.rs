@@ -99,6 +99,10 @@ impl AxisymState {
     }
 }
 
+/// A converged Newton solve: state, energy, iterations, gradient norm, and whether the
+/// unshifted Hessian was positive definite.
+type NewtonResult = (Vec<f64>, f64, usize, f64, bool);
+
 /// The fixed DOFs: `r(0)`, `z(0)`, `z'(0)`.
 const FIXED: [usize; 3] = [0, 2, 3];
 
@@ -335,7 +339,7 @@ impl Axisym {
         mut x: Vec<f64>,
         g_tol: f64,
         max_iter: usize,
-    ) -> Result<(Vec<f64>, f64, usize, f64, bool), (f64, usize)> {
+    ) -> Result<NewtonResult, (f64, usize)> {
         let lam = self.laminate(param);
         let free = self.free();
         let mut last_norm = f64::INFINITY;

@@ -146,6 +146,8 @@ impl<const N: usize> Mul for HyperDual<N> {
 
 impl<const N: usize> Div for HyperDual<N> {
     type Output = Self;
+    // Division is multiplication by the reciprocal (which carries its own derivatives).
+    #[allow(clippy::suspicious_arithmetic_impl)]
     fn div(self, o: Self) -> Self {
         self * o.recip()
     }
@@ -227,7 +229,7 @@ mod tests {
         let hd = hessian_of(|v| f(v, |t| t.sqrt()), &x);
         let (v, g, h) = num_dual::hessian(
             |y| {
-                let a: [_; 3] = std::array::from_fn(|i| y[i].clone());
+                let a: [_; 3] = std::array::from_fn(|i| y[i]);
                 f(&a, |t| t.sqrt())
             },
             &SVector::<f64, 3>::from_column_slice(&x),
