@@ -248,7 +248,7 @@ fn stress_free_load_converges_flat_at_once() {
 
 /// `--model`: `auto` on the uncut disc below its k = 2 bifurcation runs the axisymmetric
 /// model (summary says so, with its height within 0.5% of the full shell's on the same
-/// command line, and the revolved shape and the meridian written); past it (λ = 1.05) `auto`
+/// command line and a 2 mm mesh, and the revolved shape and the meridian written); past it (λ = 1.05) `auto`
 /// runs the full shell and says why; `--model axisym` there is refused with exit 1 naming
 /// k = 2; `--model axisym` on the kirigami disc is bad input (exit 2, nothing written).
 #[test]
@@ -265,7 +265,7 @@ fn model_auto_chooses_axisym_where_it_is_stable() {
     assert_eq!(s["stable"], true);
     assert!(out.join("shape.obj").exists() && out.join("profile.csv").exists());
     let full_out = scratch_dir("simulate_model_full");
-    let o = simulate_uncut(&full_out, &["--lambda", "1.02", "--edge-mm", "1.0"]);
+    let o = simulate_uncut(&full_out, &["--lambda", "1.02"]);
     assert!(o.status.success());
     let f = read_summary(&full_out);
     assert_eq!(f["model_selection"]["ran"], "full");
