@@ -24,6 +24,10 @@ pub enum Param {
 /// stability, following the stable branch from the stress-free state and extrapolating the
 /// lowest eigenvalue of the rigid-mode-free Hessian to zero from the stable side.
 ///
+/// With --model axisym (or auto on an uncut disc) the axisymmetric model's Fourier-harmonic
+/// stability is used instead (milliseconds; "critical" is null if no harmonic k = 2..6
+/// loses stability up to --max).
+///
 /// Prints JSON: { "param", "critical", "critical_dimensionless" (κ0R²/h, uniform only),
 /// "mode_k" (dominant rim wavenumber of the critical eigenvector), "last_change" (precision
 /// of the extrapolation), "samples": [{param, lowest_eigenvalue, energy}], "wall_s", "faces" }.
@@ -49,6 +53,12 @@ pub struct CriticalArgs {
     /// available (otherwise refused with exit status 2 before any work).
     #[arg(long)]
     pub allow_large_mesh: bool,
+    /// Model: full (default: the eigenvalue search on the mesh), axisym (uncut discs: the
+    /// axisymmetric branch's Fourier-harmonic stability, k = 2..6, bisected to 1e-6; prints
+    /// "model": "axisym" and the critical load of each harmonic) or auto (axisym for an uncut
+    /// disc, full otherwise).
+    #[arg(long, value_name = "MODEL", default_value = "full", value_parser = ["auto", "axisym", "full"])]
+    pub model: String,
 }
 
 /// Runs the command.
@@ -79,6 +89,17 @@ pub fn run(a: CriticalArgs) -> Result<()> {
         }
         check_loads(&design, "--max", &[m])?;
     }
+    if a.model != "full" {
+        match kiri_shell::reduced::select::uncut_disc(&design) {
+            Ok(()) => return axisym_critical(&design, a.step, a.max),
+            Err(why) if a.model == "axisym" => {
+                return Err(bad(format!(
+                    "--model axisym needs an uncut disc: {why}; use --model full or auto"
+                )))
+            }
+            Err(_) => {}
+        }
+    }
     let settings = CriticalSettings {
         step: a.step,
         max_param: a.max.unwrap_or(match design {
@@ -95,4 +116,57 @@ pub fn run(a: CriticalArgs) -> Result<()> {
     bar.finish_and_clear();
     let c = c?;
     super::output::print_stdout(&(serde_json::to_string_pretty(&c)? + "\n"))
+}
+
+/// The critical load of an uncut disc from the axisymmetric model: the axisymmetric branch
+/// followed in steps of `step` (default 0.005 in λ, 0.05·h/R² in κ0) up to `max` (default:
+/// λ = 3, or κ0 R²/h = 10), and for each harmonic k = 2..6 the load where `K_k` stops being
+/// positive definite, bisected to 1e-6 (relative to the step for κ0).
+fn axisym_critical(design: &Design, step: Option<f64>, max: Option<f64>) -> Result<()> {
+    use kiri_shell::reduced::axisym::Axisym;
+    use kiri_shell::reduced::fourier::critical_loads;
+    use kiri_shell::reduced::select::AXISYM_ELEMENTS;
+    let start = std::time::Instant::now();
+    let model = Axisym::new(design, AXISYM_ELEMENTS, 1.0).map_err(bad)?;
+    let h: f64 = kiri_shell::scene::layer_laws(design, design.param())
+        .iter()
+        .map(|(l, _)| l.z1 - l.z0)
+        .sum();
+    let r2 = model.radius_mm * model.radius_mm;
+    let (step, max, tol) = match design {
+        Design::Bilayer(_) => (
+            step.unwrap_or(0.005),
+            max.unwrap_or(kiri_shell::design::LAMBDA_LIMIT),
+            1e-6,
+        ),
+        Design::Uniform(_) => {
+            let s = step.unwrap_or(0.05 * h / r2);
+            (s, max.unwrap_or(10.0 * h / r2), 1e-6 * s)
+        }
+    };
+    let ks: Vec<usize> = (2..=6).collect();
+    let per_k: Vec<(usize, Option<f64>)> = ks
+        .iter()
+        .copied()
+        .zip(critical_loads(&model, &ks, max, step, tol))
+        .collect();
+    let first = per_k
+        .iter()
+        .filter_map(|(k, c)| c.map(|c| (*k, c)))
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    let out = serde_json::json!({
+        "param": design.param_name(),
+        "critical": first.map(|f| f.1),
+        "critical_dimensionless": match design {
+            Design::Uniform(_) => first.map(|f| f.1 * r2 / h),
+            Design::Bilayer(_) => None,
+        },
+        "mode_k": first.map(|f| f.0),
+        "model": "axisym",
+        "harmonics": per_k.iter().map(|(k, c)| serde_json::json!({"k": k, "critical": c})).collect::<Vec<_>>(),
+        "searched_up_to": max,
+        "elements": model.elements(),
+        "wall_s": start.elapsed().as_secs_f64(),
+    });
+    super::output::print_stdout(&(serde_json::to_string_pretty(&out)? + "\n"))
 }

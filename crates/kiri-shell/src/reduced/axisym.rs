@@ -443,7 +443,9 @@ impl Axisym {
         };
         let g_tol = (self.rel_tol * g_ref).max(1e-13);
         let range = target - p0;
-        let mut step = range / 4.0;
+        // From flat, a quarter of the range; from a converged state (a nearby load), the
+        // whole step at once (halved on failure).
+        let mut step = if start.is_some() { range } else { range / 4.0 };
         let mut prev: Option<(f64, Vec<f64>)> = None;
         let (mut iterations, mut steps) = (0, 0);
         let mut last;

@@ -185,32 +185,62 @@ pub const DEFAULT_HARMONICS: std::ops::RangeInclusive<usize> = 2..=6;
 /// branch is followed in steps of `step` and the crossing bisected to `tol`. `None` if it
 /// stays stable up to `param_max` or the branch cannot be followed.
 pub fn critical_load(model: &Axisym, k: usize, param_max: f64, step: f64, tol: f64) -> Option<f64> {
-    let stable_at = |s: &AxisymState| harmonic_hessian(model, s, k).cholesky().is_some();
+    critical_loads(model, &[k], param_max, step, tol)[0]
+}
+
+/// [`critical_load`] for each harmonic in `ks`, following the branch once.
+pub fn critical_loads(
+    model: &Axisym,
+    ks: &[usize],
+    param_max: f64,
+    step: f64,
+    tol: f64,
+) -> Vec<Option<f64>> {
+    let stable_at = |s: &AxisymState, k: usize| harmonic_hessian(model, s, k).cholesky().is_some();
+    let mut out = vec![None; ks.len()];
+    let mut open: Vec<usize> = (0..ks.len()).collect();
     let mut lo = model.design.param_rest();
     let mut lo_state: Option<AxisymState> = None;
-    loop {
+    while !open.is_empty() {
         let p = (lo + step).min(param_max);
-        let s = model.solve_to(p, lo_state.as_ref()).ok()?;
-        if !stable_at(&s) {
-            let mut hi = p;
-            while hi - lo > tol {
-                let mid = 0.5 * (lo + hi);
-                let sm = model.solve_to(mid, lo_state.as_ref()).ok()?;
-                if stable_at(&sm) {
-                    lo = mid;
-                    lo_state = Some(sm);
+        let Ok(s) = model.solve_to(p, lo_state.as_ref()) else {
+            break;
+        };
+        let mut still = Vec::new();
+        for &i in &open {
+            if stable_at(&s, ks[i]) {
+                still.push(i);
+                continue;
+            }
+            // Bisect this harmonic's crossing in (lo, p].
+            let (mut a, mut b) = (lo, p);
+            let mut a_state = lo_state.clone();
+            let mut ok = true;
+            while b - a > tol {
+                let mid = 0.5 * (a + b);
+                let Ok(sm) = model.solve_to(mid, a_state.as_ref()) else {
+                    ok = false;
+                    break;
+                };
+                if stable_at(&sm, ks[i]) {
+                    a = mid;
+                    a_state = Some(sm);
                 } else {
-                    hi = mid;
+                    b = mid;
                 }
             }
-            return Some(0.5 * (lo + hi));
+            if ok {
+                out[i] = Some(0.5 * (a + b));
+            }
         }
+        open = still;
         if p >= param_max {
-            return None;
+            break;
         }
         lo = p;
         lo_state = Some(s);
     }
+    out
 }
 
 #[cfg(test)]
