@@ -232,7 +232,15 @@ fn simulate(
             distance,
             label: target.clone(),
         });
-        let (summary, _) = summary_json(&sim, t.as_ref()).map_err(|e| e.to_string())?;
+        let (mut summary, _) = summary_json(&sim, t.as_ref()).map_err(|e| e.to_string())?;
+        // What `kiri-design simulate` (its default `--model full`) reports beside the run.
+        use kiri_shell::reduced::select::{select, ModelRequest, Outcome, DEFAULT_ACCURACY};
+        if let Ok(Outcome::Full(selection, _)) =
+            select(&design, ModelRequest::Full, DEFAULT_ACCURACY)
+        {
+            summary["model_selection"] =
+                serde_json::to_value(&selection).map_err(|e| e.to_string())?;
+        }
         let shape = sim
             .canonical_shape()
             .map_err(|e| format!("placing the shape in the canonical frame: {e}"))?;

@@ -13,6 +13,7 @@ pub mod design;
 pub mod energy;
 pub mod forward;
 pub mod geometry;
+pub mod reduced;
 pub mod scene;
 pub mod sequencing;
 pub mod solve;

@@ -59,7 +59,10 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
         md,
         "| design (n_c, dθ, r̄, λ) | faces | Newton it. | coarse it. | steps | rejected | snap-throughs | wall s | energy kPa·mm³ | stable | k | H mm | warm start +1%: it. | outcome | wall s |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
+    writeln!(
+        md,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    )?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     for (name, json) in DESIGNS {
         eprintln!("{name} ...");

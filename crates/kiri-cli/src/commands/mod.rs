@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod bench_instabilities;
+pub mod bench_reduced;
 pub mod branches;
 pub mod critical;
 pub mod design;
@@ -14,6 +15,7 @@ pub mod paper;
 pub mod pipeline;
 pub mod plot;
 pub mod progress;
+pub mod reduced_output;
 pub mod simulate;
 pub mod size_check;
 pub mod speed_error;
