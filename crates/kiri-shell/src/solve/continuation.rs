@@ -225,7 +225,12 @@ pub fn continue_to(
             Err(cause) => {
                 // A step that ran out of iterations was too long by more than a factor 2
                 // (measured at the kirigami discs' loss of symmetry: halving fails again).
-                let next = if capped { 0.25 } else { 0.5 } * (t_next - t);
+                let tried = t_next - t;
+                let mut next = if capped { 0.25 } else { 0.5 } * tried;
+                if capped && next.abs() < min_step && tried.abs() > min_step {
+                    // Not below the smallest step before the snap-through had its chance.
+                    next = min_step * tried.signum();
+                }
                 if next.abs() < min_step {
                     break Err(ContinuationError {
                         param_name: param_name.to_string(),

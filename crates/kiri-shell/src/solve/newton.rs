@@ -43,6 +43,13 @@ pub const PCG_ENTRY: f64 = 0.2;
 /// the same preconditioner.
 pub const PCG_CONTRACTION: f64 = 0.25;
 
+/// The line search extends accepted full steps only once the residual is below this
+/// fraction of the reference residual: in the tail, where Newton creeps along a quartic
+/// valley. Early on, far from the solution, longer steps lead away from the nearby
+/// equilibrium (measured: a prolonged coarse state of the buckled uniform disc no longer
+/// converged, and a wide-gap kirigami disc lost its continuation path).
+pub const EXTRAPOLATION_ENTRY: f64 = 1e-3;
+
 /// Settings of the Newton solver (defaults in brackets).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -230,6 +237,9 @@ pub struct NewtonSolver {
     last_shift: f64,
     /// Full-DOF step buffer (pinned DOFs included once the rigid part is removed).
     full_step: Vec<f64>,
+    /// Whether this iteration's line search may extend a full step (see
+    /// [`EXTRAPOLATION_ENTRY`]).
+    extrapolate_now: bool,
     /// The rigid pins and their DOFs when steps are made rigid-free (six rigid pins and
     /// the setting on), else `None`.
     regauge: Option<(super::rigid::PinSet, [usize; 6])>,
@@ -299,6 +309,7 @@ impl NewtonSolver {
             grad_abs: vec![0.0; n],
             last_shift: 0.0,
             full_step: vec![0.0; n],
+            extrapolate_now: false,
             debug,
             contact: None,
             pattern_generation: 0,
@@ -693,6 +704,7 @@ impl NewtonSolver {
                 return Err(NewtonError::NonFinite { iteration });
             }
             let g_ref = *reference.get_or_insert(residual);
+            self.extrapolate_now = residual <= EXTRAPOLATION_ENTRY * g_ref;
             let target = (s.rel_tol * g_ref)
                 .max(self.residual_floor())
                 .max(self.absolute_floor(shell, x));
@@ -943,7 +955,7 @@ impl NewtonSolver {
                         && e_new <= energy + self.settings.armijo * alpha * slope + tol_e
                     {
                         accepted = Some(alpha);
-                        if alpha == 1.0 && self.contact.is_none() {
+                        if alpha == 1.0 && self.extrapolate_now && self.contact.is_none() {
                             self.extrapolate(shell, x, e_new, trial, &mut accepted);
                         }
                         break;
