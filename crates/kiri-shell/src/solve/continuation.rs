@@ -227,7 +227,7 @@ pub fn continue_to(
                 // (measured at the kirigami discs' loss of symmetry: halving fails again).
                 let tried = t_next - t;
                 let mut next = if capped { 0.25 } else { 0.5 } * tried;
-                if capped && next.abs() < min_step && tried.abs() > min_step {
+                if capped && next.abs() < min_step && tried.abs() > 1.5 * min_step {
                     // Not below the smallest step before the snap-through had its chance.
                     next = min_step * tried.signum();
                 }
