@@ -8,8 +8,10 @@ use std::time::{Duration, Instant};
 use kiri_design_e2e::{kiri_design, scratch_dir};
 
 fn run(args: &[&str]) -> (Output, Duration) {
+    // The binary first: building it (when stale) is not the command's time.
+    let bin = kiri_design();
     let t = Instant::now();
-    let o = Command::new(kiri_design())
+    let o = Command::new(bin)
         .args(args)
         .output()
         .expect("running kiri-design");
