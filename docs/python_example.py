@@ -100,6 +100,7 @@ print(result)
 print(result.message)
 design = {k: v for k, v in result.design.items() if k != "result"}
 print("pattern", design["pattern"], "λ =", design["lambda"], "R =", design["radius_mm"])
+print(f"verified: {r['verified']['distances']['rms_mm']:.3f} mm RMS, stable = {r['verified']['stable']}")
 
 # %%
 shape, faces = result.shape

@@ -726,8 +726,17 @@ pub fn not_reached_message(b: &ResultBlock) -> String {
         "the best design (n_c = {}) is {} from the target, above the {}% tolerance; binding: {} (SQP: {}){}",
         b.n_c,
         b.verified.as_ref().map_or("unverified".to_string(), |v| format!(
-            "{:.3} mm RMS ({:.1}%)",
-            v.distances.rms_mm, v.distances.rms_pct
+            "{:.3} mm RMS ({:.1}%){}",
+            v.distances.rms_mm,
+            v.distances.rms_pct,
+            if v.stable {
+                String::new()
+            } else {
+                format!(
+                    " and not stable on the fine mesh (lowest eigenvalue {:.3e} kPa·mm)",
+                    v.lowest_eigenvalue
+                )
+            }
         )),
         b.tolerance_pct,
         if b.binding.is_empty() {

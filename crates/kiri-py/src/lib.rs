@@ -32,8 +32,8 @@ use kiri_optimize::summary::{no_state_message, not_reached_message, result_block
 use kiri_shell::design::size::check_size;
 use kiri_shell::design::{Design, Layers, Overrides};
 use kiri_shell::forward::Simulation;
-use kiri_shell::stability::branches::{trace_branches, BranchSettings};
-use kiri_shell::stability::critical::{find_critical, CriticalSettings};
+use kiri_shell::stability::branches::{trace_branches_reporting, BranchSettings};
+use kiri_shell::stability::critical::{find_critical_reporting, CriticalSettings};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -527,7 +527,9 @@ fn critical(
     check_size(&design, allow_large_mesh).map_err(value_error)?;
     let settings: CriticalSettings =
         CriticalSettings::for_design(&design, step, max).map_err(value_error)?;
-    let found = run_interruptible(py, |_| find_critical(&design, &settings))?;
+    let found = run_interruptible(py, |cancel| {
+        find_critical_reporting(&design, &settings, &mut |_| cancel.check())
+    })?;
     let c = found.map_err(|e| {
         solve_error(
             py,
@@ -563,7 +565,9 @@ fn branches(
     check_size(&design, allow_large_mesh).map_err(value_error)?;
     let settings = BranchSettings::for_design(&design, from_, to, intervals, &at, &modes)
         .map_err(value_error)?;
-    let report = run_interruptible(py, |_| trace_branches(&design, &settings))?;
+    let report = run_interruptible(py, |cancel| {
+        trace_branches_reporting(&design, &settings, &mut |_| cancel.check())
+    })?;
     let report = report.map_err(|e| {
         solve_error(
             py,

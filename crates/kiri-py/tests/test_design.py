@@ -2,7 +2,6 @@
 times aside), the same files from save(), and the result's arrays."""
 
 import json
-import re
 
 import numpy as np
 import pytest
@@ -31,32 +30,8 @@ def test_save_writes_the_cli_files(coarse, cli_design):
     names = sorted(p.name for p in saved.iterdir())
     assert names == sorted(p.name for p in cli_design.iterdir())
     assert {"design.json", "cuts.svg", "cuts.dxf", "shape.obj", "shape.vtk", "history.csv"} <= set(names)
-    for name in ("cuts.svg", "shape.obj", "shape.vtk"):
+    for name in ("cuts.svg", "cuts.dxf", "shape.obj", "shape.vtk"):
         assert (saved / name).read_bytes() == (cli_design / name).read_bytes(), name
-    # cuts.dxf: the same but for the header's creation/update dates ($TD*) and its GUIDs
-    # ($FINGERPRINTGUID, $VERSIONGUID), which the DXF writer stamps with the current time and
-    # random values.
-    assert dxf_without_dates(saved / "cuts.dxf") == dxf_without_dates(cli_design / "cuts.dxf")
-
-
-GUID = re.compile(r"[0-9a-fA-F]{8}-([0-9a-fA-F]{4}-){3}[0-9a-fA-F]{12}")
-
-
-def dxf_without_dates(path):
-    """The DXF's group-code/value pairs without the values of the $TD* dates and of GUIDs."""
-    lines = path.read_text().splitlines()
-    pairs = list(zip(lines[0::2], lines[1::2]))
-    out, skip = [], False
-    for code, value in pairs:
-        if skip:
-            skip = False
-            continue
-        if GUID.fullmatch(value.strip()):
-            continue
-        out.append((code, value))
-        skip = code.strip() == "9" and value.startswith("$TD")
-    assert len(out) > 100
-    return out
 
 
 def test_result_arrays_and_verdict(coarse):

@@ -107,6 +107,18 @@ def test_ctrl_c_interrupts_a_long_simulation():
     assert kiri.simulate(PAPER, lambda_=1.05, edge_mm=3.0).summary["converged"] is True
 
 
+def test_ctrl_c_interrupts_a_branch_study():
+    """Branches of the paper disc on a 1 mm mesh from 1.0 to 1.3 take minutes; SIGINT 1 s in
+    stops the study at its next point or continuation step."""
+    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        kiri.branches(PAPER, 1.0, 1.3, edge_mm=1.0)
+    elapsed = time.monotonic() - start
+    assert elapsed < 30.0, elapsed
+
+
 def test_a_mesh_too_large_for_the_machine_is_refused_with_the_cli_message(cli, tmp_path):
     """0.01 mm edges on the 20 mm disc: about 3·10⁷ faces and 300 GB, refused before any
     work (the machine has 24 GB)."""

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use kiri_shell::design::Design;
-use kiri_shell::stability::branches::{trace_branches, BranchSettings};
+use kiri_shell::stability::branches::{trace_branches_reporting, BranchSettings};
 
 use super::input::bad;
 use super::output::{prepare_out_dir, write_json};
@@ -72,8 +72,11 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     let settings = BranchSettings::for_design(&design, a.from, a.to, a.intervals, &a.at, &a.modes)
         .map_err(bad)?;
     prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
-    let bar = spinner(false, format!("tracing branches on ~{} faces", size.faces));
-    let report = trace_branches(&design, &settings);
+    let what = format!("tracing branches on ~{} faces", size.faces);
+    let bar = spinner(false, what.clone());
+    let report = trace_branches_reporting(&design, &settings, &mut |line| {
+        bar.set_message(format!("{what}: {line}"))
+    });
     bar.finish_and_clear();
     let report = report?;
     let mut csv = format!(

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use kiri_shell::design::Design;
-use kiri_shell::stability::critical::{find_critical, CriticalSettings};
+use kiri_shell::stability::critical::{find_critical_reporting, CriticalSettings};
 
 use super::input::bad;
 use super::progress::spinner;
@@ -86,11 +86,11 @@ pub fn run(a: CriticalArgs) -> Result<()> {
             Err(_) => {}
         }
     }
-    let bar = spinner(
-        false,
-        format!("searching for the critical load on ~{} faces", size.faces),
-    );
-    let c = find_critical(&design, &settings);
+    let what = format!("searching for the critical load on ~{} faces", size.faces);
+    let bar = spinner(false, what.clone());
+    let c = find_critical_reporting(&design, &settings, &mut |line| {
+        bar.set_message(format!("{what}: {line}"))
+    });
     bar.finish_and_clear();
     let c = c?;
     super::output::print_stdout(&(serde_json::to_string_pretty(&c)? + "\n"))

@@ -5,9 +5,13 @@
 //! bulges, not polylines; a CIRCLE when uncut) and the bottom layer, a CIRCLE of radius R,
 //! centred at (2R + 5 mm, 0) (layer `bottom-layer`, cut while the sheet is prestretched by λ,
 //! as in `cuts.svg`). Cut lines only: the labels are in `cuts.svg` and `design.json`.
+//!
+//! The header's dates are fixed at 2000-01-01 00:00 and its GUIDs are nil, so the same design
+//! gives the same bytes (the writer's defaults are the current time and random GUIDs).
 
 use std::path::Path;
 
+use chrono::{Local, TimeZone, Utc};
 use dxf::entities::{Circle, Entity, EntityType, LwPolyline};
 use dxf::enums::{AcadVersion, Units};
 use dxf::tables::Layer;
@@ -33,6 +37,16 @@ pub fn cuts_dxf(p: &CutPattern) -> Drawing {
     let mut drawing = Drawing::new();
     drawing.header.version = AcadVersion::R2000;
     drawing.header.default_drawing_units = Units::Millimeters;
+    if let Some(local) = Local.with_ymd_and_hms(2000, 1, 1, 0, 0, 0).earliest() {
+        drawing.header.creation_date = local;
+        drawing.header.update_date = local;
+    }
+    if let Some(utc) = Utc.with_ymd_and_hms(2000, 1, 1, 0, 0, 0).single() {
+        drawing.header.creation_date_universal = utc;
+        drawing.header.update_date_universal = utc;
+    }
+    drawing.header.fingerprint_guid = uuid::Uuid::nil();
+    drawing.header.version_guid = uuid::Uuid::nil();
     for name in [TOP_LAYER, BOTTOM_LAYER] {
         drawing.add_layer(Layer {
             name: name.to_string(),
@@ -168,6 +182,19 @@ mod tests {
                 assert_eq!((t.radius, t.center.x), (20.0, 0.0));
             }
         }
+    }
+
+    #[test]
+    fn the_same_pattern_gives_the_same_bytes() {
+        // The writer's defaults (current time, random GUIDs) would differ between the two.
+        let encode = || {
+            let mut bytes = Vec::new();
+            cuts_dxf(&pattern(10, 0.1, 0.4)).save(&mut bytes).unwrap();
+            bytes
+        };
+        let first = encode();
+        std::thread::sleep(std::time::Duration::from_millis(1100));
+        assert!(first == encode(), "cuts.dxf differs between two encodings");
     }
 
     #[test]

@@ -18,8 +18,8 @@ Errors: bad input raises :class:`ValueError` with the command line's message; a 
 that gives no result raises :class:`SolveError` (a :class:`RuntimeError`) carrying
 ``diagnostics``. Long calls release the GIL. Ctrl-C (``KeyboardInterrupt``) stops
 :func:`simulate` after the current continuation step, :func:`design` after the current
-SQP trial or screening solve, and :func:`study` after the points being solved; :func:`critical`
-and :func:`branches` have no progress steps to stop at, so Ctrl-C is raised when they return.
+SQP trial or screening solve, :func:`critical` and :func:`branches` after the current sample
+or branch point, and :func:`study` after the points being solved.
 """
 
 from __future__ import annotations
@@ -333,8 +333,7 @@ def critical(
     Raises:
         ValueError: bad input.
         SolveError: a solve failed or no loss of stability was found in range.
-        KeyboardInterrupt: Ctrl-C, raised when the search returns (it has no steps to stop
-            at).
+        KeyboardInterrupt: Ctrl-C, after the current sample.
     """
     text, is_path = _design_arg(design)
     return json.loads(
@@ -382,7 +381,7 @@ def branches(
     Raises:
         ValueError: bad input.
         SolveError: the primary branch could not be followed.
-        KeyboardInterrupt: Ctrl-C, raised when the study returns.
+        KeyboardInterrupt: Ctrl-C, after the current branch point or continuation step.
     """
     text, is_path = _design_arg(design)
     return json.loads(

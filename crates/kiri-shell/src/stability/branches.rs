@@ -25,7 +25,7 @@ use crate::scene::{Scene, SceneError};
 use crate::solve::continuation::continue_to;
 use crate::solve::eigen::EigenSettings;
 use crate::solve::newton::NewtonSolver;
-use crate::stability::critical::{find_critical, CriticalSettings};
+use crate::stability::critical::{find_critical_reporting, CriticalSettings};
 
 /// Settings of a branch study.
 #[derive(Clone, Debug)]
@@ -139,15 +139,23 @@ pub enum BranchError {
 /// Sub-steps per grid interval when following the symmetric branch past its bifurcation.
 const SUBSTEPS: usize = 4;
 
-struct Study<'a> {
+struct Study<'a, 'p> {
     scene: &'a Scene,
     newton: NewtonSolver,
     flat: Vec<f64>,
     eig: EigenSettings,
+    /// Told about every classified point.
+    progress: &'p mut dyn FnMut(&str),
+    /// The load parameter's name, for the progress lines.
+    name: &'static str,
 }
 
-impl<'a> Study<'a> {
-    fn new(design: &Design, scene: &'a Scene) -> Result<Study<'a>, BranchError> {
+impl<'a, 'p> Study<'a, 'p> {
+    fn new(
+        design: &Design,
+        scene: &'a Scene,
+        progress: &'p mut dyn FnMut(&str),
+    ) -> Result<Study<'a, 'p>, BranchError> {
         let shell0 = scene.shell_at(design.param_rest())?;
         let newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
         Ok(Study {
@@ -160,6 +168,8 @@ impl<'a> Study<'a> {
                 tol: 1e-8,
                 max_iterations: 300,
             },
+            progress,
+            name: design.param_name(),
         })
     }
 
@@ -193,7 +203,12 @@ impl<'a> Study<'a> {
             x,
             &shell_at,
             &g_ref,
-            &mut |_| {},
+            &mut |step| {
+                (self.progress)(&format!(
+                    "primary branch: {} = {:.4} ({} faces)",
+                    self.name, step.param, step.faces
+                ))
+            },
         )
     }
 
@@ -229,7 +244,7 @@ impl<'a> Study<'a> {
             .lowest_eigenpairs(shell, x, &self.eig)
             .map(|p| p.values[0])
             .unwrap_or(f64::NAN);
-        BranchPoint {
+        let point = BranchPoint {
             branch,
             param,
             energy,
@@ -237,7 +252,19 @@ impl<'a> Study<'a> {
             mode_k: m.map(|m| m.mode_k).unwrap_or(0),
             stable: negative == 0,
             min_eigenvalue: mu,
-        }
+        };
+        (self.progress)(&format!(
+            "{} = {param:.4}: {}mode k = {}, {}",
+            self.name,
+            if branch == usize::MAX {
+                String::new()
+            } else {
+                format!("branch {branch}, ")
+            },
+            point.mode_k,
+            if point.stable { "stable" } else { "unstable" }
+        ));
+        point
     }
 
     /// Minimizes from `x` at `param`.
@@ -373,11 +400,21 @@ pub fn trace_branches(
     design: &Design,
     settings: &BranchSettings,
 ) -> Result<BranchReport, BranchError> {
+    trace_branches_reporting(design, settings, &mut |_| {})
+}
+
+/// [`trace_branches`], calling `progress` with a one-line description after every point
+/// classified and every sample of the critical-point search.
+pub fn trace_branches_reporting(
+    design: &Design,
+    settings: &BranchSettings,
+    progress: &mut dyn FnMut(&str),
+) -> Result<BranchReport, BranchError> {
     let start = std::time::Instant::now();
     let rest = design.param_rest();
     settings.validate(rest)?;
     let scene = Scene::new(design)?;
-    let mut st = Study::new(design, &scene)?;
+    let mut st = Study::new(design, &scene, progress)?;
     let flat = st.flat.clone();
     let grid = settings.grid();
     let mut points = Vec::new();
@@ -414,12 +451,13 @@ pub fn trace_branches(
     }
     // 2. Symmetric branch past its bifurcation.
     let mut bifurcations = Vec::new();
-    let crit = find_critical(
+    let crit = find_critical_reporting(
         design,
         &CriticalSettings {
             max_param: settings.to,
             ..Default::default()
         },
+        &mut *st.progress,
     );
     if let Ok(c) = crit {
         if c.critical > settings.from && c.critical < settings.to {
@@ -674,7 +712,8 @@ pub fn equilibria_with_release(
 ) -> Result<(Vec<BranchPoint>, usize), BranchError> {
     let rest = design.param_rest();
     let scene = Scene::new(design)?;
-    let mut st = Study::new(design, &scene)?;
+    let mut quiet = |_: &str| {};
+    let mut st = Study::new(design, &scene, &mut quiet)?;
     let flat = st.flat.clone();
     let mut x = flat.clone();
     let rep = st

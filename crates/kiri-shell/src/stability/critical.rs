@@ -219,6 +219,16 @@ pub fn find_critical(
     design: &Design,
     settings: &CriticalSettings,
 ) -> Result<CriticalPoint, CriticalError> {
+    find_critical_reporting(design, settings, &mut |_| {})
+}
+
+/// [`find_critical`], calling `progress` with a one-line description after every sample
+/// (for a spinner, or to stop the work from a callback that panics).
+pub fn find_critical_reporting(
+    design: &Design,
+    settings: &CriticalSettings,
+    progress: &mut dyn FnMut(&str),
+) -> Result<CriticalPoint, CriticalError> {
     let start = std::time::Instant::now();
     let scene = Scene::new(design)?;
     let name = design.param_name();
@@ -284,6 +294,10 @@ pub fn find_critical(
             .lowest_eigenpairs(&shell, &trial, &eig)
             .map_err(fail)?;
         let mu = pairs.values[0];
+        progress(&format!(
+            "{name} = {next:.5}: lowest eigenvalue {mu:.3e}{}",
+            prediction.map_or(String::new(), |p| format!(", critical point near {p:.5}"))
+        ));
         if std::env::var_os("KIRI_DEBUG").is_some() {
             eprintln!(
                 "critical: {name} = {next:.6e}: μ = {:?}, negative = {}, iterations {}",
