@@ -193,3 +193,17 @@ fn check_flags(args: &[String]) {
         }
     }
 }
+
+#[test]
+fn command_reference_examples_use_existing_flags_and_files() {
+    let doc = std::fs::read_to_string(root().join("docs/commands.md")).expect("docs/commands.md");
+    let (commands, _) = readme_examples(&doc);
+    assert!(
+        commands.len() >= 10,
+        "docs/commands.md examples not found: {commands:?}"
+    );
+    for (args, check) in &commands {
+        assert_eq!(*check, Check::Flags, "docs/commands.md runs nothing");
+        check_flags(args);
+    }
+}

@@ -723,22 +723,20 @@ pub fn no_state_message(request: &Request) -> String {
 /// its distance, the tolerance, what binds, why its SQP stopped and the physics around it.
 pub fn not_reached_message(b: &ResultBlock) -> String {
     format!(
-        "the best design (n_c = {}) is {} from the target, above the {}% tolerance; binding: {} (SQP: {}){}",
+        "the best design (n_c = {}) is {} from the target, above the {}% tolerance{}; binding: {} (SQP: {}){}",
         b.n_c,
         b.verified.as_ref().map_or("unverified".to_string(), |v| format!(
-            "{:.3} mm RMS ({:.1}%){}",
-            v.distances.rms_mm,
-            v.distances.rms_pct,
-            if v.stable {
-                String::new()
-            } else {
-                format!(
-                    " and not stable on the fine mesh (lowest eigenvalue {:.3e} kPa·mm)",
-                    v.lowest_eigenvalue
-                )
-            }
+            "{:.3} mm RMS ({:.1}%)",
+            v.distances.rms_mm, v.distances.rms_pct
         )),
         b.tolerance_pct,
+        match &b.verified {
+            Some(v) if !v.stable => format!(
+                ", and not stable on the fine mesh (lowest eigenvalue {:.3e} kPa·mm)",
+                v.lowest_eigenvalue
+            ),
+            _ => String::new(),
+        },
         if b.binding.is_empty() {
             "no constraint or bound".to_string()
         } else {

@@ -20,7 +20,9 @@ def test_example_script_runs_and_writes_its_pictures(tmp_path):
     assert re.search(r"H = [0-9.]+ mm, mode k = 2,", p.stdout), p.stdout  # the paper's two-fold mode
     # The design message and the structured result report the same verified distance, and
     # the run used the one cut count it was given.
-    said = re.search(r"the best design \(n_c = 8\) is ([0-9.]+) mm RMS( and not stable)?", p.stdout)
+    said = re.search(
+        r"the best design \(n_c = 8\) is ([0-9.]+) mm RMS .* tolerance(, and not stable)?", p.stdout
+    )
     structured = re.search(r"verified: ([0-9.]+) mm RMS, stable = (True|False)", p.stdout)
     assert said and structured, p.stdout
     assert said.group(1) == structured.group(1)
