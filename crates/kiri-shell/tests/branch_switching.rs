@@ -24,6 +24,10 @@ fn switching_at_the_bifurcation_finds_the_k2_branch() {
         amplitude: 0.05,
     };
     let r = trace_branches(&d, &settings).expect("branch study runs");
+    // Caps and saddles this shallow (κ0R²/2 ≤ 1.2 mm, H/R ≤ 0.06) cannot pass through
+    // themselves: every point is clean
+    // (a check that the per-point intersection test skips the mesh's own adjacencies).
+    assert!(r.points.iter().all(|p| p.self_intersections == 0));
     assert_eq!(r.bifurcations.len(), 1, "{:?}", r.bifurcations);
     let b = &r.bifurcations[0];
     assert_eq!(b.mode_k, 2);

@@ -24,7 +24,9 @@ use super::size_check::check_size;
 ///
 /// Writes into DIR:
 ///   branches.csv   branch, lambda (or kappa0), energy (kPa·mm³), height_mm, mode_k, stable,
-///                  min_eigenvalue (lowest eigenvalue of the rigid-mode-free Hessian)
+///                  min_eigenvalue (lowest eigenvalue of the rigid-mode-free Hessian),
+///                  self_intersections (triangle pairs passing through each other: the
+///                  study has no contact, so such a state is marked, not physical)
 ///   branches.svg   energy and H vs the parameter per branch; stable solid, unstable dashed
 ///   critical.json  bifurcations (parameter, mode k, precision), energy crossings (parameter
 ///                  where two branches of different modes have equal energy), branch origins
@@ -80,14 +82,21 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     bar.finish_and_clear();
     let report = report?;
     let mut csv = format!(
-        "branch,{},energy_kpa_mm3,height_mm,mode_k,stable,min_eigenvalue\n",
+        "branch,{},energy_kpa_mm3,height_mm,mode_k,stable,min_eigenvalue,self_intersections\n",
         report.param
     );
     for p in &report.points {
         writeln!(
             csv,
-            "{},{:.6},{:.9e},{:.6},{},{},{:.6e}",
-            p.branch, p.param, p.energy, p.height_mm, p.mode_k, p.stable, p.min_eigenvalue
+            "{},{:.6},{:.9e},{:.6},{},{},{:.6e},{}",
+            p.branch,
+            p.param,
+            p.energy,
+            p.height_mm,
+            p.mode_k,
+            p.stable,
+            p.min_eigenvalue,
+            p.self_intersections
         )?;
     }
     kiri_mesh::write_atomic(&a.out.join("branches.csv"), csv.as_bytes())?;

@@ -177,18 +177,22 @@ pub fn run(a: PaperArgs) -> Result<()> {
             for (i, o) in r.origins.iter().enumerate() {
                 writeln!(md, "- branch {i}: {o}")?;
             }
-            writeln!(md, "\n| branch | λ | k | stable | H/R | energy |")?;
-            writeln!(md, "|---|---|---|---|---|---|")?;
+            writeln!(
+                md,
+                "\n| branch | λ | k | stable | H/R | energy | intersecting pairs |"
+            )?;
+            writeln!(md, "|---|---|---|---|---|---|---|")?;
             for p in &r.points {
                 writeln!(
                     md,
-                    "| {} | {:.3} | {} | {} | {:.4} | {:.2} |",
+                    "| {} | {:.3} | {} | {} | {:.4} | {:.2} | {} |",
                     p.branch,
                     p.param,
                     p.mode_k,
                     p.stable,
                     p.height_mm / 20.0,
-                    p.energy
+                    p.energy,
+                    p.self_intersections
                 )?;
             }
             // ΔE = E_k0 − E_k2 at common λ.

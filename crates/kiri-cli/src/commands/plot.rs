@@ -1,5 +1,5 @@
 //! Branch diagrams (SVG, plotters): energy and height vs the load parameter, one colour per
-//! branch, stable solid, unstable dashed.
+//! branch, stable solid, unstable dashed, states that pass through themselves crossed.
 
 use std::path::Path;
 use std::sync::Once;
@@ -99,6 +99,20 @@ pub fn branch_diagram(report: &BranchReport, path: &Path) -> Result<()> {
                     .map_err(|e| anyhow!("plot: {e}"))?
                     .label(format!("branch {b} (k = {label_mode})"))
                     .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
+            }
+            // States that pass through themselves: a black cross over their point.
+            let crossing: Vec<_> = report
+                .points
+                .iter()
+                .filter(|p| p.self_intersections > 0)
+                .map(|p| Cross::new((p.param, value(p)), 6, BLACK.stroke_width(2)))
+                .collect();
+            if !crossing.is_empty() {
+                chart
+                    .draw_series(crossing)
+                    .map_err(|e| anyhow!("plot: {e}"))?
+                    .label("passes through itself (no contact)")
+                    .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
             }
             chart
                 .configure_series_labels()

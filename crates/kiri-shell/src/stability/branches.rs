@@ -74,6 +74,9 @@ pub struct BranchPoint {
     pub stable: bool,
     /// Lowest eigenvalue of that Hessian.
     pub min_eigenvalue: f64,
+    /// Triangle pairs of the state that pass through each other (0: a physical state; the
+    /// branch study has no contact, so a state with pairs is marked, not corrected).
+    pub self_intersections: usize,
 }
 
 /// A located bifurcation of the symmetric branch.
@@ -244,6 +247,12 @@ impl<'a, 'p> Study<'a, 'p> {
             .lowest_eigenpairs(shell, x, &self.eig)
             .map(|p| p.values[0])
             .unwrap_or(f64::NAN);
+        let self_intersections = kiri_mesh::self_intersections(
+            &deformed,
+            &self.scene.mesh.faces,
+            &self.scene.mesh.vertices,
+        )
+        .intersecting_pairs;
         let point = BranchPoint {
             branch,
             param,
@@ -252,9 +261,10 @@ impl<'a, 'p> Study<'a, 'p> {
             mode_k: m.map(|m| m.mode_k).unwrap_or(0),
             stable: negative == 0,
             min_eigenvalue: mu,
+            self_intersections,
         };
         (self.progress)(&format!(
-            "{} = {param:.4}: {}mode k = {}, {}",
+            "{} = {param:.4}: {}mode k = {}, {}{}",
             self.name,
             if branch == usize::MAX {
                 String::new()
@@ -262,7 +272,12 @@ impl<'a, 'p> Study<'a, 'p> {
                 format!("branch {branch}, ")
             },
             point.mode_k,
-            if point.stable { "stable" } else { "unstable" }
+            if point.stable { "stable" } else { "unstable" },
+            if self_intersections > 0 {
+                format!(", {self_intersections} intersecting triangle pairs")
+            } else {
+                String::new()
+            }
         ));
         point
     }
@@ -767,6 +782,7 @@ mod tests {
             mode_k,
             stable: true,
             min_eigenvalue: 1.0,
+            self_intersections: 0,
         }
     }
 
