@@ -374,7 +374,7 @@ def branches(
 
     Returns:
         A dict: ``points`` (one dict per equilibrium: branch, param, energy, height_mm,
-        mode_k, stable, min_eigenvalue — the rows of ``branches.csv`` at full precision),
+        mode_k, stable, min_eigenvalue, self_intersections — the rows of ``branches.csv`` at full precision),
         and ``critical.json``'s ``param``, ``bifurcations``, ``energy_crossings``,
         ``branches`` (origins), ``faces``, ``wall_s``.
 
