@@ -121,7 +121,8 @@ pub fn continue_to(
     let mut timings = NewtonTimings::default();
     let saved_cap = newton.settings.max_iterations;
     let result = loop {
-        let t_next = if (t1 - t - step) * span.signum() <= 0.0 {
+        // No sliver of a step left before the end.
+        let t_next = if (t1 - t - step) * span.signum() < min_step {
             t1
         } else {
             t + step
@@ -159,11 +160,14 @@ pub fn continue_to(
         }
         let mut jumped = false;
         let capped = matches!(&outcome, Err(NewtonError::NotConverged { .. }));
+        let tried = t_next - t;
+        let next = shortened(tried, capped, min_step);
         if let Err(cause) = &outcome {
             rejected += 1;
             consecutive_failures += 1;
             total_iterations += failed_iterations(Some(cause));
-            if consecutive_failures >= settings.jump_after_failures {
+            // The snap-through is tried before giving up, however few failures came first.
+            if consecutive_failures >= settings.jump_after_failures || next.abs() < min_step {
                 // Past a fold (snap-through): minimize from the last equilibrium at the next
                 // parameter with a long iteration budget, letting the shell travel to the
                 // nearest stable state there.
@@ -223,14 +227,6 @@ pub fn continue_to(
                 }
             }
             Err(cause) => {
-                // A step that ran out of iterations was too long by more than a factor 2
-                // (measured at the kirigami discs' loss of symmetry: halving fails again).
-                let tried = t_next - t;
-                let mut next = if capped { 0.25 } else { 0.5 } * tried;
-                if capped && next.abs() < min_step && tried.abs() > 1.5 * min_step {
-                    // Not below the smallest step before the snap-through had its chance.
-                    next = min_step * tried.signum();
-                }
                 if next.abs() < min_step {
                     break Err(ContinuationError {
                         param_name: param_name.to_string(),
@@ -246,6 +242,19 @@ pub fn continue_to(
     };
     newton.settings.max_iterations = saved_cap;
     result
+}
+
+/// The step after a failed step `tried`: a step that ran out of iterations (`capped`) was
+/// too long by more than a factor 2 (measured at the kirigami discs' loss of symmetry:
+/// halving fails again), so a quarter; otherwise half. Not below `min_step` while the step
+/// tried was well above it; below `min_step` means the continuation ends there.
+fn shortened(tried: f64, capped: bool, min_step: f64) -> f64 {
+    let next = if capped { 0.25 } else { 0.5 } * tried;
+    if capped && next.abs() < min_step && tried.abs() > 1.5 * min_step {
+        min_step * tried.signum()
+    } else {
+        next
+    }
 }
 
 /// Newton iterations spent by a failed solve.
