@@ -30,7 +30,7 @@ pub(crate) fn top_coverage(mesh: &TriMesh, cuts: &WedgeCuts, gaps: &[Vec<[f64; 2
 }
 
 /// Crossing-number point-in-polygon test (polygon given by its vertices, either orientation).
-fn point_in_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
+pub(crate) fn point_in_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
     let mut inside = false;
     let mut j = poly.len().wrapping_sub(1);
     for i in 0..poly.len() {
