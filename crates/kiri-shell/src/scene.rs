@@ -8,7 +8,7 @@
 //! the unstretched layer its natural thickness on the other. Energy is per unit reference
 //! volume. For a uniform layer the reference surface is its mid-plane.
 
-use kiri_mesh::{disc_mesh, strip_mesh, Topology, TriMesh, WedgeCuts};
+use kiri_mesh::{cyclic_disc_mesh, disc_mesh, strip_mesh, Topology, TriMesh, WedgeCuts};
 
 use crate::design::{Design, Domain, PrestrainLaw, Stretched};
 use crate::energy::face_law::{FaceLaw, MaterialLaw};
@@ -100,6 +100,66 @@ impl Scene {
                 }
             },
         };
+        Self::assemble(design, mesh, coverage, center_vertex, rim, size, is_disc)
+    }
+
+    /// The scene of a bilayer or uniform disc `design` on an n-fold cyclically symmetric
+    /// mesh ([`kiri_mesh::cyclic_disc_mesh`], `sectors` copies of one sector; a cut design
+    /// needs `sectors` = its cut count), with the mesh's sector map. The same physics as
+    /// [`Scene::new`] on a different (symmetric) mesh of the same domain.
+    pub fn cyclic(
+        design: &Design,
+        sectors: usize,
+    ) -> Result<(Scene, kiri_mesh::CyclicDiscMesh), SceneError> {
+        design
+            .validate()
+            .map_err(|e| SceneError::Design(e.to_string()))?;
+        let edge = design.mesh().edge_mm;
+        let (radius, cuts) = match design {
+            Design::Bilayer(b) => (
+                b.radius_mm,
+                b.pattern
+                    .gap()
+                    .map_err(SceneError::Design)?
+                    .map(|gap| WedgeCuts {
+                        count: b.pattern.n_c,
+                        gap_rad: gap,
+                        inner_ratio: b.pattern.inner_ratio,
+                        phase_rad: b.pattern.phase_rad,
+                    }),
+            ),
+            Design::Uniform(u) => match u.domain {
+                Domain::Disc { radius_mm } => (radius_mm, None),
+                Domain::Strip { .. } => {
+                    return Err(SceneError::Design(
+                        "a strip has no cyclic symmetry (disc designs only)".into(),
+                    ))
+                }
+            },
+        };
+        let cyclic = cyclic_disc_mesh(radius, edge, cuts.as_ref(), sectors)?;
+        let d = cyclic.disc.clone();
+        let scene = Self::assemble(
+            design,
+            d.mesh,
+            d.top_coverage,
+            d.center_vertex,
+            d.rim,
+            radius,
+            true,
+        )?;
+        Ok((scene, cyclic))
+    }
+
+    fn assemble(
+        design: &Design,
+        mesh: TriMesh,
+        coverage: Vec<f64>,
+        center_vertex: usize,
+        rim: Vec<usize>,
+        size: f64,
+        is_disc: bool,
+    ) -> Result<Scene, SceneError> {
         let topology = Topology::new(&mesh)?;
         let rim = if rim.is_empty() {
             topology.boundary_loop.clone()

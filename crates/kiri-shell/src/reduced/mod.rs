@@ -4,6 +4,8 @@
 //! - [`clt`]: the closed-form laminate estimate (Timoshenko curvature, spherical cap);
 //! - [`axisym`]: the axisymmetric, geometrically exact 1D shell of an uncut disc;
 //! - [`fourier`]: the stability of an axisymmetric state against `cos kΘ` modes;
+//! - [`sector`]: one sector of an n-fold symmetric disc (cut or uncut) with Bloch-wave
+//!   stability, agreeing with the full disc on the same (cyclic) mesh;
 //! - [`select`]: which model a scene needs (`--model auto|clt|axisym|full`).
 
 pub mod axisym;
@@ -14,5 +16,6 @@ pub mod fourier;
 pub mod hermite;
 pub mod hyperdual;
 pub mod kinematics;
+pub mod sector;
 pub mod select;
 pub mod summary;

@@ -231,6 +231,18 @@ pub fn find_critical_reporting(
 ) -> Result<CriticalPoint, CriticalError> {
     let start = std::time::Instant::now();
     let scene = Scene::new(design)?;
+    find_critical_on(&scene, settings, start, progress)
+}
+
+/// [`find_critical_reporting`] on a scene already built (for instance on a cyclically
+/// symmetric mesh, [`Scene::cyclic`]); `start` is when the work began (for `wall_s`).
+pub fn find_critical_on(
+    scene: &Scene,
+    settings: &CriticalSettings,
+    start: std::time::Instant,
+    progress: &mut dyn FnMut(&str),
+) -> Result<CriticalPoint, CriticalError> {
+    let design = &scene.design;
     let name = design.param_name();
     let rest = design.param_rest();
     let step0 = settings.step.unwrap_or(match design {
@@ -348,7 +360,7 @@ pub fn find_critical_reporting(
     }
     let critical = prediction.ok_or(CriticalError::NotFound(t))?;
     let shell = scene.shell_at(t)?;
-    let mode_k = mode_of(&shell, &scene, &lowest_vec, &newton.free_dofs);
+    let mode_k = mode_of(&shell, scene, &lowest_vec, &newton.free_dofs);
     let critical_dimensionless = match design {
         Design::Uniform(u) => Some(critical * scene.size_mm * scene.size_mm / u.layer.thickness_mm),
         Design::Bilayer(_) => None,
