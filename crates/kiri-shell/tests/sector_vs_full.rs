@@ -195,7 +195,8 @@ fn bloch_spectra_are_the_full_disc_hessian_spectrum() {
 /// The paper pattern (n_c = 10, dθ = 0.1) on a 2 mm cyclic mesh (1110 faces): the Bloch
 /// search (every harmonic's pinned lowest eigenvalue along the sector branch, root to
 /// 1e-6) gives the critical λ of `find_critical` on the full disc on the same mesh within
-/// 1e-3, with the same mode (k = 2).
+/// 1e-3 (measured 4.3e-4, which is `find_critical`'s extrapolation error: the full disc's
+/// inertia changes within ±5e-5 of the sector's value), with the same mode (k = 2).
 #[test]
 fn bloch_critical_load_matches_find_critical_on_the_full_disc() {
     let d = kirigami(2.0, 10, 0.1);
@@ -232,4 +233,27 @@ fn bloch_critical_load_matches_find_critical_on_the_full_disc() {
     assert_eq!(sector.harmonic, 2);
     assert_eq!(full.mode_k, 2);
     assert!((sector.critical - full.critical).abs() < 1e-3);
+    // Sharper than find_critical's extrapolation: the full disc's own Hessian at the
+    // replicated sector equilibria is positive definite (pinned) 5e-5 below the sector's
+    // λc and has the two negative eigenvalues of the k = 2 pair 5e-5 above it.
+    let mut branch = SectorBranch::new(&d, 10, 0.01).unwrap();
+    let mut newton = NewtonSolver::new(
+        &scene.shell_at(1.0).unwrap(),
+        &scene.pins,
+        d.solver().newton.clone(),
+    )
+    .unwrap();
+    let mut negative = Vec::new();
+    for lambda in [sector.critical - 5e-5, sector.critical + 5e-5] {
+        branch.sample(lambda).unwrap();
+        let x = branch
+            .solver
+            .map()
+            .replicate(&branch.states.last().unwrap().1);
+        let shell = branch.scene.shell_at(lambda).unwrap();
+        let inertia = newton.inertia_at(&shell, &x).unwrap();
+        negative.push(inertia.negative);
+    }
+    println!("full-disc negative eigenvalues at λc ∓ 5e-5: {negative:?}");
+    assert_eq!(negative, [0, 2]);
 }
