@@ -65,6 +65,11 @@ pub struct BenchArgs {
     /// results/reduced_benchmark.md`).
     #[arg(long)]
     pub reduced_only: bool,
+    /// Only the sector-model set: the paper's kirigami disc with the one-sector model and
+    /// Bloch-wave stability against the full shell on the same cyclic mesh (e.g. `--out
+    /// results/sector_benchmark.md`).
+    #[arg(long)]
+    pub sector_only: bool,
 }
 
 /// The benchmark's uniform disc: St Venant–Kirchhoff, set explicitly (the solver was tuned
@@ -141,6 +146,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         )?;
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
         pool.install(|| adjoint_section(&mut md, a.kirigami_edge_mm))?;
+        write_atomic(&a.out, md.as_bytes())
+            .with_context(|| format!("writing {}", a.out.display()))?;
+        return super::output::print_stdout(&md);
+    }
+    if a.sector_only {
+        super::bench_reduced::sector_section(&mut md, &a.out)?;
         write_atomic(&a.out, md.as_bytes())
             .with_context(|| format!("writing {}", a.out.display()))?;
         return super::output::print_stdout(&md);

@@ -109,3 +109,134 @@ pub fn reduced_section(md: &mut String, out: &Path) -> Result<()> {
     }
     Ok(())
 }
+
+/// The paper's kirigami pattern (n_c = 10, dθ = 0.1, r̄ = 0.4) at `lambda` on a mesh of
+/// `edge` (mm).
+fn paper_kirigami(lambda: f64, edge: f64) -> Design {
+    serde_json::from_str(&format!(
+        r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb",
+            "pattern":{{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}},"lambda":{lambda},
+            "mesh":{{"edge_mm":{edge}}}}}"#
+    ))
+    .expect("built-in design")
+}
+
+/// The full shell's equilibrium at `lambda` on the scene's mesh by continuation from flat
+/// (steps of at most 0.02): energy (kPa·mm³) and wall time (s).
+fn full_equilibrium(scene: &kiri_shell::scene::Scene, lambda: f64) -> Result<(f64, f64)> {
+    use kiri_shell::solve::continuation::{continue_to, ContinuationSettings};
+    use kiri_shell::solve::newton::NewtonSolver;
+    let t = std::time::Instant::now();
+    let shell0 = scene.shell_at(1.0)?;
+    let mut newton = NewtonSolver::new(&shell0, &scene.pins, scene.design.solver().newton.clone())?;
+    let mut x = shell0.flat_state();
+    let settings = ContinuationSettings {
+        max_step: Some(0.02),
+        ..Default::default()
+    };
+    let shell_at = |p: f64| scene.shell_at(p).expect("validated load");
+    continue_to(
+        &mut newton,
+        &settings,
+        "lambda",
+        1.0,
+        lambda,
+        &mut x,
+        &shell_at,
+        &|s, n| n.residual(s, &s.flat_state()).ok(),
+        &mut |_| {},
+    )?;
+    let energy = scene.shell_at(lambda)?.energy(&x)?;
+    Ok((energy, t.elapsed().as_secs_f64()))
+}
+
+/// Writes the sector-model section into `md`: the paper's kirigami disc on cyclic meshes,
+/// the symmetric equilibrium and the critical load by the sector model (with Bloch-wave
+/// stability) against the full shell on the same mesh.
+pub fn sector_section(md: &mut String, out: &Path) -> Result<()> {
+    use kiri_shell::reduced::sector::critical::{
+        sector_critical, SectorBranch, SectorCriticalSettings,
+    };
+    use kiri_shell::stability::critical::{find_critical_on, CriticalSettings};
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    writeln!(
+        md,
+        "# Reduced models: n-fold kirigami, one sector vs full disc\n"
+    )?;
+    writeln!(
+        md,
+        "Regenerate: `kiri-design bench --sector-only --out {}` (one thread, this machine).\n",
+        out.display()
+    )?;
+    writeln!(
+        md,
+        "The paper's pattern (paper-vhb, R = 20 mm, n_c = 10, dθ = 0.1, r̄ = 0.4, \
+         neo-Hookean) on a cyclic mesh (ten rotated copies of one meshed sector); both models \
+         on that same mesh. Equilibrium at λ = 1.05: continuation from flat in steps of at \
+         most 0.02, both to the full solver's tolerance (gradient 1e-8 of the flat state's); \
+         the sector time includes building its cyclic scene and solvers and the stability \
+         verdict (the LDLᵀ inertia of every harmonic's pinned Bloch matrix), the full time \
+         the continuation with its final inertia. Critical λ: sector = first load where a \
+         harmonic k = 0..5 of the pinned Bloch matrices has a negative eigenvalue (march \
+         0.01, bisection to 1e-6, LDLᵀ inertia only); full = `find_critical` (step 0.005, tolerance \
+         1e-4). \"ΔE\": relative energy difference.\n"
+    )?;
+    writeln!(
+        md,
+        "| edge (mm) | faces (sector) | E sector×10 (kPa·mm³) | ΔE | sector (s) | full (s) | speed-up | λc sector (k) | sector (s) | λc full (k) | full (s) | Δλc | speed-up |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
+    for edge in [1.5, 1.0, 0.7] {
+        eprintln!("sector vs full, edge {edge} mm ...");
+        let d = paper_kirigami(1.05, edge);
+        let row = pool.install(|| -> Result<String> {
+            let t = std::time::Instant::now();
+            let mut branch = SectorBranch::new(&d, 10, 0.02)?;
+            branch.solve_at(1.05)?;
+            // The stability verdict (the full solve reports its Hessian's inertia too).
+            let stable = branch.inertias()?.iter().all(|i| i.negative == 0);
+            let t_sector = t.elapsed().as_secs_f64();
+            let energy = branch.sample_inertia(1.05)?.energy;
+            let (e_full, t_full) = full_equilibrium(&branch.scene, 1.05)?;
+            let sc = sector_critical(
+                &d,
+                10,
+                &SectorCriticalSettings {
+                    step: 0.01,
+                    tol: 1e-6,
+                    max_param: 1.3,
+                },
+            )?;
+            let settings = CriticalSettings {
+                step: Some(0.005),
+                max_param: 1.3,
+                ..Default::default()
+            };
+            let fc = find_critical_on(
+                &branch.scene,
+                &settings,
+                std::time::Instant::now(),
+                &mut |_| {},
+            )?;
+            Ok(format!(
+                "| {edge} | {} ({}) | {:.8} | {:.1e} | {t_sector:.3}{} | {t_full:.3} | {:.0}× | {:.6} ({}) | {:.3} | {:.6} ({}) | {:.3} | {:+.1e} | {:.0}× |",
+                branch.scene.mesh.faces.len(),
+                branch.solver.map().faces,
+                energy,
+                energy / e_full - 1.0,
+                if stable { "" } else { " (unstable)" },
+                t_full / t_sector,
+                sc.critical,
+                sc.harmonic,
+                sc.wall_s,
+                fc.critical,
+                fc.mode_k,
+                fc.wall_s,
+                sc.critical - fc.critical,
+                fc.wall_s / sc.wall_s
+            ))
+        })?;
+        writeln!(md, "{row}")?;
+    }
+    Ok(())
+}

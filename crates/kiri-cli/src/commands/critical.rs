@@ -56,8 +56,12 @@ pub struct CriticalArgs {
     /// Model: full (default: the eigenvalue search on the mesh), axisym (uncut discs: the
     /// axisymmetric branch's Fourier-harmonic stability, k = 2..6, bisected to 1e-6; prints
     /// "model": "axisym" and the critical load of each harmonic) or auto (axisym for an uncut
-    /// disc, full otherwise).
-    #[arg(long, value_name = "MODEL", default_value = "full", value_parser = ["auto", "axisym", "full"])]
+    /// disc, full otherwise), or sector (a kirigami disc with n_c ≥ 3 cuts: one sector on a
+    /// cyclic mesh, the lowest pinned Bloch eigenvalue of every harmonic k = 0..n_c/2 along
+    /// the symmetric branch, root to 1e-6; prints "model": "sector", "mode_k" = the
+    /// harmonic that goes unstable (it stands for rim wavenumbers k, n_c − k, k + n_c, …),
+    /// the samples with each harmonic's lowest eigenvalue, "sectors" and "sector_faces").
+    #[arg(long, value_name = "MODEL", default_value = "full", value_parser = ["auto", "axisym", "sector", "full"])]
     pub model: String,
 }
 
@@ -75,6 +79,9 @@ pub fn run(a: CriticalArgs) -> Result<()> {
     design.validate().map_err(bad)?;
     let size = check_size(&design, a.allow_large_mesh)?;
     let settings = CriticalSettings::for_design(&design, a.step, a.max).map_err(bad)?;
+    if a.model == "sector" {
+        return sector_critical_command(&design, a.step, settings.max_param);
+    }
     if a.model != "full" {
         match kiri_shell::reduced::select::uncut_disc(&design) {
             Ok(()) => return axisym_critical(&design, a.step, a.max),
@@ -94,6 +101,48 @@ pub fn run(a: CriticalArgs) -> Result<()> {
     bar.finish_and_clear();
     let c = c?;
     super::output::print_stdout(&(serde_json::to_string_pretty(&c)? + "\n"))
+}
+
+/// The critical load of an n_c-fold kirigami disc from the sector model with Bloch-wave
+/// stability.
+fn sector_critical_command(design: &Design, step: Option<f64>, max: f64) -> Result<()> {
+    use kiri_shell::reduced::sector::critical::{
+        sector_critical, sectors_of, SectorCriticalSettings,
+    };
+    let n = match design {
+        Design::Bilayer(b) if b.pattern.n_c > 0 => sectors_of(design, 0).map_err(bad)?,
+        _ => {
+            return Err(bad(
+                "--model sector needs a kirigami disc with n_c ≥ 3 cuts (uncut discs: --model \
+                 axisym or auto)",
+            ))
+        }
+    };
+    let settings = SectorCriticalSettings {
+        step: step.unwrap_or(0.01),
+        tol: 1e-6,
+        max_param: max,
+    };
+    let bar = spinner(
+        false,
+        format!("sector model: searching for the critical load ({n} sectors)"),
+    );
+    let c = sector_critical(design, n, &settings);
+    bar.finish_and_clear();
+    let c = c?;
+    let out = serde_json::json!({
+        "param": design.param_name(),
+        "critical": c.critical,
+        "mode_k": c.harmonic,
+        "model": "sector",
+        "bracket": c.bracket,
+        "samples": c.samples,
+        "sectors": c.sectors,
+        "sector_faces": c.sector_faces,
+        "faces": c.sectors * c.sector_faces,
+        "wall_s": c.wall_s,
+    });
+    super::output::print_stdout(&(serde_json::to_string_pretty(&out)? + "\n"))
 }
 
 /// The critical load of an uncut disc from the axisymmetric model: the axisymmetric branch

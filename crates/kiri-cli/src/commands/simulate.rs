@@ -40,7 +40,12 @@ use super::size_check::check_size;
 /// k = 0, 2..6, and refused with exit 1 when the state is unstable), `clt` (the closed-form
 /// laminate estimate, uncut discs only) or `auto` (the cheapest of them that represents the
 /// scene within --accuracy: an uncut disc whose axisymmetric state is stable runs axisym,
-/// anything else the full shell). summary.json's model_selection says which model ran, why,
+/// anything else the full shell), or `sector` (kirigami discs with n_c ≥ 3 cuts: one
+/// sector of a cyclic mesh with the periodic identification built in, 1/n_c of the DOFs,
+/// and Bloch-wave stability over every harmonic; the state is written for the whole disc,
+/// summary.json's `sector` has each harmonic's lowest eigenvalue, and an unstable state is
+/// refused with exit 1; no self-contact; `auto` does not pick it yet). summary.json's
+/// model_selection says which model ran, why,
 /// and its estimated relative height error. A reduced run writes summary.json, shape.obj
 /// and shape.vtk (the surface of revolution) and profile.csv (the meridian); the closed form
 /// writes summary.json only.
@@ -110,8 +115,9 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub allow_large_mesh: bool,
     /// Model: full (discrete shell, default), axisym (uncut discs), clt (closed-form
-    /// laminate estimate, uncut discs) or auto (the cheapest that represents the scene).
-    #[arg(long, value_name = "MODEL", default_value = "full", value_parser = ["auto", "clt", "axisym", "full"])]
+    /// laminate estimate, uncut discs), sector (n_c-fold kirigami discs, n_c ≥ 3: one sector
+    /// with Bloch-wave stability) or auto (the cheapest that represents the scene).
+    #[arg(long, value_name = "MODEL", default_value = "full", value_parser = ["auto", "clt", "axisym", "sector", "full"])]
     pub model: String,
     /// Relative accuracy of the centre height that `--model auto` must meet.
     #[arg(long, value_name = "REL", default_value_t = kiri_shell::reduced::select::DEFAULT_ACCURACY)]
@@ -153,6 +159,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let start = std::time::Instant::now();
     let selection = match select(&design, request, a.accuracy) {
         Ok(Outcome::Full(sel, _)) => sel,
+        Ok(Outcome::Sector(sel)) => return run_sector(&a, &design, sel),
         Ok(outcome) => return write_reduced(&a, &design, outcome, start),
         Err(SelectError::NotApplicable(m)) => return Err(bad(m)),
         Err(SelectError::Axisym(e)) => {
@@ -283,6 +290,84 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
 }
 
+/// Runs the sector model and writes its whole-disc state as the full model's files, with
+/// summary.json's `sector` block (harmonics' lowest eigenvalues and negative counts); an
+/// unstable or invalid state is not a result (exit 1, files written for inspection).
+fn run_sector(
+    a: &SimulateArgs,
+    design: &Design,
+    selection: kiri_shell::reduced::select::ModelSelection,
+) -> Result<()> {
+    use kiri_shell::reduced::sector::simulate::simulate_sector;
+    prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.max(1))
+        .build()
+        .context("starting the thread pool")?;
+    let (sim, info) = match pool.install(|| simulate_sector(design)) {
+        Ok(r) => r,
+        Err(e) => {
+            remove_stale_shapes(&a.out)?;
+            let mut failure = failure_json(design, &e.to_string());
+            failure["model_selection"] = serde_json::to_value(&selection)?;
+            write_json(&a.out.join("summary.json"), &failure)?;
+            bail!("simulation failed (sector model): {e}");
+        }
+    };
+    let s = sim.summary();
+    let (mut summary, _) = summary_json(&sim, None)?;
+    summary["model_selection"] = serde_json::to_value(&selection)?;
+    summary["sector"] = serde_json::to_value(&info)?;
+    let unstable: Vec<usize> = info
+        .harmonics
+        .iter()
+        .filter(|h| h.negative > 0)
+        .map(|h| h.k)
+        .collect();
+    // An unstable symmetric state is not what the disc takes (it breaks the symmetry on
+    // the way), so it is not a result either.
+    let why = s.diagnosis.clone().or_else(|| {
+        (!unstable.is_empty()).then(|| {
+            format!(
+                "unstable to the Bloch harmonic(s) k = {unstable:?} (rim wavenumbers k, n_c − k, \
+                 k + n_c, …): the disc leaves the n_c-fold symmetric branch before this load \
+                 (run --model full)"
+            )
+        })
+    });
+    if let Some(why) = &why {
+        summary["valid"] = serde_json::Value::Bool(false);
+        summary["diagnosis"] = serde_json::Value::String(why.clone());
+    }
+    write_simulation(&a.out, &sim, &summary)?;
+    let name = design.param_name();
+    if let Some(why) = why {
+        bail!(
+            "the sector model's symmetric equilibrium at {name} = {} is {why}; it is not a \
+             result (summary.json says \"valid\": false; files in {} are for inspection only)",
+            design.param(),
+            a.out.display()
+        );
+    }
+    if !a.quiet {
+        eprintln!(
+            "converged (sector, 1/{} of the disc): H = {:.4} mm (H/R = {:.4}), stable = {} (Bloch harmonics k = 0..{}), {} faces ({} per sector), {} sector DOFs, {} Newton iterations, {:.3} s → {}",
+            info.sectors,
+            s.height_mm.unwrap_or(f64::NAN),
+            s.height_over_size.unwrap_or(f64::NAN),
+            s.stable,
+            info.sectors / 2,
+            s.faces,
+            info.sector_faces,
+            info.sector_free_dofs,
+            info.newton_iterations,
+            s.wall_s,
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
 /// Writes the files of a reduced run and reports it; an unstable axisymmetric state is not a
 /// result (exit 1, files written for inspection).
 fn write_reduced(
@@ -337,6 +422,8 @@ fn write_reduced(
             }
             Ok(())
         }
-        Outcome::Full(..) => bail!("internal: the full model is run by the caller"),
+        Outcome::Full(..) | Outcome::Sector(..) => {
+            bail!("internal: the full and sector models are run by the caller")
+        }
     }
 }

@@ -26,6 +26,8 @@ pub enum ModelRequest {
     Clt,
     /// The axisymmetric 1D shell (uncut discs).
     Axisym,
+    /// One sector of an n-fold kirigami disc with Bloch-wave stability (n_c ≥ 3 cuts).
+    Sector,
     /// The full discrete shell.
     Full,
 }
@@ -37,8 +39,11 @@ impl std::str::FromStr for ModelRequest {
             "auto" => Ok(ModelRequest::Auto),
             "clt" => Ok(ModelRequest::Clt),
             "axisym" => Ok(ModelRequest::Axisym),
+            "sector" => Ok(ModelRequest::Sector),
             "full" => Ok(ModelRequest::Full),
-            _ => Err(format!("unknown model {s:?} (auto, clt, axisym, full)")),
+            _ => Err(format!(
+                "unknown model {s:?} (auto, clt, axisym, sector, full)"
+            )),
         }
     }
 }
@@ -51,6 +56,8 @@ pub enum ModelKind {
     Clt,
     /// Axisymmetric 1D shell.
     Axisym,
+    /// One sector with cyclic symmetry (on the cyclic mesh).
+    Sector,
     /// Full discrete shell.
     Full,
 }
@@ -112,6 +119,9 @@ pub enum Outcome {
     Clt(CltEstimate, ModelSelection),
     /// The axisymmetric model.
     Axisym(Box<AxisymRun>, ModelSelection),
+    /// The sector model must run (the caller runs it:
+    /// [`super::sector::simulate::simulate_sector`]).
+    Sector(ModelSelection),
     /// The full shell must run (the caller runs it); with why, and the axisymmetric run
     /// that was tried and rejected, if any.
     Full(ModelSelection, Option<Box<AxisymRun>>),
@@ -192,6 +202,25 @@ pub fn select(
             selection(ModelKind::Full, "requested (--model full)".into(), None),
             None,
         )),
+        ModelRequest::Sector => {
+            match design {
+                Design::Bilayer(b) if b.pattern.n_c >= 3 => {}
+                _ => {
+                    return Err(SelectError::NotApplicable(
+                        "--model sector needs a kirigami disc with n_c ≥ 3 cuts (uncut discs: \
+                         --model axisym or auto)"
+                            .into(),
+                    ))
+                }
+            }
+            Ok(Outcome::Sector(selection(
+                ModelKind::Sector,
+                "requested (--model sector): the n_c-fold symmetric branch on a cyclic mesh, \
+                 Bloch-wave stability over every harmonic; no self-contact"
+                    .into(),
+                None,
+            )))
+        }
         ModelRequest::Clt => {
             uncut_disc(design).map_err(|why| {
                 SelectError::NotApplicable(format!(

@@ -104,7 +104,8 @@ impl<'a> SectorShell<'a> {
 
     /// Energy, gradient in the sector DOFs (`grad`, length `map.n_dofs()`) and, with
     /// `hess`, the Hessian's lower-triangle entries appended in face order. `grad_abs`
-    /// receives `Σ_faces |local gradient|` per DOF (the round-off scale of `grad`).
+    /// receives `Σ_faces |local gradient|` per DOF (the round-off scale of `grad`). The
+    /// entries' order and structure depend on the mesh only, not on the state.
     pub fn evaluate(
         &self,
         y: &[f64],
@@ -215,7 +216,9 @@ impl<'a> SectorShell<'a> {
                 let offset = cb as i32 - ca as i32;
                 for p in 0..na {
                     for q in 0..nb {
-                        if da[p] >= db[q] && blk[(p, q)] != 0.0 {
+                        // Every lower entry, zero or not: the list's structure depends on the
+                        // mesh only, so scatter maps can be cached.
+                        if da[p] >= db[q] {
                             out.push(HessEntry {
                                 row: da[p],
                                 col: db[q],

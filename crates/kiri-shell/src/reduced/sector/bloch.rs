@@ -21,7 +21,7 @@ use super::orbit::SectorMap;
 use super::pattern::SectorPattern;
 use crate::energy::shell::Shell;
 use crate::solve::eigen::{lowest_eigenpairs, EigenSettings};
-use crate::solve::linear::{LdltSolver, LinearError};
+use crate::solve::linear::{Inertia, LdltSolver, LinearError};
 
 /// One Bloch harmonic of an n-sector disc.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -128,6 +128,21 @@ pub fn for_each_entry(
     centre_weight: f64,
     mut sink: impl FnMut(usize, usize, f64),
 ) {
+    for_each_coefficient(map, entries, h, centre_weight, |i, a, b, c| {
+        sink(a, b, c * entries[i].value)
+    });
+}
+
+/// As [`for_each_entry`], handing `sink(entry, a, b, coefficient)`: the contribution of
+/// entry `entry` to component pair `(a, b)` is `coefficient · entries[entry].value`. The
+/// coefficients depend on the harmonic and the entries' structure only.
+pub fn for_each_coefficient(
+    map: &SectorMap,
+    entries: &[HessEntry],
+    h: Harmonic,
+    centre_weight: f64,
+    mut sink: impl FnMut(usize, usize, usize, f64),
+) {
     let nd = map.n_dofs();
     let target = |p: usize| -> Option<(usize, (f64, f64))> {
         if p < 3 {
@@ -138,29 +153,76 @@ pub fn for_each_entry(
         }
     };
     let real = h.is_real();
-    let mut emit = |a: usize, b: usize, re: f64, im: f64| {
-        let (Some((ta, ca)), Some((tb, cb))) = (target(a), target(b)) else {
-            return;
-        };
-        // conj(ca) · (re + i im) · cb.
-        let (xr, xi) = (ca.0 * re + ca.1 * im, ca.0 * im - ca.1 * re);
-        let (vr, vi) = (xr * cb.0 - xi * cb.1, xr * cb.1 + xi * cb.0);
-        if real {
-            sink(ta, tb, vr);
-        } else {
-            sink(ta, tb, vr);
-            sink(ta + nd, tb + nd, vr);
-            sink(ta, tb + nd, -vi);
-            sink(ta + nd, tb, vi);
-        }
-    };
-    for e in entries {
+    for (i, e) in entries.iter().enumerate() {
         let (c, s) = h.phase(e.offset);
-        let (re, im) = (e.value * c, e.value * s);
         let (a, b) = (e.row as usize, e.col as usize);
-        emit(a, b, re, im);
+        let mut emit = |a: usize, b: usize, re: f64, im: f64| {
+            let (Some((ta, ca)), Some((tb, cb))) = (target(a), target(b)) else {
+                return;
+            };
+            // conj(ca) · (re + i im) · cb.
+            let (xr, xi) = (ca.0 * re + ca.1 * im, ca.0 * im - ca.1 * re);
+            let (vr, vi) = (xr * cb.0 - xi * cb.1, xr * cb.1 + xi * cb.0);
+            sink(i, ta, tb, vr);
+            if !real {
+                sink(i, ta + nd, tb + nd, vr);
+                sink(i, ta, tb + nd, -vi);
+                sink(i, ta + nd, tb, vi);
+            }
+        };
+        emit(a, b, c, s);
         if a != b {
-            emit(b, a, re, -im);
+            emit(b, a, c, -s);
+        }
+    }
+}
+
+/// Where every sector Hessian entry lands in one pattern's value array, with its
+/// coefficient: made once per mesh (the entries' structure does not change with the
+/// state), so filling the values is one pass.
+#[derive(Clone, Debug, Default)]
+pub struct ScatterMap {
+    entries: usize,
+    items: Vec<(u32, u32, f64)>,
+}
+
+impl ScatterMap {
+    /// The map of harmonic `h` onto `pattern` for entries shaped as `entries`.
+    pub fn new(
+        map: &SectorMap,
+        entries: &[HessEntry],
+        h: Harmonic,
+        pattern: &SectorPattern,
+    ) -> ScatterMap {
+        let mut items = Vec::new();
+        for_each_coefficient(map, entries, h, 1.0, |i, a, b, c| {
+            if c == 0.0 {
+                return;
+            }
+            let (r, col) = (pattern.free_of[a], pattern.free_of[b]);
+            if r == crate::energy::shell::NO_DOF || col == crate::energy::shell::NO_DOF || r < col {
+                return;
+            }
+            if let Some(pos) = pattern.pattern.position(r, col) {
+                items.push((i as u32, pos as u32, c));
+            }
+        });
+        ScatterMap {
+            entries: entries.len(),
+            items,
+        }
+    }
+
+    /// Whether the map was made for entries of this length.
+    pub fn fits(&self, entries: &[HessEntry]) -> bool {
+        self.entries == entries.len() && !self.items.is_empty()
+    }
+
+    /// Fills `values` (zeroed first) from `entries`.
+    pub fn fill(&self, entries: &[HessEntry], values: &mut [f64]) {
+        values.iter_mut().for_each(|v| *v = 0.0);
+        for &(i, pos, c) in &self.items {
+            values[pos as usize] += c * entries[i as usize].value;
         }
     }
 }
@@ -209,6 +271,7 @@ pub struct BlochSystem {
     pub pattern: SectorPattern,
     solver: LdltSolver,
     values: Vec<f64>,
+    scatter: ScatterMap,
 }
 
 impl BlochSystem {
@@ -223,7 +286,15 @@ impl BlochSystem {
             pattern,
             solver,
             values,
+            scatter: ScatterMap::default(),
         })
+    }
+
+    fn fill(&mut self, map: &SectorMap, entries: &[HessEntry]) {
+        if !self.scatter.fits(entries) {
+            self.scatter = ScatterMap::new(map, entries, self.harmonic, &self.pattern);
+        }
+        self.scatter.fill(entries, &mut self.values);
     }
 
     /// The lowest eigenvalue of the pinned harmonic matrix at the sector Hessian `entries`
@@ -234,16 +305,29 @@ impl BlochSystem {
         entries: &[HessEntry],
         settings: &EigenSettings,
     ) -> Result<f64, LinearError> {
-        self.values.iter_mut().for_each(|v| *v = 0.0);
-        let (pattern, values) = (&self.pattern, &mut self.values);
-        for_each_entry(map, entries, self.harmonic, 1.0, |a, b, v| {
-            pattern.add(values, a, b, v)
-        });
-        let pairs = lowest_eigenpairs(&pattern.pattern, values, &mut self.solver, settings)?;
+        self.fill(map, entries);
+        let pairs = lowest_eigenpairs(
+            &self.pattern.pattern,
+            &self.values,
+            &mut self.solver,
+            settings,
+        )?;
         pairs
             .values
             .first()
             .copied()
             .ok_or(LinearError::NotFactorized)
+    }
+
+    /// Inertia of the pinned harmonic matrix at `entries` (the real form's: for
+    /// `0 < k < n/2` the counts of harmonics `k` and `n − k` together, which is what they
+    /// contribute to the full disc's pinned Hessian).
+    pub fn inertia(
+        &mut self,
+        map: &SectorMap,
+        entries: &[HessEntry],
+    ) -> Result<Inertia, LinearError> {
+        self.fill(map, entries);
+        self.solver.factorize(&self.values, 0.0)
     }
 }

@@ -1,20 +1,22 @@
 //! Where the n-fold symmetric branch loses stability, from the sector model alone: follow
 //! the branch with the sector solver (which stays on it past the critical point, since the
-//! symmetry-breaking modes are not in its space), take the lowest eigenvalue of every
-//! harmonic's pinned Bloch matrix, and locate the first zero of their minimum in the load
-//! by bracketing and a safeguarded secant (Illinois) iteration.
+//! symmetry-breaking modes are not in its space), test every harmonic's pinned Bloch
+//! matrix for a negative eigenvalue (the signs of its LDLᵀ pivots), and locate the first
+//! load where one appears by marching and bisection. The zero crossing of a pinned matrix's
+//! lowest eigenvalue is the free disc's (at an equilibrium the rigid modes are exact null
+//! vectors the pins remove), so this is the disc's critical load on the same mesh.
 
 use std::time::Instant;
 
 use serde::Serialize;
 
 use super::bloch::{BlochSystem, Harmonic};
-use super::newton::{SectorSolveError, SectorSolver};
+use super::newton::{SectorReport, SectorSolveError, SectorSolver};
 use super::orbit::{OrbitError, SectorMap};
 use crate::design::Design;
 use crate::scene::{Scene, SceneError};
 use crate::solve::eigen::EigenSettings;
-use crate::solve::linear::LinearError;
+use crate::solve::linear::{Inertia, LinearError};
 
 /// Settings of the sector critical-point search.
 #[derive(Clone, Debug)]
@@ -34,8 +36,12 @@ pub struct HarmonicSample {
     pub param: f64,
     /// Disc energy (kPa·mm³): sectors × the sector's.
     pub energy: f64,
-    /// Lowest eigenvalue of harmonic `k = 0..=n/2` (kPa·mm³ per unit DOF²).
+    /// Lowest eigenvalue of harmonic `k = 0..=n/2` (kPa·mm³ per unit DOF²; empty where
+    /// only the inertia was computed).
     pub lowest: Vec<f64>,
+    /// Negative eigenvalues of harmonic `k = 0..=n/2`'s pinned matrix (for `0 < k < n/2`,
+    /// of `k` and `n − k` together).
+    pub negative: Vec<usize>,
 }
 
 /// The loss of stability found by the sector model.
@@ -110,6 +116,7 @@ pub struct SectorBranch {
     /// Solved states `(load, sector state)`, sorted by load.
     pub states: Vec<(f64, Vec<f64>)>,
     first_step: f64,
+    last_energy: f64,
 }
 
 impl SectorBranch {
@@ -138,12 +145,45 @@ impl SectorBranch {
             },
             states: Vec::new(),
             first_step,
+            last_energy: f64::NAN,
         })
     }
 
     /// Solves the sector at `param` (continuing from the nearest solved state below it)
     /// and returns the sample: energy and lowest eigenvalue per harmonic.
     pub fn sample(&mut self, param: f64) -> Result<HarmonicSample, SectorCriticalError> {
+        self.solve_at(param)?;
+        let report_energy = self.last_energy;
+        let mut lowest = Vec::with_capacity(self.systems.len());
+        for s in self.systems.iter_mut() {
+            lowest.push(s.lowest_eigenvalue(
+                self.solver.map(),
+                self.solver.entries(),
+                &self.eig,
+            )?);
+        }
+        let negative = self.inertias()?.iter().map(|i| i.negative).collect();
+        Ok(HarmonicSample {
+            param,
+            energy: report_energy,
+            lowest,
+            negative,
+        })
+    }
+
+    /// Inertia of every harmonic's pinned matrix at the last solved state, `k = 0..=n/2`.
+    pub fn inertias(&mut self) -> Result<Vec<Inertia>, SectorCriticalError> {
+        let mut out = Vec::with_capacity(self.systems.len());
+        for s in self.systems.iter_mut() {
+            out.push(s.inertia(self.solver.map(), self.solver.entries())?);
+        }
+        Ok(out)
+    }
+
+    /// Solves the sector at `param` (continuing from the nearest solved state below it),
+    /// keeps the state, and returns the last solve's report and the continuation's Newton
+    /// iterations.
+    pub fn solve_at(&mut self, param: f64) -> Result<(SectorReport, usize), SectorCriticalError> {
         let rest = self.scene.design.param_rest();
         let start = self
             .states
@@ -157,38 +197,59 @@ impl SectorBranch {
                 .shell_at(t)
                 .map_err(|e| SectorSolveError::Scene(e.to_string()))
         };
-        let (y, report) =
+        let (y, report, iterations) =
             self.solver
                 .continue_to(&mut shell_at, rest, param, self.first_step, start)?;
         let pos = self.states.partition_point(|(t, _)| *t < param);
-        self.states.insert(pos, (param, y));
-        let mut lowest = Vec::with_capacity(self.systems.len());
-        for s in self.systems.iter_mut() {
-            lowest.push(s.lowest_eigenvalue(
-                self.solver.map(),
-                self.solver.entries(),
-                &self.eig,
-            )?);
+        if self.states.get(pos).is_some_and(|(t, _)| *t == param) {
+            self.states[pos].1 = y;
+        } else {
+            self.states.insert(pos, (param, y));
+        }
+        self.last_energy = report.energy * self.solver.map().sectors as f64;
+        Ok((report, iterations))
+    }
+
+    /// Solves at `param` and returns the sample with every harmonic's negative-eigenvalue
+    /// count only (LDLᵀ inertia: no eigen-solve).
+    pub fn sample_inertia(&mut self, param: f64) -> Result<HarmonicSample, SectorCriticalError> {
+        let all: Vec<usize> = (0..self.systems.len()).collect();
+        self.sample_inertia_of(param, &all)
+    }
+
+    /// As [`Self::sample_inertia`], factorizing only the harmonics `which` (the others'
+    /// counts are reported as 0).
+    pub fn sample_inertia_of(
+        &mut self,
+        param: f64,
+        which: &[usize],
+    ) -> Result<HarmonicSample, SectorCriticalError> {
+        self.solve_at(param)?;
+        let mut negative = vec![0; self.systems.len()];
+        for &k in which {
+            negative[k] = self.systems[k]
+                .inertia(self.solver.map(), self.solver.entries())?
+                .negative;
         }
         Ok(HarmonicSample {
             param,
-            energy: report.energy * self.solver.map().sectors as f64,
-            lowest,
+            energy: self.last_energy,
+            lowest: Vec::new(),
+            negative,
         })
     }
 }
 
-fn min_of(s: &HarmonicSample) -> (usize, f64) {
-    s.lowest
-        .iter()
-        .copied()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .unwrap_or((0, f64::INFINITY))
+/// The first harmonic with a negative eigenvalue in `s`, if any.
+fn unstable_harmonic(s: &HarmonicSample) -> Option<usize> {
+    s.negative.iter().position(|&n| n > 0)
 }
 
 /// Locates the first loss of stability of `design`'s n-fold symmetric branch with the
-/// sector model on a cyclic mesh of `sectors` sectors.
+/// sector model on a cyclic mesh of `sectors` sectors: march in `settings.step` until some
+/// harmonic's pinned Bloch matrix has a negative eigenvalue (LDLᵀ inertia), then bisect on
+/// that test to `settings.tol`, factorizing only the harmonics unstable at the bracket's
+/// upper end. Only factorizations: no eigen-solve.
 pub fn sector_critical(
     design: &Design,
     sectors: usize,
@@ -203,61 +264,45 @@ pub fn sector_critical(
     let mut branch = SectorBranch::new(design, sectors, settings.step)?;
     let rest = design.param_rest();
     let mut samples = Vec::new();
-    let (mut lo, mut mu_lo) = (rest, f64::NAN);
+    let mut a = rest;
     let mut t = rest;
-    // March until some harmonic is unstable.
-    let (hi, mu_hi) = loop {
+    let (mut b, mut harmonic) = loop {
         t += settings.step;
         if t > settings.max_param {
             return Err(SectorCriticalError::NotFound(settings.max_param));
         }
-        let s = branch.sample(t)?;
-        let (_, mu) = min_of(&s);
+        let s = branch.sample_inertia(t)?;
+        let unstable = unstable_harmonic(&s);
         samples.push(s);
-        if mu <= 0.0 {
-            break (t, mu);
+        if let Some(k) = unstable {
+            break (t, k);
         }
-        (lo, mu_lo) = (t, mu);
+        a = t;
     };
-    if mu_lo.is_nan() {
-        // Unstable at the first step: bracket from the stress-free state (stable).
-        mu_lo = f64::INFINITY;
-    }
-    // Illinois iteration on μ_min(t) over [lo, hi].
-    let (mut a, mut fa, mut b, mut fb) = (lo, mu_lo, hi, mu_hi);
-    let mut side = 0i32;
-    let mut harmonic = min_of(samples.last().expect("one sample")).0;
+    // Within the bracket only the harmonics unstable at its upper end can cross (the others
+    // are stable at both ends; one that went unstable and back within a march step would
+    // be missed by the march anyway).
+    let unstable_at_b: Vec<usize> = samples
+        .last()
+        .map(|s: &HarmonicSample| {
+            (0..s.negative.len())
+                .filter(|&k| s.negative[k] > 0)
+                .collect()
+        })
+        .unwrap_or_default();
     while b - a > settings.tol {
-        let secant = if fa.is_finite() {
-            b - fb * (b - a) / (fb - fa)
-        } else {
-            0.5 * (a + b)
-        };
-        // Safeguard: stay inside the bracket, away from its ends.
-        let m = secant.clamp(a + 0.05 * (b - a), b - 0.05 * (b - a));
-        let s = branch.sample(m)?;
-        let (k, fm) = min_of(&s);
-        samples.push(s);
-        if fm > 0.0 {
-            (a, fa) = (m, fm);
-            if side == -1 {
-                fb *= 0.5;
+        let m = 0.5 * (a + b);
+        let s = branch.sample_inertia_of(m, &unstable_at_b)?;
+        match unstable_harmonic(&s) {
+            Some(k) => {
+                b = m;
+                harmonic = k;
             }
-            side = -1;
-        } else {
-            (b, fb) = (m, fm);
-            harmonic = k;
-            if side == 1 {
-                fa *= 0.5;
-            }
-            side = 1;
+            None => a = m,
         }
+        samples.push(s);
     }
-    let critical = if fa.is_finite() {
-        a - fa * (b - a) / (fb - fa)
-    } else {
-        0.5 * (a + b)
-    };
+    let critical = 0.5 * (a + b);
     Ok(SectorCritical {
         critical,
         harmonic,

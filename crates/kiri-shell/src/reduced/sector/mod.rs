@@ -10,7 +10,8 @@
 //! - [`pattern`]: its sparse pattern over the free DOFs;
 //! - [`newton`]: sector equilibria (Newton, continuation in the load);
 //! - [`bloch`]: harmonic matrices, their spectra and pinned lowest eigenvalues;
-//! - [`critical`]: the critical load of the symmetric branch.
+//! - [`critical`]: the critical load of the symmetric branch;
+//! - [`simulate`]: a design's symmetric equilibrium as a whole-disc [`crate::forward::Simulation`].
 
 pub mod assembly;
 pub mod bloch;
@@ -18,3 +19,4 @@ pub mod critical;
 pub mod newton;
 pub mod orbit;
 pub mod pattern;
+pub mod simulate;

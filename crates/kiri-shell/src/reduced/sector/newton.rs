@@ -6,7 +6,7 @@
 //! is not positive definite, and continuation in the load from the flat state.
 
 use super::assembly::{HessEntry, SectorShell};
-use super::bloch::{for_each_entry, pinned_components, Harmonic, Rigid};
+use super::bloch::{pinned_components, Harmonic, Rigid, ScatterMap};
 use super::orbit::SectorMap;
 use super::pattern::SectorPattern;
 use crate::energy::shell::{Shell, ShellError, NO_DOF};
@@ -69,6 +69,7 @@ pub struct SectorSolver {
     settings: NewtonSettings,
     values: Vec<f64>,
     entries: Vec<HessEntry>,
+    scatter: ScatterMap,
 }
 
 impl SectorSolver {
@@ -93,7 +94,13 @@ impl SectorSolver {
             settings,
             values,
             entries: Vec::new(),
+            scatter: ScatterMap::default(),
         })
+    }
+
+    /// Number of free DOFs of the sector solve.
+    pub fn n_free(&self) -> usize {
+        self.pattern.pattern.n
     }
 
     /// The sector map.
@@ -126,15 +133,14 @@ impl SectorSolver {
     }
 
     fn assemble(&mut self) {
-        self.values.iter_mut().for_each(|v| *v = 0.0);
-        let h = Harmonic {
-            k: 0,
-            n: self.map.sectors,
-        };
-        let (pattern, values) = (&self.pattern, &mut self.values);
-        for_each_entry(&self.map, &self.entries, h, 1.0, |a, b, v| {
-            pattern.add(values, a, b, v)
-        });
+        if !self.scatter.fits(&self.entries) {
+            let h = Harmonic {
+                k: 0,
+                n: self.map.sectors,
+            };
+            self.scatter = ScatterMap::new(&self.map, &self.entries, h, &self.pattern);
+        }
+        self.scatter.fill(&self.entries, &mut self.values);
     }
 
     /// Solves for the sector equilibrium of `shell` from `y` (updated in place); converged
@@ -239,7 +245,8 @@ impl SectorSolver {
 
     /// Follows the sector's symmetric branch from the flat state of `shell_at(rest)` to
     /// `target` (λ or κ0) by continuation with a secant predictor, `step` the first load
-    /// step; returns the state and the last report. `shell_at` builds the shell at a load.
+    /// step; returns the state, the last report and the Newton iterations of all steps.
+    /// `shell_at` builds the shell at a load.
     pub fn continue_to(
         &mut self,
         shell_at: &mut dyn FnMut(f64) -> Result<Shell, SectorSolveError>,
@@ -247,7 +254,8 @@ impl SectorSolver {
         target: f64,
         step: f64,
         start: Option<(f64, Vec<f64>)>,
-    ) -> Result<(Vec<f64>, SectorReport), SectorSolveError> {
+    ) -> Result<(Vec<f64>, SectorReport, usize), SectorSolveError> {
+        let mut total = 0;
         let flat = self.map.flat_state(&shell_at(rest)?);
         let (mut t, mut y) = start.unwrap_or((rest, flat.clone()));
         let mut previous: Option<(f64, Vec<f64>)> = None;
@@ -271,6 +279,7 @@ impl SectorSolver {
             let g_ref = self.residual(&shell, &flat).ok().filter(|g| *g > 0.0);
             match self.solve(&shell, &mut trial, g_ref) {
                 Ok(report) => {
+                    total += report.iterations;
                     previous = Some((t, std::mem::replace(&mut y, trial)));
                     t = next;
                     if report.iterations <= 6 {
@@ -295,7 +304,7 @@ impl SectorSolver {
             }
         }
         let report = last.ok_or(SectorSolveError::Stalled { param: t, floor })?;
-        Ok((y, report))
+        Ok((y, report, total))
     }
 }
 
