@@ -6,7 +6,7 @@
 //! - [`fourier`]: the stability of an axisymmetric state against `cos kΘ` modes;
 //! - [`sector`]: one sector of an n-fold symmetric disc (cut or uncut) with Bloch-wave
 //!   stability, agreeing with the full disc on the same (cyclic) mesh;
-//! - [`select`]: which model a scene needs (`--model auto|clt|axisym|full`).
+//! - [`select`]: which model a scene needs (`--model auto|clt|axisym|sector|full`).
 
 pub mod axisym;
 pub mod band;

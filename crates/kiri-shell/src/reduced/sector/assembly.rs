@@ -181,8 +181,12 @@ impl<'a> SectorShell<'a> {
         hess: Option<&mut Vec<HessEntry>>,
     ) {
         let slots = &self.map.slots[f];
-        let maps: Vec<_> = (0..9).filter_map(|k| self.slot_map(slots[k], k)).collect();
-        for &(r0, dofs, n, _, t) in &maps {
+        let mut maps: [Option<SlotMap>; 9] = [None; 9];
+        for k in 0..9 {
+            maps[k] = self.slot_map(slots[k], k);
+        }
+        let maps = maps.iter().flatten();
+        for &(r0, dofs, n, _, t) in maps.clone() {
             for j in 0..n {
                 let (mut v, mut a) = (0.0, 0.0);
                 for i in 0..n {
@@ -196,23 +200,17 @@ impl<'a> SectorShell<'a> {
         let (Some(h), Some(out)) = (h, hess) else {
             return;
         };
-        for &(ra, da, na, ca, ta) in &maps {
-            for &(rb, db, nb, cb, tb) in &maps {
-                // Block Taᵀ H_ab Tb.
-                let mut blk = Matrix3::zeros();
+        for &(ra, da, na, ca, ta) in maps.clone() {
+            let tat = ta.transpose();
+            for &(rb, db, nb, cb, tb) in maps.clone() {
+                // Block Taᵀ H_ab Tb (an edge's block padded with zeros to 3×3).
+                let mut hab = Matrix3::zeros();
                 for i in 0..na {
                     for j in 0..nb {
-                        let hij = h[(ra + i, rb + j)];
-                        if hij == 0.0 {
-                            continue;
-                        }
-                        for p in 0..na {
-                            for q in 0..nb {
-                                blk[(p, q)] += ta[(i, p)] * hij * tb[(j, q)];
-                            }
-                        }
+                        hab[(i, j)] = h[(ra + i, rb + j)];
                     }
                 }
+                let blk = tat * hab * tb;
                 let offset = cb as i32 - ca as i32;
                 for p in 0..na {
                     for q in 0..nb {

@@ -203,7 +203,7 @@ impl ScatterMap {
             if r == crate::energy::shell::NO_DOF || col == crate::energy::shell::NO_DOF || r < col {
                 return;
             }
-            if let Some(pos) = pattern.pattern.position(r, col) {
+            if let Some(pos) = pattern.position(r, col) {
                 items.push((i as u32, pos as u32, c));
             }
         });

@@ -17,6 +17,11 @@ pub struct SectorPattern {
     pub free_of: Vec<usize>,
     /// Per free DOF: its component.
     pub component_of: Vec<usize>,
+    /// Per free DOF: its (active) node.
+    node_of: Vec<u32>,
+    /// Parallel to the node pattern's row indices: DOFs of the column's off-diagonal row
+    /// nodes before this one.
+    node_row_offset: Vec<u32>,
 }
 
 impl SectorPattern {
@@ -97,11 +102,30 @@ impl SectorPattern {
         }
         let mut node_col_ptr = vec![0];
         let mut node_row_idx = Vec::new();
+        let mut node_row_offset = Vec::new();
         for rows in lower.iter_mut() {
             rows.sort_unstable();
             rows.dedup();
+            let mut before = 0u32;
+            for &r in rows.iter() {
+                node_row_offset.push(before);
+                before += (dof_ptr[r + 1] - dof_ptr[r]) as u32;
+            }
             node_row_idx.extend(rows.iter());
             node_col_ptr.push(node_row_idx.len());
+        }
+        // Offsets count only the off-diagonal row nodes: subtract the diagonal node's size.
+        for c in 0..na {
+            let own = (dof_ptr[c + 1] - dof_ptr[c]) as u32;
+            for k in node_col_ptr[c] + 1..node_col_ptr[c + 1] {
+                node_row_offset[k] -= own;
+            }
+        }
+        let mut node_of = vec![0u32; component_of.len()];
+        for c in 0..na {
+            for d in dof_ptr[c]..dof_ptr[c + 1] {
+                node_of[d] = c as u32;
+            }
         }
         let n = component_of.len();
         let mut col_ptr = Vec::with_capacity(n + 1);
@@ -136,7 +160,28 @@ impl SectorPattern {
             },
             free_of,
             component_of,
+            node_of,
+            node_row_offset,
         }
+    }
+
+    /// Position in the value array of free entry `(r, c)`, `r ≥ c`, by node arithmetic
+    /// (one short search in the column's node list); `None` if not in the pattern.
+    pub fn position(&self, r: usize, c: usize) -> Option<usize> {
+        let p = &self.pattern;
+        let nodes = &p.nodes;
+        let (nr, nc) = (self.node_of[r] as usize, self.node_of[c] as usize);
+        if nr == nc {
+            return Some(p.col_ptr[c] + (r - c));
+        }
+        let (a, b) = (nodes.col_ptr[nc] + 1, nodes.col_ptr[nc + 1]);
+        let k = a + nodes.row_idx[a..b].binary_search(&nr).ok()?;
+        Some(
+            p.col_ptr[c]
+                + (nodes.dof_ptr[nc + 1] - c)
+                + self.node_row_offset[k] as usize
+                + (r - nodes.dof_ptr[nr]),
+        )
     }
 
     /// Adds `value` at components `(a, b)` to the lower-triangle `values` if both are free
@@ -148,7 +193,7 @@ impl SectorPattern {
         if r == NO_DOF || c == NO_DOF || r < c {
             return;
         }
-        if let Some(pos) = self.pattern.position(r, c) {
+        if let Some(pos) = self.position(r, c) {
             values[pos] += value;
         }
     }
