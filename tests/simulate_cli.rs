@@ -307,3 +307,71 @@ fn model_auto_chooses_axisym_where_it_is_stable() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("n_c = 10"));
     assert!(!cut.join("summary.json").exists());
 }
+
+/// `--model sector` on the paper's kirigami disc (2 mm cyclic mesh): at λ = 1.05 it runs the
+/// one-sector model (summary says so; the whole disc is written, ten sectors of the stated
+/// size; stable over every Bloch harmonic); at λ = 1.1, past the k = 2 loss of stability of
+/// the symmetric branch (λc ≈ 1.0754 on this mesh), it is refused with exit 1 naming the
+/// harmonic; on an uncut disc it is bad input (exit 2). `critical --model sector` finds
+/// λc = 1.0754 with k = 2 (tests/sector_vs_full.rs checks it against the full disc).
+#[test]
+fn model_sector_runs_on_a_kirigami_disc() {
+    let design = root().join("targets/designs/paper-kirigami.json");
+    let sim = |out: &Path, lambda: &str| {
+        run(&[
+            "simulate",
+            "--design",
+            design.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--edge-mm",
+            "2.0",
+            "--lambda",
+            lambda,
+            "--model",
+            "sector",
+        ])
+    };
+    let out = scratch_dir("simulate_model_sector");
+    let o = sim(&out, "1.05");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = read_summary(&out);
+    assert_eq!(s["model_selection"]["ran"], "sector");
+    assert_eq!(s["stable"], true);
+    assert_eq!(s["sector"]["sectors"], 10);
+    assert_eq!(
+        s["faces"].as_u64().unwrap(),
+        10 * s["sector"]["sector_faces"].as_u64().unwrap()
+    );
+    assert_eq!(s["sector"]["harmonics"].as_array().unwrap().len(), 6);
+    assert!(out.join("shape.obj").exists() && out.join("shape.vtk").exists());
+
+    let past = scratch_dir("simulate_model_sector_past");
+    let o = sim(&past, "1.1");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("k = [2]"));
+    assert_eq!(read_summary(&past)["valid"], false);
+
+    let uncut = scratch_dir("simulate_model_sector_uncut");
+    let o = simulate_uncut(&uncut, &["--model", "sector"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!uncut.join("summary.json").exists());
+
+    let o = run(&[
+        "critical",
+        "--design",
+        design.to_str().unwrap(),
+        "--param",
+        "lambda",
+        "--edge-mm",
+        "2.0",
+        "--model",
+        "sector",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let c: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(c["model"], "sector");
+    assert_eq!(c["mode_k"], 2);
+    let lc = c["critical"].as_f64().unwrap();
+    assert!((lc - 1.075445).abs() < 1e-5, "{lc}");
+}
