@@ -257,3 +257,33 @@ fn bloch_critical_load_matches_find_critical_on_the_full_disc() {
     println!("full-disc negative eigenvalues at λc ∓ 5e-5: {negative:?}");
     assert_eq!(negative, [0, 2]);
 }
+
+/// The sector solve and its Bloch eigenvalues are the same to the last bit on one thread
+/// and on two (the faces are evaluated in parallel blocks and scattered in face order).
+#[test]
+fn sector_results_do_not_depend_on_the_thread_count() {
+    let d = kirigami(2.0, 10, 0.1);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut b = SectorBranch::new(&d, 10, 0.02).unwrap();
+            let s = b.sample(1.06).unwrap();
+            (s.energy, s.lowest, b.states.last().unwrap().1.clone())
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.0.to_bits(), two.0.to_bits());
+    assert!(one
+        .1
+        .iter()
+        .zip(&two.1)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(one
+        .2
+        .iter()
+        .zip(&two.2)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+}
