@@ -9,7 +9,7 @@ use super::assembly::{HessEntry, SectorShell};
 use super::bloch::{pinned_components, Harmonic, Rigid, ScatterMap};
 use super::orbit::SectorMap;
 use super::pattern::SectorPattern;
-use crate::energy::shell::{Shell, ShellError, NO_DOF};
+use crate::energy::shell::{Shell, ShellError};
 use crate::solve::linear::{Inertia, LdltSolver, LinearError};
 use crate::solve::newton::NewtonSettings;
 
@@ -306,9 +306,4 @@ impl SectorSolver {
         let report = last.ok_or(SectorSolveError::Stalled { param: t, floor })?;
         Ok((y, report, total))
     }
-}
-
-/// Whether a sector DOF is free in the sector solve (for tests and diagnostics).
-pub fn is_free(solver: &SectorSolver, dof: usize) -> bool {
-    solver.pattern.free_of[dof] != NO_DOF
 }

@@ -183,18 +183,4 @@ impl SectorPattern {
                 + (r - nodes.dof_ptr[nr]),
         )
     }
-
-    /// Adds `value` at components `(a, b)` to the lower-triangle `values` if both are free
-    /// and the entry lies in the lower triangle (callers hand every entry of the full
-    /// matrix, so each off-diagonal pair is added once).
-    #[inline]
-    pub fn add(&self, values: &mut [f64], a: usize, b: usize, value: f64) {
-        let (r, c) = (self.free_of[a], self.free_of[b]);
-        if r == NO_DOF || c == NO_DOF || r < c {
-            return;
-        }
-        if let Some(pos) = self.position(r, c) {
-            values[pos] += value;
-        }
-    }
 }
