@@ -352,6 +352,39 @@ fn model_sector_runs_on_a_kirigami_disc() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("k = [2]"));
     assert_eq!(read_summary(&past)["valid"], false);
 
+    // --target: the symmetric state at λ = 1.05 is the stable one, so its distance to the
+    // hemisphere is the full model's up to the two 2 mm meshes' shape error (the triangle
+    // inequality bounds the change by it; results/speed_vs_error.md puts a 2 mm kirigami
+    // mesh 0.32 mm RMS from the converged shape).
+    let target = root().join("targets/hemisphere.obj");
+    let rms = |model: &str| {
+        let out = scratch_dir(&format!("simulate_model_sector_target_{model}"));
+        let o = run(&[
+            "simulate",
+            "--design",
+            design.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--edge-mm",
+            "2.0",
+            "--lambda",
+            "1.05",
+            "--model",
+            model,
+            "--target",
+            target.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        read_summary(&out)["target_distance"]["rms_mm"]
+            .as_f64()
+            .unwrap()
+    };
+    let (sector, full) = (rms("sector"), rms("full"));
+    assert!(
+        (sector - full).abs() <= 0.32,
+        "RMS to the target: sector {sector} mm, full {full} mm"
+    );
+
     let uncut = scratch_dir("simulate_model_sector_uncut");
     let o = simulate_uncut(&uncut, &["--model", "sector"]);
     assert_eq!(o.status.code(), Some(2));

@@ -151,15 +151,24 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         return Err(bad(format!("--accuracy must be > 0 (got {})", a.accuracy)));
     }
     let request: ModelRequest = a.model.parse().map_err(bad)?;
-    if request != ModelRequest::Full && a.target.is_some() {
+    if !matches!(request, ModelRequest::Full | ModelRequest::Sector) && a.target.is_some() {
         return Err(bad(
-            "--target needs the full model's mesh (use --model full)",
+            "--target needs a model with a mesh (use --model full or sector)",
         ));
     }
+    let target = match &a.target {
+        Some(p) => Some(
+            kiri_adjoint::TargetDistance::new(
+                kiri_mesh::TargetSurface::load_obj(p).map_err(|e| bad(format!("target {e}")))?,
+            )
+            .map_err(|e| bad(format!("target {}: {e}", p.display())))?,
+        ),
+        None => None,
+    };
     let start = std::time::Instant::now();
     let selection = match select(&design, request, a.accuracy) {
         Ok(Outcome::Full(sel, _)) => sel,
-        Ok(Outcome::Sector(sel)) => return run_sector(&a, &design, sel),
+        Ok(Outcome::Sector(sel)) => return run_sector(&a, &design, sel, target.as_ref()),
         Ok(outcome) => return write_reduced(&a, &design, outcome, start),
         Err(SelectError::NotApplicable(m)) => return Err(bad(m)),
         Err(SelectError::Axisym(e)) => {
@@ -180,15 +189,6 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         eprintln!("model: full ({})", selection.reason);
     }
     let size = check_size(&design, a.allow_large_mesh)?;
-    let target = match &a.target {
-        Some(p) => Some(
-            kiri_adjoint::TargetDistance::new(
-                kiri_mesh::TargetSurface::load_obj(p).map_err(|e| bad(format!("target {e}")))?,
-            )
-            .map_err(|e| bad(format!("target {}: {e}", p.display())))?,
-        ),
-        None => None,
-    };
     prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
     let threads = a.threads.max(1);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -297,6 +297,7 @@ fn run_sector(
     a: &SimulateArgs,
     design: &Design,
     selection: kiri_shell::reduced::select::ModelSelection,
+    target: Option<&kiri_adjoint::TargetDistance>,
 ) -> Result<()> {
     use kiri_shell::reduced::sector::simulate::simulate_sector;
     prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
@@ -315,7 +316,17 @@ fn run_sector(
         }
     };
     let s = sim.summary();
-    let (mut summary, _) = summary_json(&sim, None)?;
+    let target = target.map(|distance| Target {
+        distance,
+        label: a.target.as_ref().map(|p| p.display().to_string()),
+    });
+    let (mut summary, alignment) = summary_json(&sim, target.as_ref())?;
+    if let (Some(al), false) = (alignment, a.quiet) {
+        eprintln!(
+            "target distance: RMS {:.4} mm, max {:.4} mm",
+            al.rms_mm, al.max_mm
+        );
+    }
     summary["model_selection"] = serde_json::to_value(&selection)?;
     summary["sector"] = serde_json::to_value(&info)?;
     let unstable: Vec<usize> = info
