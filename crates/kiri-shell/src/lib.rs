@@ -14,6 +14,7 @@ pub mod energy;
 pub mod forward;
 pub mod geometry;
 pub mod reduced;
+pub mod reference_solid;
 pub mod scene;
 pub mod sequencing;
 pub mod solve;

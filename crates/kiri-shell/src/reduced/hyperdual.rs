@@ -20,6 +20,9 @@ pub trait Real:
 {
     /// Square root.
     fn sqrt(self) -> Self;
+    /// `self^p` for a real exponent `p` (the value must be positive unless `p` is a
+    /// non-negative integer).
+    fn powf(self, p: f64) -> Self;
     /// The value (the real part).
     fn value(&self) -> f64;
 }
@@ -27,6 +30,9 @@ pub trait Real:
 impl Real for f64 {
     fn sqrt(self) -> f64 {
         f64::sqrt(self)
+    }
+    fn powf(self, p: f64) -> f64 {
+        f64::powf(self, p)
     }
     fn value(&self) -> f64 {
         *self
@@ -187,6 +193,14 @@ impl<const N: usize> Real for HyperDual<N> {
     fn sqrt(self) -> Self {
         let s = self.v.sqrt();
         self.chain(s, 0.5 / s, -0.25 / (s * s * s))
+    }
+    fn powf(self, p: f64) -> Self {
+        let v = self.v;
+        self.chain(
+            v.powf(p),
+            p * v.powf(p - 1.0),
+            p * (p - 1.0) * v.powf(p - 2.0),
+        )
     }
     fn value(&self) -> f64 {
         self.v
