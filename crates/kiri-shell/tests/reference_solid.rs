@@ -22,7 +22,11 @@ fn shell_height(law: MaterialLaw, lambda: f64) -> f64 {
     ))
     .unwrap();
     d.set_material_law(law);
-    Axisym::new(&d, 64, 1.0).unwrap().solve().unwrap().height_mm()
+    Axisym::new(&d, 64, 1.0)
+        .unwrap()
+        .solve()
+        .unwrap()
+        .height_mm()
 }
 
 /// At λ = 1.001 (κR²/h ≈ 0.14) the solid's cup height is Timoshenko's κR²/2 (plate form,
@@ -46,25 +50,31 @@ fn small_prestretch_matches_timoshenko() {
     let closed = 0.5 * kappa * 20.0 * 20.0;
     let h = height(SolidLaw::MooneyRivlin, 40, 2, lambda);
     let rel = (h - closed) / closed;
-    println!("λ = {lambda}: solid H = {h:.6} mm, κR²/2 = {closed:.6} mm, difference {:.3}%", 100.0 * rel);
+    println!(
+        "λ = {lambda}: solid H = {h:.6} mm, κR²/2 = {closed:.6} mm, difference {:.3}%",
+        100.0 * rel
+    );
     assert!(rel.abs() < 0.012, "{rel}");
 }
 
-/// Mesh convergence of the cup height at λ = 1.1 (Mooney–Rivlin): 10×1, 20×2, 40×4
-/// elements (radial × per layer). The observed order lies in [2, 5] (Q2 elements: 3 for
-/// a nodal displacement, 4 where it superconverges), and the finest mesh is within 0.1%
-/// of the extrapolated height.
+/// Mesh convergence of the cup height at λ = 1.1 (Mooney–Rivlin) under refinement at a
+/// fixed element shape: 20×1, 40×2, 80×4 elements (radial × per layer; elements about as
+/// long as they are thick). The observed order lies in [1.5, 5] (Q2 elements: 3 for a
+/// nodal displacement on a smooth solution; the bimaterial free-edge corner can lower it),
+/// and the finest mesh is within 0.05% of the extrapolated height.
 #[test]
 fn height_converges_under_refinement() {
-    let h: Vec<f64> = [(10, 1), (20, 2), (40, 4)]
+    let h: Vec<f64> = [(20, 1), (40, 2), (80, 4)]
         .iter()
         .map(|&(nr, nz)| height(SolidLaw::MooneyRivlin, nr, nz, 1.1))
         .collect();
     let (limit, order) = richardson_ratio2([h[0], h[1], h[2]]).expect("monotone convergence");
     let err = (h[2] - limit).abs() / limit;
-    println!("λ = 1.1: H = {h:?} mm; Richardson order {order:.2}, H∞ = {limit:.5} mm, finest mesh off by {:.2e}", err);
-    assert!((2.0..=5.0).contains(&order), "order {order}");
-    assert!(err < 1e-3, "{err}");
+    println!(
+        "λ = 1.1: H = {h:?} mm; Richardson order {order:.2}, H∞ = {limit:.6} mm, finest mesh off by {err:.1e}"
+    );
+    assert!((1.5..=5.0).contains(&order), "order {order}");
+    assert!(err < 5e-4, "{err}");
 }
 
 /// At λ = 1.05 the axisymmetric shell with neo-Hookean layers is within 1.5% of the

@@ -4,7 +4,8 @@
 //! with St Venant–Kirchhoff and with neo-Hookean layers, one thread, and writes a Markdown
 //! report. Other sets: `--set adjoint` (the adjoint-gradient cost), `--set
 //! speed-vs-error` (error against a converged reference vs time over meshes and model
-//! options; [`super::speed_error`]) and `--set instabilities` (solves through a loss of
+//! options; [`super::speed_error`]), `--set model-error` (its section comparing the shell's
+//! layer laws with a 3D solid) and `--set instabilities` (solves through a loss of
 //! symmetry, and warm starts; [`super::bench_instabilities`]).
 
 use std::fmt::Write as _;
@@ -27,6 +28,10 @@ pub enum BenchSet {
     /// options, with a log-log picture and a CSV beside the report
     /// (`results/speed_vs_error.md`; about 15 min of CPU; run from the repository root).
     SpeedVsError,
+    /// Only the speed-vs-error report's "model error against a 3D solid" section: the
+    /// uncut paper disc's cup height, axisymmetric Mooney–Rivlin solid against the shell's
+    /// layer laws over λ (`results/model_error.md`; a few minutes of CPU).
+    ModelError,
     /// Forward solves through a loss of symmetry (kirigami discs, the buckled uniform
     /// disc) and warm starts (`results/continuation_benchmark.md`; about 3 min of CPU).
     Instabilities,
@@ -37,7 +42,8 @@ pub enum BenchSet {
 pub struct BenchArgs {
     /// Report file to write (the committed copies are regenerated with `--out
     /// results/forward_benchmark.md`, `--set adjoint --out results/adjoint_benchmark.md`,
-    /// `--set speed-vs-error --out results/speed_vs_error.md` and `--set instabilities --out
+    /// `--set speed-vs-error --out results/speed_vs_error.md`, `--set model-error --out
+    /// results/model_error.md` and `--set instabilities --out
     /// results/continuation_benchmark.md`).
     #[arg(long, default_value = "out/forward_benchmark.md")]
     pub out: PathBuf,
@@ -121,6 +127,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
             a.out.display()
         );
         return super::bench_instabilities::run(&a.out, &command);
+    }
+    if a.set == BenchSet::ModelError {
+        let command = format!(
+            "kiri-design bench --set model-error --out {}",
+            a.out.display()
+        );
+        return super::speed_error::model_error::run(&a.out, &command);
     }
     if a.set == BenchSet::SpeedVsError {
         let command = format!(

@@ -91,10 +91,7 @@ impl MooneyRivlin {
 
     /// `W` (kPa) with its gradient and Hessian in the five components of `f`; `None` where
     /// `J ≤ 0`.
-    pub fn density_derivatives(
-        &self,
-        f: &[f64; F_COMPONENTS],
-    ) -> Option<HyperDual<F_COMPONENTS>> {
+    pub fn density_derivatives(&self, f: &[f64; F_COMPONENTS]) -> Option<HyperDual<F_COMPONENTS>> {
         let v: [HyperDual<F_COMPONENTS>; F_COMPONENTS] =
             std::array::from_fn(|i| HyperDual::variable(f[i], i));
         self.density(&v)
@@ -149,9 +146,7 @@ mod tests {
         let (mb, mt) = paper_vhb_mooney_rivlin();
         for (shell, solid) in [(sb, mb), (st, mt)] {
             for law in [solid, solid.neo_hookean_equivalent()] {
-                let d = law
-                    .density_derivatives(&[1.0, 0.0, 0.0, 1.0, 1.0])
-                    .unwrap();
+                let d = law.density_derivatives(&[1.0, 0.0, 0.0, 1.0, 1.0]).unwrap();
                 assert!(d.v.abs() < 1e-12, "W(I) = {}", d.v);
                 assert!(d.g.iter().all(|g| g.abs() < 1e-10), "stress at I {:?}", d.g);
                 let (e, nu) = tangent_moduli(&law);
@@ -160,7 +155,11 @@ mod tests {
                     "{e} vs {}",
                     shell.youngs_kpa
                 );
-                assert!((nu - shell.poisson).abs() < 1e-12, "{nu} vs {}", shell.poisson);
+                assert!(
+                    (nu - shell.poisson).abs() < 1e-12,
+                    "{nu} vs {}",
+                    shell.poisson
+                );
             }
         }
     }

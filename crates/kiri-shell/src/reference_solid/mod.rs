@@ -75,7 +75,10 @@ mod tests {
     fn richardson_recovers_a_power_law() {
         let q = |h: f64| 1.5 + 0.3 * h.powf(3.0);
         let (l, p) = richardson_ratio2([q(1.0), q(0.5), q(0.25)]).unwrap();
-        assert!((l - 1.5).abs() < 1e-12 && (p - 3.0).abs() < 1e-12, "{l} {p}");
+        assert!(
+            (l - 1.5).abs() < 1e-12 && (p - 3.0).abs() < 1e-12,
+            "{l} {p}"
+        );
         assert!(richardson_ratio2([1.0, 1.1, 1.05]).is_none());
     }
 }

@@ -165,13 +165,7 @@ impl SolidModel {
                 let b: [[f64; F_COMPONENTS]; 18] = std::array::from_fn(|k| {
                     let a = k / 2;
                     if k % 2 == 0 {
-                        [
-                            s * gp.dn_dr[a],
-                            gp.dn_dz[a],
-                            0.0,
-                            0.0,
-                            s * gp.n_over_r[a],
-                        ]
+                        [s * gp.dn_dr[a], gp.dn_dz[a], 0.0, 0.0, s * gp.n_over_r[a]]
                     } else {
                         [0.0, 0.0, s * gp.dn_dr[a], gp.dn_dz[a], 0.0]
                     }
@@ -185,8 +179,7 @@ impl SolidModel {
                             (0..F_COMPONENTS).map(|j| d.h[i][j] * b[k][j]).sum()
                         });
                         for m in 0..=k {
-                            he[k][m] +=
-                                w * (0..F_COMPONENTS).map(|i| b[m][i] * kb[i]).sum::<f64>();
+                            he[k][m] += w * (0..F_COMPONENTS).map(|i| b[m][i] * kb[i]).sum::<f64>();
                         }
                     }
                 }
@@ -294,8 +287,8 @@ mod tests {
                 let (mut xp, mut xm) = (x.clone(), x.clone());
                 xp[i] += step;
                 xm[i] -= step;
-                let fd = (m.energy(&lam, &xp).unwrap() - m.energy(&lam, &xm).unwrap())
-                    / (2.0 * step);
+                let fd =
+                    (m.energy(&lam, &xp).unwrap() - m.energy(&lam, &xm).unwrap()) / (2.0 * step);
                 worst_g = worst_g.max((fd - g[i]).abs() / gscale);
                 let gp = m.derivatives(&lam, &xp, false).unwrap().1;
                 let gm = m.derivatives(&lam, &xm, false).unwrap().1;
@@ -305,7 +298,9 @@ mod tests {
                     worst_h = worst_h.max((fd - h.get(i, j)).abs() / scale);
                 }
             }
-            println!("largest relative FD differences: gradient {worst_g:.2e}, Hessian {worst_h:.2e}");
+            println!(
+                "largest relative FD differences: gradient {worst_g:.2e}, Hessian {worst_h:.2e}"
+            );
             assert!(worst_g < 1e-6, "gradient {worst_g}");
             assert!(worst_h < 1e-6, "Hessian {worst_h}");
         }
@@ -316,9 +311,16 @@ mod tests {
     #[test]
     fn stress_free_and_translation_invariant() {
         let (m, mut lam) = model();
+        // Scales: the flat state's energy and largest force at λ = 1.2.
+        let (e_scale, g_scale) = {
+            let (e, g, _) = m.derivatives(&lam, &m.flat(1.2), false).unwrap();
+            (e, g.iter().fold(0.0_f64, |a, v| a.max(v.abs())))
+        };
         lam.lambda = 1.0;
         let (e, g, _) = m.derivatives(&lam, &m.flat(1.0), false).unwrap();
-        assert!(e.abs() < 1e-10 && g.iter().all(|v| v.abs() < 1e-10), "{e}");
+        let g_max = g.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        assert!(e.abs() < 1e-13 * e_scale, "{e} against {e_scale}");
+        assert!(g_max < 1e-12 * g_scale, "{g_max} against {g_scale}");
         lam.lambda = 1.2;
         let x = curved(&m);
         let y: Vec<f64> = x

@@ -6,6 +6,7 @@
 pub mod cases;
 pub mod cpu;
 pub mod measure;
+pub mod model_error;
 pub mod pick;
 pub mod report;
 pub mod results;
@@ -93,6 +94,12 @@ pub fn run(out: &Path, command: &str, root: &Path, quick: bool) -> Result<()> {
     let cpu0 = cpu::process_cpu_s();
     let t0 = std::time::Instant::now();
     let results: Vec<CaseResult> = cases.into_iter().map(run_case).collect::<Result<_>>()?;
+    // The model error against the 3D solid (the full set only: a few minutes of CPU).
+    let model_error = if quick {
+        None
+    } else {
+        Some(model_error::measure()?)
+    };
     let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu::process_cpu_s() - cpu0);
 
     let axes = ErrorTimeAxes {
@@ -113,6 +120,17 @@ pub fn run(out: &Path, command: &str, root: &Path, quick: bool) -> Result<()> {
     report::pick_table(&mut md, &results)?;
     for c in &results {
         report::case_section(&mut md, c)?;
+    }
+    if let Some(m) = &model_error {
+        let alone = out.with_file_name("model_error.md");
+        model_error::section(
+            &mut md,
+            m,
+            &format!(
+                "kiri-design bench --set model-error --out {}",
+                alone.display()
+            ),
+        )?;
     }
     write_atomic(&csv_path, table_csv::csv(&results).as_bytes())
         .with_context(|| format!("writing {}", csv_path.display()))?;
@@ -149,10 +167,9 @@ fn header(md: &mut String, command: &str, png: &str, wall: f64, cpu: f64) -> std
          \"Newton it.\": all Newton iterations of the solve; \"steps\": accepted \
          continuation steps.\n\
          - **Material laws.** Both layer laws (neo-Hookean, the default, and St Venant–Kirchhoff) \
-         are run on every forward case. A 3D finite-strain (Mooney–Rivlin) reference is not \
-         part of this repository, so each law's model error is shown here only where a \
-         closed form holds (λ = 1.001) and as the difference between the two laws at finite \
-         strain.\n"
+         are run on every forward case. Their model error at finite strain, against an \
+         axisymmetric 3D Mooney–Rivlin solid, is the last section (\"Model error against a \
+         3D solid\").\n"
     )?;
     writeln!(
         md,
