@@ -125,7 +125,9 @@ pub fn section(md: &mut String, m: &ModelError, command: &str) -> std::fmt::Resu
     writeln!(
         md,
         "Regenerate alone: `{command}` ({:.0} s CPU). The uncut paper-vhb disc (R = 20 mm) on \
-         its axisymmetric cup branch, reached by continuation in λ from flat. **Reference:** \
+         its axisymmetric cup branch, reached by continuation in λ from flat (past λ ≈ 1.033 \
+         that branch is unstable to the k = 2 mode in the full disc; the comparison follows it \
+         all the same, as a test of the layer laws at finite strain). **Reference:** \
          the axisymmetric finite-strain solid of `kiri_shell::reference_solid` — the (R, Z) \
          meridian section of both layers, 9-node quadratic (Q2) elements, compressible \
          Mooney–Rivlin layers with the paper's constants (C1, C2, D1 of VHB 4910 and 4950; \
@@ -192,7 +194,10 @@ pub fn section(md: &mut String, m: &ModelError, command: &str) -> std::fmt::Resu
 /// `bench --set model-error`: measures and writes the section alone to `out`.
 pub fn run(out: &Path, command: &str) -> Result<()> {
     let m = measure()?;
-    let mut md = String::from("# Model error against a 3D solid\n");
+    let mut md = String::from(
+        "# Shell layer laws against a 3D solid\n\nThe last section of the speed-vs-error report \
+         (`kiri-design bench --set speed-vs-error`), written alone.\n",
+    );
     section(&mut md, &m, command)?;
     write_atomic(out, md.as_bytes()).with_context(|| format!("writing {}", out.display()))?;
     super::super::output::print_stdout(&md)
