@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 
 use kiri_mesh::TargetSurface;
-use kiri_shell::analysis::bilayer_curvature;
+use kiri_shell::analysis::prestretched_bilayer_curvature;
 use kiri_shell::design::LayerSpec;
 use nalgebra::{Matrix4, Vector4};
 
@@ -84,18 +84,7 @@ pub fn target_shape(t: &TargetSurface) -> TargetShape {
 /// h_b/λ²) has natural curvature 1/ρ by Timoshenko's formula with mismatch ε = 1 − 1/λ;
 /// λ_max if even that is too flat.
 pub fn laminate_lambda(bottom: &LayerSpec, top: &LayerSpec, rho_mm: f64, lambda_max: f64) -> f64 {
-    let kappa = |lam: f64| {
-        bilayer_curvature(
-            bottom.thickness_mm / (lam * lam),
-            bottom.youngs_kpa,
-            bottom.poisson,
-            top.thickness_mm,
-            top.youngs_kpa,
-            top.poisson,
-            1.0 - 1.0 / lam,
-        )
-        .abs()
-    };
+    let kappa = |lam: f64| prestretched_bilayer_curvature(bottom, top, lam);
     let want = 1.0 / rho_mm;
     if !(want.is_finite() && want > 0.0) {
         return 1.0 + 1e-3;
@@ -132,15 +121,7 @@ mod tests {
     fn laminate_lambda_inverts_the_bimetal_curvature() {
         let (b, t) = kiri_shell::design::paper_vhb();
         let lam = laminate_lambda(&b, &t, 12.73, 1.4);
-        let k = bilayer_curvature(
-            b.thickness_mm / (lam * lam),
-            b.youngs_kpa,
-            b.poisson,
-            t.thickness_mm,
-            t.youngs_kpa,
-            t.poisson,
-            1.0 - 1.0 / lam,
-        );
+        let k = prestretched_bilayer_curvature(&b, &t, lam);
         assert!((k.abs() * 12.73 - 1.0).abs() < 1e-9, "λ = {lam}, κ = {k}");
         assert!(lam > 1.05 && lam < 1.3, "{lam}");
     }

@@ -5,7 +5,7 @@
 //! integrates exactly through the thickness, so the checks measure the discretization alone
 //! and keep the figures docs/verification.md lists.
 
-use kiri_shell::analysis::bilayer_curvature;
+use kiri_shell::analysis::prestretched_bilayer_curvature;
 use kiri_shell::design::{paper_vhb, Design};
 use kiri_shell::forward::simulate;
 
@@ -30,17 +30,7 @@ fn small_prestretch_matches_laminate_theory() {
         ));
         let sim = simulate(&d, &mut |_| {}).expect("converges");
         let (b, t) = paper_vhb();
-        let eps = 1.0 - 1.0 / lambda;
-        let kappa = bilayer_curvature(
-            b.thickness_mm / (lambda * lambda),
-            b.youngs_kpa,
-            b.poisson,
-            t.thickness_mm,
-            t.youngs_kpa,
-            t.poisson,
-            eps,
-        )
-        .abs();
+        let kappa = prestretched_bilayer_curvature(&b, &t, lambda);
         let expected = kappa * 20.0 * 20.0 / 2.0;
         let h = sim.metrics.as_ref().unwrap().height_mm;
         eprintln!("{law}: H = {h:.6} mm, laminate κR²/2 = {expected:.6} mm");

@@ -4,7 +4,7 @@
 //! `cargo test -p kiri-shell --release --test reference_solid -- --nocapture` prints the
 //! figures docs/verification.md quotes.
 
-use kiri_shell::analysis::bilayer_curvature;
+use kiri_shell::analysis::prestretched_bilayer_curvature;
 use kiri_shell::design::{paper_vhb, Design, MaterialLaw};
 use kiri_shell::reduced::axisym::Axisym;
 use kiri_shell::reference_solid::{paper_disc, richardson_ratio2, SolidLaw};
@@ -37,16 +37,7 @@ fn shell_height(law: MaterialLaw, lambda: f64) -> f64 {
 fn small_prestretch_matches_timoshenko() {
     let lambda = 1.001;
     let (b, t) = paper_vhb();
-    let kappa = bilayer_curvature(
-        b.thickness_mm / (lambda * lambda),
-        b.youngs_kpa,
-        b.poisson,
-        t.thickness_mm,
-        t.youngs_kpa,
-        t.poisson,
-        1.0 - 1.0 / lambda,
-    )
-    .abs();
+    let kappa = prestretched_bilayer_curvature(&b, &t, lambda);
     let closed = 0.5 * kappa * 20.0 * 20.0;
     let h = height(SolidLaw::MooneyRivlin, 40, 2, lambda);
     let rel = (h - closed) / closed;

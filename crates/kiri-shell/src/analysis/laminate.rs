@@ -24,6 +24,26 @@ pub fn bilayer_curvature(h1: f64, e1: f64, nu1: f64, h2: f64, e2: f64, nu2: f64,
     6.0 * eps * opm2 / (h * (3.0 * opm2 + (1.0 + m * n) * (m * m + 1.0 / (m * n))))
 }
 
+/// Curvature magnitude (1/mm) of the free bilayer whose `bottom` layer is prestretched
+/// equibiaxially by `lambda` and bonded to the unstretched `top`: [`bilayer_curvature`] with
+/// the mismatch `1 − 1/λ` and the bottom layer thinned to `h/λ²` (incompressible stretch).
+pub fn prestretched_bilayer_curvature(
+    bottom: &crate::design::LayerSpec,
+    top: &crate::design::LayerSpec,
+    lambda: f64,
+) -> f64 {
+    bilayer_curvature(
+        bottom.thickness_mm / (lambda * lambda),
+        bottom.youngs_kpa,
+        bottom.poisson,
+        top.thickness_mm,
+        top.youngs_kpa,
+        top.poisson,
+        1.0 - 1.0 / lambda,
+    )
+    .abs()
+}
+
 /// Small-strain Young's modulus (kPa) and Poisson ratio (dimensionless) of a compressible
 /// Mooney–Rivlin solid `W = C1(Ī₁−3) + C2(Ī₂−3) + (J−1)²/D1`.
 ///

@@ -15,7 +15,10 @@ pub mod validity;
 pub use canonical_frame::{canonical_shape, CanonicalShape};
 pub use error::AnalysisError;
 pub use fourier::RimFourier;
-pub use laminate::{bilayer_curvature, mooney_rivlin_small_strain, uniform_disc_cap_height};
+pub use laminate::{
+    bilayer_curvature, mooney_rivlin_small_strain, prestretched_bilayer_curvature,
+    uniform_disc_cap_height,
+};
 pub use plane::Plane;
 pub use shape_metrics::{
     height_mm, mode_k, rim_fourier, rim_plane, shape_metrics, shape_metrics_with_kmax,

@@ -117,7 +117,7 @@ impl CltEstimate {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::bilayer_curvature;
+    use crate::analysis::prestretched_bilayer_curvature;
 
     fn paper_uncut(lambda: f64) -> Design {
         serde_json::from_str(&format!(
@@ -133,15 +133,7 @@ mod tests {
         let (b, t) = crate::design::material::paper_vhb();
         let rel = |lam: f64| {
             let k = CltEstimate::of(&paper_uncut(lam)).unwrap().curvature_per_mm;
-            let tim = bilayer_curvature(
-                b.thickness_mm / (lam * lam),
-                b.youngs_kpa,
-                b.poisson,
-                t.thickness_mm,
-                t.youngs_kpa,
-                t.poisson,
-                1.0 - 1.0 / lam,
-            );
+            let tim = prestretched_bilayer_curvature(&b, &t, lam);
             (k.abs() - tim.abs()).abs() / tim.abs()
         };
         let (r1, r2) = (rel(1.01), rel(1.001));

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use kiri_shell::analysis::bilayer_curvature;
+use kiri_shell::analysis::prestretched_bilayer_curvature;
 use kiri_shell::design::{paper_vhb, Design, Domain, MaterialLaw, PrestrainLaw};
 
 /// The uniform disc of the closed-form checks (R = 20 mm, h = 2.1 mm, κ0 = 0.025/mm).
@@ -112,16 +112,7 @@ fn series(label: &str, design: Design) -> SeriesSpec {
 /// stretched bottom layer thinned by λ²).
 pub fn timoshenko_height_mm(lambda: f64, radius: f64) -> f64 {
     let (b, t) = paper_vhb();
-    let kappa = bilayer_curvature(
-        b.thickness_mm / (lambda * lambda),
-        b.youngs_kpa,
-        b.poisson,
-        t.thickness_mm,
-        t.youngs_kpa,
-        t.poisson,
-        1.0 - 1.0 / lambda,
-    )
-    .abs();
+    let kappa = prestretched_bilayer_curvature(&b, &t, lambda);
     0.5 * kappa * radius * radius
 }
 
