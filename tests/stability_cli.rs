@@ -75,7 +75,7 @@ fn branches_writes_csv_svg_and_critical_json() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "branch,kappa0,energy_kpa_mm3,height_mm,mode_k,stable,min_eigenvalue"
+        "branch,kappa0,energy_kpa_mm3,height_mm,mode_k,stable,min_eigenvalue,self_intersections"
     );
     let rows: Vec<Vec<String>> = lines
         .map(|l| l.split(',').map(String::from).collect())
@@ -83,6 +83,8 @@ fn branches_writes_csv_svg_and_critical_json() {
     assert!(rows.len() >= 7);
     // Past the bifurcation some stable state has k = 2.
     assert!(rows.iter().any(|r| r[4] == "2" && r[5] == "true"));
+    // A thin disc's shallow caps and saddles (H/R below 0.1) never pass through themselves.
+    assert!(rows.iter().all(|r| r[7] == "0"), "{rows:?}");
     let svg = std::fs::read_to_string(out.join("branches.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("energy (kPa·mm³)"));
     let c: serde_json::Value =
