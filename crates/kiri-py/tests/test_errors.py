@@ -64,8 +64,12 @@ def test_wrong_argument_types_are_type_errors():
 
 
 def test_failed_solve_is_a_solve_error_with_the_cli_diagnostics(cli, tmp_path):
-    # One Newton iteration per step and no step below 0.1: fails at once.
-    solver = {"newton": {"max_iterations": 1}, "continuation": {"max_step": 0.2, "min_step": 0.1}}
+    # One Newton iteration per step (and per snap-through attempt), no step below 0.1: fails
+    # at once.
+    solver = {
+        "newton": {"max_iterations": 1},
+        "continuation": {"max_step": 0.2, "min_step": 0.1, "jump_iterations": 1},
+    }
     design = dict(PAPER_DICT, solver=solver)
     path = tmp_path / "one-iteration.json"
     path.write_text(json.dumps(design))

@@ -121,8 +121,7 @@ pub fn continue_to(
     let mut timings = NewtonTimings::default();
     let saved_cap = newton.settings.max_iterations;
     let result = loop {
-        // No sliver of a step left before the end.
-        let t_next = if (t1 - t - step) * span.signum() < min_step {
+        let t_next = if (t1 - t - step) * span.signum() <= 0.0 {
             t1
         } else {
             t + step
