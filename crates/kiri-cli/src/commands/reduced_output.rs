@@ -15,22 +15,9 @@ const SEGMENTS: usize = 96;
 /// centre of mass on the axis at height 0, apex up; per-vertex `displacement_mm` from the
 /// flat reference), `profile.csv` (the meridian: R, r, z in mm) and `summary.json`.
 pub fn write_axisym<T: serde::Serialize>(dir: &Path, run: &AxisymRun, summary: &T) -> Result<()> {
-    let (mut pos, faces) = run.model.revolve(&run.state, SEGMENTS);
+    let (pos, faces) = run.model.revolve_canonical(&run.state, SEGMENTS, 1);
     let prof = run.state.profile();
-    // Apex up: the centre above the rim.
-    let flip = prof[0].1 < prof[prof.len() - 1].1;
-    // Centre of mass: ∫ z 2πR dR / (πR₀²) on the meridian (trapezoids).
     let nodes = &run.model.nodes;
-    let (mut zm, mut area) = (0.0, 0.0);
-    for i in 0..nodes.len() - 1 {
-        let w = 0.5 * (nodes[i + 1] * nodes[i + 1] - nodes[i] * nodes[i]);
-        zm += w * 0.5 * (prof[i].1 + prof[i + 1].1);
-        area += w;
-    }
-    let zc = zm / area;
-    for p in &mut pos {
-        p[2] = if flip { zc - p[2] } else { p[2] - zc };
-    }
     // Reference positions of the same vertices (centre, then rings at the node radii).
     let mut disp = Vec::with_capacity(pos.len());
     disp.push([pos[0][0], pos[0][1], pos[0][2]]);

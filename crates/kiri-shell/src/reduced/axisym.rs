@@ -517,34 +517,91 @@ impl Axisym {
         state: &AxisymState,
         segments: usize,
     ) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
-        let segments = segments.max(3);
-        let prof = state.profile();
-        let mut v = vec![[0.0, 0.0, prof[0].1]];
-        for &(r, z) in &prof[1..] {
-            for k in 0..segments {
-                let t = 2.0 * std::f64::consts::PI * k as f64 / segments as f64;
-                v.push([r * t.cos(), r * t.sin(), z]);
-            }
-        }
-        let ring = |i: usize, k: usize| 1 + (i - 1) * segments + k % segments;
-        let mut f = Vec::new();
-        for k in 0..segments {
-            f.push([0, ring(1, k), ring(1, k + 1)]);
-        }
-        for i in 1..prof.len() - 1 {
-            for k in 0..segments {
-                let (a, b, c, d) = (
-                    ring(i, k),
-                    ring(i, k + 1),
-                    ring(i + 1, k),
-                    ring(i + 1, k + 1),
-                );
-                f.push([a, c, d]);
-                f.push([a, d, b]);
-            }
-        }
-        (v, f)
+        revolve_rings(&state.profile(), segments)
     }
+
+    /// The meridian of `state` sampled `per_element` times per element (the Hermite
+    /// interpolant between the nodes, so its shape is the model's, not a polygon through
+    /// the nodes): `(R, r, z)`, reference radius, deformed radius and height (mm), from the
+    /// centre to the rim.
+    pub fn meridian(&self, state: &AxisymState, per_element: usize) -> Vec<(f64, f64, f64)> {
+        let m = per_element.max(1);
+        let d = &state.dofs;
+        let mut out = vec![(self.nodes[0], d[0], d[2])];
+        for e in 0..self.nodes.len() - 1 {
+            let len = self.nodes[e + 1] - self.nodes[e];
+            let (a, b) = (&d[NODE_DOFS * e..], &d[NODE_DOFS * (e + 1)..]);
+            for j in 1..=m {
+                let xi = j as f64 / m as f64;
+                let (n, _, _) = shape(xi, len);
+                let field =
+                    |f: usize| n[0] * a[f] + n[1] * a[f + 1] + n[2] * b[f] + n[3] * b[f + 1];
+                out.push((self.nodes[e] + xi * len, field(0), field(2)));
+            }
+        }
+        out
+    }
+
+    /// The surface of revolution of `state` in the canonical frame of the full model's
+    /// shapes: the centre of mass (of the flat reference's area) on the axis at height 0 and
+    /// the apex up (mm). Its rings are the meridian's `per_element` samples per element
+    /// ([`Axisym::meridian`]; 1: the node rings of [`Axisym::revolve`]).
+    pub fn revolve_canonical(
+        &self,
+        state: &AxisymState,
+        segments: usize,
+        per_element: usize,
+    ) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+        let mer = self.meridian(state, per_element);
+        let rings: Vec<(f64, f64)> = mer.iter().map(|&(_, r, z)| (r, z)).collect();
+        let (mut pos, faces) = revolve_rings(&rings, segments);
+        let flip = rings[0].1 < rings[rings.len() - 1].1;
+        // Centre of mass: ∫ z 2πR dR / (πR₀²) on the meridian (trapezoids).
+        let (mut zm, mut area) = (0.0, 0.0);
+        for w in mer.windows(2) {
+            let (a, b) = (w[0].0, w[1].0);
+            let da = 0.5 * (b * b - a * a);
+            zm += da * 0.5 * (w[0].2 + w[1].2);
+            area += da;
+        }
+        let zc = zm / area;
+        for p in &mut pos {
+            p[2] = if flip { zc - p[2] } else { p[2] - zc };
+        }
+        (pos, faces)
+    }
+}
+
+/// The surface of revolution of the meridian `rings` (`(r, z)` from the centre out, mm) at
+/// `segments` angles: the centre once, then each ring, and triangles counter-clockwise seen
+/// from `+z`.
+fn revolve_rings(rings: &[(f64, f64)], segments: usize) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+    let segments = segments.max(3);
+    let mut v = vec![[0.0, 0.0, rings[0].1]];
+    for &(r, z) in &rings[1..] {
+        for k in 0..segments {
+            let t = 2.0 * std::f64::consts::PI * k as f64 / segments as f64;
+            v.push([r * t.cos(), r * t.sin(), z]);
+        }
+    }
+    let ring = |i: usize, k: usize| 1 + (i - 1) * segments + k % segments;
+    let mut f = Vec::new();
+    for k in 0..segments {
+        f.push([0, ring(1, k), ring(1, k + 1)]);
+    }
+    for i in 1..rings.len() - 1 {
+        for k in 0..segments {
+            let (a, b, c, d) = (
+                ring(i, k),
+                ring(i, k + 1),
+                ring(i + 1, k),
+                ring(i + 1, k + 1),
+            );
+            f.push([a, c, d]);
+            f.push([a, d, b]);
+        }
+    }
+    (v, f)
 }
 
 #[cfg(test)]

@@ -17,6 +17,29 @@ pub const HEMISPHERE_DESIGN: &str = "results/hemisphere/design.json";
 /// The target the hemisphere design was made for.
 pub const HEMISPHERE_TARGET: &str = "targets/hemisphere.obj";
 
+/// Which model a series runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeriesModel {
+    /// The full discrete shell on the whole disc (`--model full`).
+    Full,
+    /// One sector of an n_c-fold disc with Bloch-wave stability (`--model sector`).
+    Sector,
+    /// The axisymmetric 1D shell of an uncut disc (`--model axisym`), with ⌈R / edge⌉
+    /// meridian elements for a mesh edge.
+    Axisym,
+}
+
+impl SeriesModel {
+    /// The model's name, as `--model` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            SeriesModel::Full => "full",
+            SeriesModel::Sector => "sector",
+            SeriesModel::Axisym => "axisym",
+        }
+    }
+}
+
 /// One line of a case: a design with its model options.
 #[derive(Clone)]
 pub struct SeriesSpec {
@@ -24,19 +47,26 @@ pub struct SeriesSpec {
     pub label: String,
     /// The design (its mesh edge is overridden per run).
     pub design: Design,
+    /// The model that solves it.
+    pub model: SeriesModel,
 }
 
 impl SeriesSpec {
     /// Disc radius of the design (mm; half the length of a strip), the scale of its shape
     /// errors.
     pub fn design_radius_mm(&self) -> f64 {
-        match &self.design {
-            Design::Bilayer(b) => b.radius_mm,
-            Design::Uniform(u) => match u.domain {
-                Domain::Disc { radius_mm } => radius_mm,
-                Domain::Strip { length_mm, .. } => 0.5 * length_mm,
-            },
-        }
+        design_radius_mm(&self.design)
+    }
+}
+
+/// Disc radius of `design` (mm; half the length of a strip).
+pub fn design_radius_mm(design: &Design) -> f64 {
+    match design {
+        Design::Bilayer(b) => b.radius_mm,
+        Design::Uniform(u) => match u.domain {
+            Domain::Disc { radius_mm } => radius_mm,
+            Domain::Strip { length_mm, .. } => 0.5 * length_mm,
+        },
     }
 }
 
@@ -101,9 +131,14 @@ fn without_contact(d: &Design) -> Design {
 }
 
 fn series(label: &str, design: Design) -> SeriesSpec {
+    reduced(label, design, SeriesModel::Full)
+}
+
+fn reduced(label: &str, design: Design, model: SeriesModel) -> SeriesSpec {
     SeriesSpec {
         label: label.into(),
         design,
+        model,
     }
 }
 
@@ -129,6 +164,7 @@ pub fn full(root: &Path) -> Result<Vec<Case>> {
     let forward = vec![2.0, 1.4, 1.0, 0.7, 0.5];
     let uniform = load(root, UNIFORM_DISC)?;
     let kirigami = load(root, PAPER_KIRIGAMI)?;
+    let k105 = with_lambda(&kirigami, 1.05);
     let k115 = with_lambda(&kirigami, 1.15);
     let k125 = with_lambda(&kirigami, 1.25);
     let small = uncut_disc(1.001);
@@ -140,11 +176,19 @@ pub fn full(root: &Path) -> Result<Vec<Case>> {
             title: "Uncut paper-vhb disc, λ = 1.001 (closed form)".into(),
             note: "Small strain: Timoshenko's bimetal curvature gives the cup height to within \
                    the membrane correction (~0.1% at κR²/h ≈ 0.12). The H error against it \
-                   is the model error plus the discretization error."
+                   is the model error plus the discretization error. The axisymmetric model \
+                   (what `--model auto` runs on a stable uncut disc) has ⌈R / edge⌉ cubic \
+                   Hermite elements on the meridian for each mesh edge (\"el.\" in the faces \
+                   column)."
                 .into(),
             series: vec![
                 series("neo-Hookean", small.clone()),
                 series("St Venant–Kirchhoff", with_law(&small, MaterialLaw::Stvk)),
+                reduced(
+                    "axisymmetric, neo-Hookean",
+                    small.clone(),
+                    SeriesModel::Axisym,
+                ),
             ],
             edges_mm: vec![2.0, 1.4, 1.0, 0.7, 0.5],
             target: None,
@@ -161,8 +205,34 @@ pub fn full(root: &Path) -> Result<Vec<Case>> {
             series: vec![
                 series("neo-Hookean", uniform.clone()),
                 series("St Venant–Kirchhoff", with_law(&uniform, MaterialLaw::Stvk)),
+                reduced(
+                    "axisymmetric, neo-Hookean",
+                    uniform.clone(),
+                    SeriesModel::Axisym,
+                ),
             ],
             edges_mm: vec![2.0, 1.4, 1.0, 0.7, 0.5, 0.35],
+            target: None,
+            closed_form_height_mm: None,
+            dashed: false,
+        },
+        Case {
+            short: "kirigami λ 1.05 (symmetric)".into(),
+            height_meaningful: true,
+            title: format!(
+                "Paper kirigami disc ({PAPER_KIRIGAMI}), λ = 1.05 — ten-fold symmetric state"
+            ),
+            note: "Below the loss of symmetry (λ_c ≈ 1.078) the released state is ten-fold \
+                   symmetric, so the sector model (one sector on a cyclic mesh, Bloch-wave \
+                   stability over every harmonic) represents it: the same state as the full \
+                   disc at a fraction of the cost. (Past λ_c it follows the unstable symmetric \
+                   branch, which is why it is not run at λ = 1.15.)"
+                .into(),
+            series: vec![
+                series("full disc, neo-Hookean", k105.clone()),
+                reduced("sector, neo-Hookean", k105, SeriesModel::Sector),
+            ],
+            edges_mm: vec![2.0, 1.4, 1.0, 0.7, 0.5],
             target: None,
             closed_form_height_mm: None,
             dashed: false,
@@ -242,6 +312,7 @@ pub fn quick(root: &Path) -> Result<Vec<Case>> {
         series: vec![
             series("neo-Hookean", uniform.clone()),
             series("St Venant–Kirchhoff", with_law(&uniform, MaterialLaw::Stvk)),
+            reduced("axisymmetric, neo-Hookean", uniform, SeriesModel::Axisym),
         ],
         edges_mm: vec![4.0, 3.0, 2.0],
         target: None,

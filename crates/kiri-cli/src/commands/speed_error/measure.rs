@@ -5,17 +5,30 @@ use anyhow::Result;
 use kiri_adjoint::target_distance::{Alignment, IcpSettings, TargetDistance};
 use kiri_mesh::TargetSurface;
 use kiri_shell::design::Design;
-use kiri_shell::forward::simulate;
+use kiri_shell::forward::{simulate, Simulation};
+use kiri_shell::reduced::axisym::Axisym;
+use kiri_shell::reduced::fourier::{harmonic_stability, DEFAULT_HARMONICS};
+use kiri_shell::reduced::sector::simulate::simulate_sector;
 use nalgebra::{Matrix3, Vector3};
 
+use super::cases::SeriesModel;
 use super::cpu::process_cpu_s;
+
+/// Angular segments of the surface of revolution an axisymmetric run is compared as (the
+/// chord's sagitta at R = 20 mm is 1.5e-3 mm).
+const SEGMENTS: usize = 256;
+/// Meridian samples per element of that surface (its rings follow the Hermite interpolant).
+const PER_ELEMENT: usize = 4;
 
 /// What a converged run gives.
 #[derive(Clone, Debug)]
 pub struct Solved {
-    /// Mesh faces.
+    /// Mesh faces (of the whole disc; 0 for the axisymmetric model).
     pub faces: usize,
-    /// Degrees of freedom (positions and edge directors).
+    /// Meridian elements of the axisymmetric model (`None` for a surface mesh).
+    pub elements: Option<usize>,
+    /// Degrees of freedom solved for (positions and edge directors of the whole disc; of one
+    /// sector for the sector model; of the meridian for the axisymmetric one).
     pub dofs: usize,
     /// Newton iterations in all (continuation steps, coarse levels, a contact re-solve).
     pub newton_iterations: usize,
@@ -52,37 +65,76 @@ pub struct MeshRun {
     pub outcome: Result<Solved, String>,
 }
 
-/// Solves `design` on a mesh of edge `edge_mm` on one thread, timing wall and process CPU
-/// time, and measures the result against `target` if given.
-pub fn run_mesh(design: &Design, edge_mm: f64, target: Option<&TargetDistance>) -> MeshRun {
+/// Solves `design` with `model` on a mesh of edge `edge_mm` on one thread, timing wall and
+/// process CPU time, and measures the result against `target` if given.
+pub fn run_mesh(
+    design: &Design,
+    model: SeriesModel,
+    edge_mm: f64,
+    target: Option<&TargetDistance>,
+) -> MeshRun {
     let mut d = design.clone();
     d.mesh_mut().edge_mm = edge_mm;
     MeshRun {
         edge_mm,
-        outcome: solve(&d, target).map_err(|e| format!("{e:#}")),
+        outcome: solve(&d, model, target).map_err(|e| format!("{e:#}")),
     }
 }
 
-fn solve(d: &Design, target: Option<&TargetDistance>) -> Result<Solved> {
+fn solve(d: &Design, model: SeriesModel, target: Option<&TargetDistance>) -> Result<Solved> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     let cpu0 = process_cpu_s();
     let t0 = std::time::Instant::now();
-    let sim = pool.install(|| simulate(d, &mut |_| {}))?;
-    let wall_s = t0.elapsed().as_secs_f64();
-    let cpu_s = process_cpu_s() - cpu0;
+    let mut solved = match model {
+        SeriesModel::Full => {
+            let sim = pool.install(|| simulate(d, &mut |_| {}))?;
+            let s = sim.summary();
+            let mut v = surface_run(&sim)?;
+            v.stable = s.stable;
+            v
+        }
+        SeriesModel::Sector => {
+            let (sim, info) = pool.install(|| simulate_sector(d))?;
+            let mut v = surface_run(&sim)?;
+            v.dofs = info.sector_free_dofs;
+            v.newton_iterations = info.newton_iterations;
+            v.stable =
+                sim.summary().diagnosis.is_none() && info.harmonics.iter().all(|h| h.negative == 0);
+            v
+        }
+        SeriesModel::Axisym => {
+            pool.install(|| axisym_run(d, edge_elements(d, d.mesh().edge_mm)))?
+        }
+    };
+    solved.wall_s = t0.elapsed().as_secs_f64();
+    solved.cpu_s = process_cpu_s() - cpu0;
+    solved.target_rms_mm = target.map(|t| {
+        let x: Vec<f64> = solved.shape.vertices.iter().flatten().copied().collect();
+        let n = solved.shape.vertices.len();
+        pool.install(|| t.align(&x, &solved.shape.faces, n).rms_mm)
+    });
+    Ok(solved)
+}
+
+/// Meridian elements of the axisymmetric model standing for mesh edge `edge_mm`: ⌈R / edge⌉,
+/// at least 4.
+pub fn edge_elements(d: &Design, edge_mm: f64) -> usize {
+    let radius = super::cases::design_radius_mm(d);
+    ((radius / edge_mm).ceil() as usize).max(4)
+}
+
+/// The figures of a solved surface run (full or sector), timings left to the caller.
+fn surface_run(sim: &Simulation) -> Result<Solved> {
     let s = sim.summary();
     let canonical = sim.canonical_shape()?;
-    let faces = sim.scene.mesh.faces.clone();
-    let x: Vec<f64> = canonical.positions.iter().flatten().copied().collect();
-    let n = canonical.positions.len();
-    let target_rms_mm = target.map(|t| pool.install(|| t.align(&x, &faces, n).rms_mm));
     Ok(Solved {
         faces: s.faces,
+        elements: None,
         dofs: s.dofs,
         newton_iterations: s.newton_iterations,
         continuation_steps: s.continuation_steps,
-        wall_s,
-        cpu_s,
+        wall_s: 0.0,
+        cpu_s: 0.0,
         height_mm: s.height_mm.unwrap_or(f64::NAN),
         energy: s.energy,
         stable: s.stable,
@@ -91,9 +143,39 @@ fn solve(d: &Design, target: Option<&TargetDistance>) -> Result<Solved> {
         contact: s.contact.enabled,
         shape: TargetSurface {
             vertices: canonical.positions,
-            faces,
+            faces: sim.scene.mesh.faces.clone(),
         },
-        target_rms_mm,
+        target_rms_mm: None,
+    })
+}
+
+/// The axisymmetric model with `elements` meridian elements: its equilibrium, stability
+/// against k = 0 and the harmonics k = 2..6, and its surface of revolution in the canonical
+/// frame.
+fn axisym_run(d: &Design, elements: usize) -> Result<Solved> {
+    let model = Axisym::new(d, elements, 1.0)?;
+    let state = model.solve()?;
+    let harmonics = harmonic_stability(&model, &state, DEFAULT_HARMONICS);
+    let unstable = (!state.axisym_stable)
+        .then_some(0)
+        .or_else(|| harmonics.iter().find(|h| !h.stable).map(|h| h.k));
+    let (vertices, faces) = model.revolve_canonical(&state, SEGMENTS, PER_ELEMENT);
+    Ok(Solved {
+        faces: 0,
+        elements: Some(elements),
+        dofs: model.free_dofs(),
+        newton_iterations: state.newton_iterations,
+        continuation_steps: state.continuation_steps,
+        wall_s: 0.0,
+        cpu_s: 0.0,
+        height_mm: state.height_mm(),
+        energy: state.energy,
+        stable: unstable.is_none(),
+        mode_k: Some(unstable.unwrap_or(0)),
+        self_intersections: 0,
+        contact: false,
+        shape: TargetSurface { vertices, faces },
+        target_rms_mm: None,
     })
 }
 
@@ -170,4 +252,57 @@ impl Comparer {
 /// |a − b| / |b|.
 pub fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn design(rel: &str) -> Design {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        Design::load(&root.join(rel)).unwrap()
+    }
+
+    /// The reduced models' runs are measured against a full-disc run in the same frame: on
+    /// the uniform disc the axisymmetric run (converged: fourth order in its elements) is
+    /// within the 2 mm full mesh's own discretization error of it (H 0.57%, shape RMS
+    /// 0.023 mm against the 0.35 mm mesh in results/speed_vs_error.md); on the paper disc at
+    /// λ = 1.05 (ten-fold symmetric) the sector run on its cyclic mesh is within the same
+    /// mesh size's error of the full disc's run.
+    #[test]
+    fn reduced_runs_agree_with_the_full_disc_in_the_same_frame() {
+        let uniform = design(super::super::cases::UNIFORM_DISC);
+        let full = run_mesh(&uniform, SeriesModel::Full, 2.0, None)
+            .outcome
+            .unwrap();
+        let axi = run_mesh(&uniform, SeriesModel::Axisym, 2.0, None)
+            .outcome
+            .unwrap();
+        assert_eq!(axi.elements, Some(10));
+        assert!(axi.stable && axi.mode_k == Some(0));
+        let e = Comparer::new(&full).unwrap().errors(&axi);
+        eprintln!("axisym vs full: {e:?}");
+        assert!(e.height_rel < 1e-2 && e.energy_rel < 1e-2, "{e:?}");
+        assert!(e.shape_rms_mm < 0.05, "{e:?}");
+
+        let mut kirigami = design(super::super::cases::PAPER_KIRIGAMI);
+        kirigami.set_param(1.05);
+        let full = run_mesh(&kirigami, SeriesModel::Full, 2.0, None)
+            .outcome
+            .unwrap();
+        let sector = run_mesh(&kirigami, SeriesModel::Sector, 2.0, None)
+            .outcome
+            .unwrap();
+        assert!(full.stable && sector.stable);
+        assert!(
+            sector.dofs * 5 < full.dofs,
+            "{} vs {}",
+            sector.dofs,
+            full.dofs
+        );
+        let e = Comparer::new(&full).unwrap().errors(&sector);
+        eprintln!("sector vs full: {e:?}");
+        assert!(e.height_rel < 1e-2 && e.energy_rel < 1e-2, "{e:?}");
+        assert!(e.shape_rms_mm < 0.05, "{e:?}");
+    }
 }

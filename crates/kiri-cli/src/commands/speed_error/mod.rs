@@ -1,7 +1,7 @@
 //! `kiri-design bench --set speed-vs-error`: error against a converged reference vs time,
 //! over mesh sizes and model options, for the forward solve (uncut disc against Timoshenko,
-//! uniform disc, the paper's kirigami disc at λ = 1.15 and 1.25) and a design's
-//! verification; writes a Markdown report, a log-log picture (PNG) and the figures as CSV.
+//! uniform disc, the paper's kirigami disc at λ = 1.05, 1.15 and 1.25) and a design's
+//! verification, with the reduced models (axisymmetric, sector) where they apply; writes a Markdown report, a log-log picture (PNG) and the figures as CSV.
 
 pub mod cases;
 pub mod cpu;
@@ -35,11 +35,15 @@ fn run_case(case: Case) -> Result<CaseResult> {
         let mut runs = Vec::new();
         for &edge in &case.edges_mm {
             eprintln!("{} — {}, edge {edge} mm ...", case.short, spec.label);
-            let run = measure::run_mesh(&spec.design, edge, target.as_ref());
+            let run = measure::run_mesh(&spec.design, spec.model, edge, target.as_ref());
             match &run.outcome {
                 Ok(s) => eprintln!(
-                    "  {} faces, {} Newton iterations, {:.2} s CPU, {:.2} s wall, H {:.5} mm",
-                    s.faces, s.newton_iterations, s.cpu_s, s.wall_s, s.height_mm
+                    "  {}, {} Newton iterations, {:.2} s CPU, {:.2} s wall, H {:.5} mm",
+                    report::size(s),
+                    s.newton_iterations,
+                    s.cpu_s,
+                    s.wall_s,
+                    s.height_mm
                 ),
                 Err(e) => eprintln!("  failed: {e}"),
             }
@@ -169,7 +173,13 @@ fn header(md: &mut String, command: &str, png: &str, wall: f64, cpu: f64) -> std
          - **Material laws.** Both layer laws (neo-Hookean, the default, and St Venant–Kirchhoff) \
          are run on every forward case. Their model error at finite strain, against an \
          axisymmetric 3D Mooney–Rivlin solid, is the last section (\"Model error against a \
-         3D solid\").\n"
+         3D solid\").\n\
+         - **Reduced models.** Where a reduced model represents the state, it is a series of \
+         its own, compared with the full disc in the \"Model options\" table: the \
+         axisymmetric 1D shell on the uncut and the uniform disc (⌈R / edge⌉ cubic Hermite \
+         elements on the meridian for a mesh edge; its shape is measured as the surface of \
+         revolution of the interpolant) and the sector model (one sector on a cyclic mesh, \
+         Bloch-wave stability) on the paper's disc at λ = 1.05, below its loss of symmetry.\n"
     )?;
     writeln!(
         md,

@@ -64,6 +64,7 @@ mod tests {
             outcome: if ok {
                 Ok(Solved {
                     faces: 1,
+                    elements: None,
                     dofs: 1,
                     newton_iterations: 1,
                     continuation_steps: 1,
@@ -108,6 +109,7 @@ mod tests {
             spec: SeriesSpec {
                 label: "x".into(),
                 design,
+                model: crate::commands::speed_error::cases::SeriesModel::Full,
             },
             reference: ok.iter().rposition(|&o| o),
             runs,

@@ -42,6 +42,14 @@ pub fn radius_mm(s: &SeriesResult) -> f64 {
     s.spec.design_radius_mm()
 }
 
+/// A run's size: its faces, or its meridian elements for the axisymmetric model.
+pub fn size(s: &super::measure::Solved) -> String {
+    match s.elements {
+        Some(n) => format!("{n} el."),
+        None => format!("{} faces", s.faces),
+    }
+}
+
 fn state(s: &super::measure::Solved) -> String {
     let mut parts = Vec::new();
     if s.contact {
@@ -71,8 +79,11 @@ fn reference_line(md: &mut String, s: &SeriesResult) -> std::fmt::Result {
         .flatten();
     write!(
         md,
-        "- **{}**: reference edge {edge} mm ({} faces), H = {:.5} mm, E = {:.4} kPa·mm³. ",
-        s.spec.label, r.faces, r.height_mm, r.energy
+        "- **{}**: reference edge {edge} mm ({}), H = {:.5} mm, E = {:.4} kPa·mm³. ",
+        s.spec.label,
+        size(r),
+        r.height_mm,
+        r.energy
     )?;
     match fit {
         Some(e) => writeln!(
@@ -143,7 +154,9 @@ fn runs_table(md: &mut String, c: &CaseResult) -> std::fmt::Result {
                 "| {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.1} | {:.4} | {he} |",
                 s.spec.label,
                 m.edge_mm,
-                v.faces,
+                v.elements
+                    .map(|n| format!("{n} el."))
+                    .unwrap_or_else(|| v.faces.to_string()),
                 v.dofs,
                 v.newton_iterations,
                 v.continuation_steps,

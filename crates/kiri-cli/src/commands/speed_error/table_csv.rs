@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use super::results::CaseResult;
 
 /// Column names, in order.
-pub const HEADER: &str = "case,options,edge_mm,faces,dofs,newton_iterations,continuation_steps,wall_s,cpu_s,height_mm,energy_kpa_mm3,height_error_rel,shape_rms_vs_ref_mm,energy_error_rel,target_rms_mm,mode_k,stable,self_intersections,contact,reference,failure";
+pub const HEADER: &str = "case,options,model,edge_mm,faces,meridian_elements,dofs,newton_iterations,continuation_steps,wall_s,cpu_s,height_mm,energy_kpa_mm3,height_error_rel,shape_rms_vs_ref_mm,energy_error_rel,target_rms_mm,mode_k,stable,self_intersections,contact,reference,failure";
 
 fn quote(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
@@ -32,17 +32,19 @@ pub fn csv(cases: &[CaseResult]) -> String {
         for s in &c.series {
             for (i, m) in s.runs.iter().enumerate() {
                 let head = format!(
-                    "{},{},{}",
+                    "{},{},{},{}",
                     quote(&c.case.short),
                     quote(&s.spec.label),
+                    s.spec.model.name(),
                     m.edge_mm
                 );
                 match (&m.outcome, &s.errors[i]) {
                     (Ok(v), Some(e)) => {
                         let _ = writeln!(
                             out,
-                            "{head},{},{},{},{},{:.4},{:.4},{},{},{},{},{},{},{},{},{},{},{},",
+                            "{head},{},{},{},{},{},{:.4},{:.4},{},{},{},{},{},{},{},{},{},{},{},",
                             v.faces,
+                            v.elements.map(|n| n.to_string()).unwrap_or_default(),
                             v.dofs,
                             v.newton_iterations,
                             v.continuation_steps,
@@ -62,7 +64,7 @@ pub fn csv(cases: &[CaseResult]) -> String {
                         );
                     }
                     (Err(e), _) => {
-                        let _ = writeln!(out, "{head}{}{}", ",".repeat(18), quote(e));
+                        let _ = writeln!(out, "{head}{}{}", ",".repeat(19), quote(e));
                     }
                     (Ok(_), None) => {}
                 }
@@ -81,6 +83,6 @@ mod tests {
         assert_eq!(quote("a, b"), "\"a, b\"");
         assert_eq!(quote("say \"x\""), "\"say \"\"x\"\"\"");
         assert_eq!(quote("plain"), "plain");
-        assert_eq!(HEADER.split(',').count(), 21);
+        assert_eq!(HEADER.split(',').count(), 23);
     }
 }
