@@ -22,6 +22,7 @@ fn switching_at_the_bifurcation_finds_the_k2_branch() {
         starts_at: vec![],
         modes: vec![],
         amplitude: 0.05,
+        ..Default::default()
     };
     let r = trace_branches(&d, &settings).expect("branch study runs");
     // Caps and saddles this shallow (κ0R²/2 ≤ 1.2 mm, H/R ≤ 0.06) cannot pass through

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use kiri_shell::design::Design;
-use kiri_shell::stability::branches::{trace_branches_reporting, BranchSettings};
+use kiri_shell::stability::branches::{trace_branches_reporting, BranchSettings, SymmetricModel};
 
 use super::input::bad;
 use super::output::{prepare_out_dir, write_json};
@@ -18,9 +18,10 @@ use super::size_check::check_size;
 /// classify them.
 ///
 /// Method: the primary branch is what a minimizer follows from the flat state; the
-/// symmetric branch is followed past its bifurcation by unshifted Newton; other branches
-/// come from multi-start (k-fold rim-wave perturbations of the primary state, minimized) at
-/// the --at values and are followed up and down the grid while their mode persists.
+/// symmetric branch is followed past its bifurcation by unshifted Newton (--model full) or
+/// over the whole range by the sector model (--model sector); other branches come from
+/// multi-start (k-fold rim-wave perturbations of the primary state, minimized) at the --at
+/// values and are followed up and down the grid while their mode persists.
 ///
 /// Writes into DIR:
 ///   branches.csv   branch, lambda (or kappa0), energy (kPa·mm³), height_mm, mode_k, stable,
@@ -61,6 +62,14 @@ pub struct BranchesArgs {
     /// available (otherwise refused with exit status 2 before any work).
     #[arg(long)]
     pub allow_large_mesh: bool,
+    /// Model of the n_c-fold symmetric branch. full: the whole disc with the critical
+    /// modes held past the bifurcation (on the design's mesh). sector: one sector on a
+    /// cyclic mesh with Bloch-wave stability, which follows the symmetric branch over the
+    /// whole range (stable or not), so E of the symmetric state and of the branches that
+    /// break its symmetry exist at the same λ; every branch then runs on the cyclic mesh
+    /// (kirigami discs with n_c ≥ 3).
+    #[arg(long, value_name = "MODEL", default_value = "full", value_parser = ["full", "sector"])]
+    pub model: String,
 }
 
 /// Runs the command.
@@ -71,8 +80,20 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     }
     design.validate().map_err(bad)?;
     let size = check_size(&design, a.allow_large_mesh)?;
-    let settings = BranchSettings::for_design(&design, a.from, a.to, a.intervals, &a.at, &a.modes)
-        .map_err(bad)?;
+    let mut settings =
+        BranchSettings::for_design(&design, a.from, a.to, a.intervals, &a.at, &a.modes)
+            .map_err(bad)?;
+    if a.model == "sector" {
+        match &design {
+            Design::Bilayer(b) if b.pattern.n_c >= 3 => {}
+            _ => {
+                return Err(bad(
+                    "--model sector needs a kirigami disc with n_c ≥ 3 cuts; use --model full",
+                ))
+            }
+        }
+        settings.symmetric = SymmetricModel::Sector;
+    }
     prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
     let what = format!("tracing branches on ~{} faces", size.faces);
     let bar = spinner(false, what.clone());
@@ -109,6 +130,7 @@ pub fn run(a: BranchesArgs) -> Result<()> {
             "energy_crossings": report.crossings,
             "branches": report.origins,
             "faces": report.faces,
+            "symmetric_model": settings.symmetric,
             "wall_s": report.wall_s,
         }),
     )?;

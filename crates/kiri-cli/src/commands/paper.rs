@@ -170,6 +170,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
         starts_at: vec![1.15, 1.25],
         modes: vec![2, 3],
         amplitude: 0.05,
+        ..Default::default()
     };
     match trace_branches(&design(a.edge_mm, true), &settings) {
         Ok(r) => {

@@ -6,7 +6,11 @@
 //!   (continuation with snap-through), sampled on a uniform grid of the parameter;
 //! - the **symmetric branch** is followed past its loss of stability by unshifted Newton
 //!   from a secant predictor (equilibria regardless of stability); its bifurcation is
-//!   located by [`super::critical`]-style extrapolation of the lowest eigenvalue;
+//!   located by [`super::critical`]-style extrapolation of the lowest eigenvalue. With
+//!   [`SymmetricModel::Sector`] the sector model follows it instead, over the whole range
+//!   (its space holds no symmetry-breaking mode, so it cannot leave the branch), with
+//!   Bloch-wave stability, and every branch runs on the cyclic mesh the sector tiles, so
+//!   energies of different branches at one load differ by the physics, not the mesh;
 //! - **other branches** at given parameter values come from multi-start: the primary
 //!   state is perturbed along k-fold rim waves `δz = A (r/R)^k cos kθ` (k = 2, 3, 4, …,
 //!   A = 5% of R) and minimized; each distinct result (by rim mode and energy) is followed
@@ -21,6 +25,7 @@ use serde::Serialize;
 use crate::analysis::shape_metrics;
 use crate::design::Design;
 use crate::energy::shell::Shell;
+use crate::reduced::sector::critical::{sector_critical, SectorBranch, SectorCriticalSettings};
 use crate::scene::{Scene, SceneError};
 use crate::solve::continuation::continue_to;
 use crate::solve::eigen::EigenSettings;
@@ -42,6 +47,21 @@ pub struct BranchSettings {
     pub modes: Vec<usize>,
     /// Perturbation amplitude as a fraction of R.
     pub amplitude: f64,
+    /// The model that follows the symmetric branch.
+    pub symmetric: SymmetricModel,
+}
+
+/// Which model follows the n_c-fold symmetric branch of a branch study.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SymmetricModel {
+    /// The whole disc, on the design's own mesh, with the critical modes held past the
+    /// bifurcation.
+    #[default]
+    Full,
+    /// One sector with Bloch-wave stability (kirigami discs with n_c ≥ 3), every branch on
+    /// the cyclic mesh.
+    Sector,
 }
 
 impl Default for BranchSettings {
@@ -53,6 +73,7 @@ impl Default for BranchSettings {
             starts_at: Vec::new(),
             modes: vec![2, 3, 4, 5],
             amplitude: 0.05,
+            symmetric: SymmetricModel::Full,
         }
     }
 }
@@ -137,6 +158,9 @@ pub enum BranchError {
     /// Bad settings.
     #[error("{0}")]
     Settings(String),
+    /// The sector model could not be set up.
+    #[error("sector model: {0}")]
+    Sector(String),
 }
 
 /// Sub-steps per grid interval when following the symmetric branch past its bifurcation.
@@ -428,7 +452,14 @@ pub fn trace_branches_reporting(
     let start = std::time::Instant::now();
     let rest = design.param_rest();
     settings.validate(rest)?;
-    let scene = Scene::new(design)?;
+    let mut sector = match settings.symmetric {
+        SymmetricModel::Full => None,
+        SymmetricModel::Sector => Some(sector_branch(design)?),
+    };
+    let scene = match &sector {
+        Some(b) => b.scene.clone(),
+        None => Scene::new(design)?,
+    };
     let mut st = Study::new(design, &scene, progress)?;
     let flat = st.flat.clone();
     let grid = settings.grid();
@@ -466,15 +497,34 @@ pub fn trace_branches_reporting(
     }
     // 2. Symmetric branch past its bifurcation.
     let mut bifurcations = Vec::new();
-    let crit = find_critical_reporting(
-        design,
-        &CriticalSettings {
-            max_param: settings.to,
-            ..Default::default()
-        },
-        &mut *st.progress,
-    );
-    if let Ok(c) = crit {
+    if let Some(sb) = sector.as_mut() {
+        let found = symmetric_by_sector(design, settings, &grid, sb, &mut st)?;
+        bifurcations.extend(found.bifurcation);
+        for (origin, branch_points) in found.branches {
+            let branch = origins.len();
+            origins.push(origin);
+            points.extend(
+                branch_points
+                    .into_iter()
+                    .map(|p| BranchPoint { branch, ..p }),
+            );
+        }
+    }
+    // (With the sector model, step 2 is done above.)
+    let crit = if sector.is_some() {
+        None
+    } else {
+        find_critical_reporting(
+            design,
+            &CriticalSettings {
+                max_param: settings.to,
+                ..Default::default()
+            },
+            &mut *st.progress,
+        )
+        .ok()
+    };
+    if let Some(c) = crit {
         if c.critical > settings.from && c.critical < settings.to {
             bifurcations.push(Bifurcation {
                 param: c.critical,
@@ -662,6 +712,161 @@ pub fn trace_branches_reporting(
         crossings,
         faces: scene.mesh.faces.len(),
         wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The sector model's follower of `design`'s n_c-fold symmetric branch (n_c ≥ 3).
+fn sector_branch(design: &Design) -> Result<SectorBranch, BranchError> {
+    let n =
+        match design {
+            Design::Bilayer(b) if b.pattern.n_c >= 3 => b.pattern.n_c,
+            _ => return Err(BranchError::Settings(
+                "the sector model follows the symmetric branch of a kirigami disc with n_c ≥ 3 \
+                 cuts; use the full model"
+                    .into(),
+            )),
+        };
+    SectorBranch::new(design, n, 0.02).map_err(|e| BranchError::Sector(e.to_string()))
+}
+
+/// What the sector model finds: the symmetric branch's loss of stability in range and the
+/// branches (origin, points with `branch` unset) to add to the study.
+struct SectorFindings {
+    bifurcation: Option<Bifurcation>,
+    branches: Vec<(String, Vec<BranchPoint>)>,
+}
+
+/// Step 2 with the sector model: locate the symmetric branch's first loss of stability
+/// (Bloch-wave inertia, bisected to 1e-6), follow the branch over the whole grid (its
+/// states replicated onto the disc, classified there), and switch branches at the first
+/// grid point past the bifurcation by a rim wave of the unstable harmonic (both signs)
+/// minimized on the disc, followed up the grid while its mode persists.
+fn symmetric_by_sector(
+    design: &Design,
+    settings: &BranchSettings,
+    grid: &[f64],
+    sb: &mut SectorBranch,
+    st: &mut Study,
+) -> Result<SectorFindings, BranchError> {
+    let n = sb.solver.map().sectors;
+    let crit = sector_critical(
+        design,
+        n,
+        &SectorCriticalSettings {
+            step: 0.01,
+            tol: 1e-6,
+            max_param: settings.to,
+        },
+    )
+    .ok()
+    .filter(|c| c.critical > settings.from && c.critical < settings.to);
+    let bifurcation = crit.as_ref().map(|c| Bifurcation {
+        param: c.critical,
+        mode_k: c.harmonic,
+        precision: c.bracket,
+    });
+    let mut branches = Vec::new();
+    let mut symmetric = Vec::new();
+    let mut states = Vec::new();
+    let mut ended = None;
+    let rest = design.param_rest();
+    for &lam in grid {
+        if lam <= rest {
+            // The stress-free flat state (the sector continuation starts past it).
+            let x = st.flat.clone();
+            let shell = st.scene.shell_at(lam)?;
+            let negative = st.newton.inertia_at(&shell, &x).map_or(0, |i| i.negative);
+            let energy = shell.energy(&x).unwrap_or(f64::NAN);
+            symmetric.push(st.point(usize::MAX, lam, &shell, &x, energy, negative));
+            continue;
+        }
+        let sample = match sb.sample_inertia(lam) {
+            Ok(s) => s,
+            Err(e) => {
+                if std::env::var_os("KIRI_DEBUG").is_some() {
+                    eprintln!("sector symmetric branch ends at {lam}: {e}");
+                }
+                ended = Some(format!("ended at {lam}: {e}"));
+                break;
+            }
+        };
+        let Some(y) = sb.states.iter().find(|(t, _)| *t == lam).map(|(_, y)| y) else {
+            break;
+        };
+        let x = sb.solver.map().replicate(y);
+        let shell = st.scene.shell_at(lam)?;
+        let energy = shell.energy(&x).unwrap_or(sample.energy);
+        let negative = sample.negative.iter().sum();
+        symmetric.push(st.point(usize::MAX, lam, &shell, &x, energy, negative));
+        states.push((lam, x));
+    }
+    if !symmetric.is_empty() {
+        branches.push((
+            format!(
+                "symmetric branch: the sector model ({n} sectors, Bloch-wave stability){}",
+                ended.map(|e| format!(", {e}")).unwrap_or_default()
+            ),
+            symmetric,
+        ));
+    }
+    // Branch switching past the bifurcation: the unstable harmonic's rim wave.
+    let Some(c) = crit.filter(|c| c.harmonic >= 2) else {
+        return Ok(SectorFindings {
+            bifurcation,
+            branches,
+        });
+    };
+    let Some(i_s) = grid.iter().position(|&g| g > c.critical) else {
+        return Ok(SectorFindings {
+            bifurcation,
+            branches,
+        });
+    };
+    let Some((_, x_s)) = states.iter().find(|(t, _)| *t == grid[i_s]) else {
+        return Ok(SectorFindings {
+            bifurcation,
+            branches,
+        });
+    };
+    for sign in [1.0, -1.0] {
+        let mut x = perturb(st.scene, x_s, c.harmonic, sign * settings.amplitude);
+        let lam = grid[i_s];
+        let Some((energy, negative)) = st.minimize(lam, &mut x) else {
+            continue;
+        };
+        let shell = st.scene.shell_at(lam)?;
+        let p0 = st.point(usize::MAX, lam, &shell, &x, energy, negative);
+        if p0.mode_k == 0 || negative > 0 {
+            continue;
+        }
+        let origin = format!(
+            "branch switching at the bifurcation {:.6} (sector model, harmonic {}) by a k = {} \
+             rim wave ({}), mode {}",
+            c.critical,
+            c.harmonic,
+            c.harmonic,
+            if sign > 0.0 { "+" } else { "−" },
+            p0.mode_k
+        );
+        let mode = p0.mode_k;
+        let mut followed = vec![p0];
+        for &lam in &grid[i_s + 1..] {
+            let Some((e, neg)) = st.minimize(lam, &mut x) else {
+                break;
+            };
+            let shell = st.scene.shell_at(lam)?;
+            let p = st.point(usize::MAX, lam, &shell, &x, e, neg);
+            if p.mode_k != mode {
+                break;
+            }
+            followed.push(p);
+        }
+        branches.push((origin, followed));
+        break;
+    }
+    Ok(SectorFindings {
+        bifurcation,
+        branches,
     })
 }
 

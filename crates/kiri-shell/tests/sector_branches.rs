@@ -1,0 +1,83 @@
+//! The branch study with the sector model following the symmetric branch: on the paper's
+//! ten-fold disc the symmetric branch exists over the whole range, is the primary branch's
+//! state below the bifurcation, loses stability exactly where the Bloch-wave search says,
+//! and lies above the two-fold branch it sheds.
+
+use kiri_shell::design::Design;
+use kiri_shell::reduced::sector::critical::{sector_critical, SectorCriticalSettings};
+use kiri_shell::stability::branches::{trace_branches, BranchSettings, SymmetricModel};
+
+fn paper_disc() -> Design {
+    serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.15,
+            "pattern":{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4},"mesh":{"edge_mm":2.0}}"#,
+    )
+    .unwrap()
+}
+
+#[test]
+fn sector_model_follows_the_symmetric_branch_through_its_bifurcation() {
+    let d = paper_disc();
+    let settings = BranchSettings {
+        from: 1.0,
+        to: 1.15,
+        intervals: 6,
+        modes: vec![],
+        symmetric: SymmetricModel::Sector,
+        ..Default::default()
+    };
+    let r = trace_branches(&d, &settings).expect("branch study runs");
+    let grid = settings.grid();
+    let of = |b: usize| r.points.iter().filter(move |p| p.branch == b);
+    let symmetric = r
+        .origins
+        .iter()
+        .position(|o| o.starts_with("symmetric branch: the sector model"))
+        .expect("a symmetric branch");
+    // Over the whole grid, ten-fold (rim mode 0 on the disc's measure) at every load.
+    assert_eq!(of(symmetric).count(), grid.len(), "{:?}", r.origins);
+    assert!(of(symmetric).all(|p| p.mode_k == 0));
+    // The bifurcation is the Bloch-wave search's, on the same cyclic mesh.
+    let c = sector_critical(
+        &d,
+        10,
+        &SectorCriticalSettings {
+            step: 0.01,
+            tol: 1e-6,
+            max_param: 1.15,
+        },
+    )
+    .unwrap();
+    assert_eq!(r.bifurcations.len(), 1);
+    let b = &r.bifurcations[0];
+    assert!(
+        (b.param - c.critical).abs() < 1e-5 && b.mode_k == 2,
+        "{b:?}"
+    );
+    // Stable below it, unstable above it.
+    for p in of(symmetric) {
+        assert_eq!(p.stable, p.param < b.param, "{p:?}");
+    }
+    // Below it the primary branch is the same state on the same mesh: equal energies to
+    // round-off (the sector energy × n equals the disc's to 1e-14 in sector_vs_full).
+    for p in of(symmetric).filter(|p| p.param < b.param && p.param > 1.0) {
+        let q = of(0).find(|q| q.param == p.param).expect("primary point");
+        assert!(
+            (p.energy - q.energy).abs() <= 1e-9 * q.energy.abs(),
+            "{} vs {}",
+            p.energy,
+            q.energy
+        );
+    }
+    // Past it, the stable two-fold states lie below the symmetric saddle.
+    let two_fold: Vec<_> = r
+        .points
+        .iter()
+        .filter(|p| p.mode_k == 2 && p.stable && p.param > b.param)
+        .collect();
+    assert!(!two_fold.is_empty());
+    for q in two_fold {
+        let p = of(symmetric).find(|p| p.param == q.param).unwrap();
+        assert!(q.energy < p.energy, "{q:?} vs {p:?}");
+    }
+}
