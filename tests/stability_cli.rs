@@ -27,6 +27,7 @@ fn critical_prints_the_bifurcation() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["param"], "kappa0");
+    assert_eq!(v["model"], "full");
     assert_eq!(v["mode_k"], 2);
     let k = v["critical_dimensionless"].as_f64().unwrap();
     // Coarse mesh (edge R/10): within 5% of the closed form.
@@ -44,6 +45,41 @@ fn critical_prints_the_bifurcation() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("needs a bilayer design"));
+}
+
+/// `critical --model auto` on the paper's ten-fold kirigami disc runs the sector model (the
+/// same answer as `--model sector`); `--model full` says so and finds the same mode k = 2.
+/// (Their λ are compared in kiri-optimize's study test, at the study's stop fraction: with
+/// `critical`'s default 1% the full search on this 2 mm mesh extrapolates from the
+/// eigenvalue's flat bottom, λ = 1.113 with a last change of 0.017.)
+#[test]
+fn critical_auto_takes_the_sector_model_for_kirigami() {
+    let run = |model: &str| -> serde_json::Value {
+        let o = Command::new(kiri_design())
+            .args([
+                "critical",
+                "--design",
+                "targets/designs/paper-kirigami.json",
+                "--param",
+                "lambda",
+                "--edge-mm",
+                "2",
+                "--model",
+                model,
+            ])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (auto, sector, full) = (run("auto"), run("sector"), run("full"));
+    assert_eq!(auto["model"], "sector");
+    assert_eq!(auto["critical"], sector["critical"]);
+    assert_eq!(full["model"], "full");
+    assert_eq!((&auto["mode_k"], &full["mode_k"]), (&2.into(), &2.into()));
+    let a = auto["critical"].as_f64().unwrap();
+    assert!(a > 1.0 && a < 1.1, "sector λ_c = {a}");
 }
 
 #[test]

@@ -52,6 +52,12 @@ fn bad_study_arguments_exit_2_naming_the_argument() {
         "--lambda-max",
     );
     refused(&with(&["--alpha", "0.1", "--threads", "0"]), "--threads");
+    // The sector model needs n_c ≥ 3 (auto takes the full disc there).
+    refused(
+        &with(&["--alpha", "0.1", "--n-c", "2,10", "--model", "sector"]),
+        "--model",
+    );
+    refused(&with(&["--alpha", "0.1", "--model", "axisym"]), "--model");
     refused(
         &with(&[
             "--alpha",

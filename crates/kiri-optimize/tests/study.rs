@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use kiri_optimize::study::{
-    load_points, merge, run_alpha_lambda, AlphaLambdaStudy, Shard, StudyError, MAP_CSV,
+    load_points, merge, run_alpha_lambda, AlphaLambdaStudy, Shard, StudyError, StudyModel, MAP_CSV,
     POINTS_FILE, SETTINGS_FILE,
 };
 use kiri_shell::design::Design;
@@ -29,6 +29,8 @@ fn study() -> AlphaLambdaStudy {
         edge_mm: EDGE_MM,
         lambda_max: 1.5,
         stop_fraction: STOP_FRACTION,
+        // This test compares with `find_critical` itself.
+        model: StudyModel::Full,
     }
 }
 
@@ -160,6 +162,127 @@ fn resume_shards_and_critical_agree_with_one_run() {
     assert_eq!(Some(c.faces), r.faces);
 
     for d in [full, resumed, s0, s1, merged, other_dir] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// The sector model (`auto` at n_c = 10) and the full disc agree on the paper disc at 2 mm:
+/// λ_bif within 1e-3 (they solve different meshes of the same disc, cyclic and free;
+/// results/alpha_lambda_models.md has the whole sweep) and the mode k = 2. `auto` runs
+/// the full disc at n_c = 2, records which model ran, and the model is part of the
+/// settings: a rerun with another model is refused; a `study.json` without the field (made
+/// before studies had a model) is a full-disc study.
+#[test]
+fn sector_and_full_agree_and_auto_picks_by_gap_count() {
+    let with = |model, n_c: Vec<usize>| AlphaLambdaStudy {
+        n_c,
+        alpha: vec![0.2, 0.3],
+        edge_mm: 2.0,
+        lambda_max: 1.2,
+        model,
+        ..study()
+    };
+    let (auto_dir, full_dir) = (scratch("auto"), scratch("full-model"));
+    let auto = pool(2)
+        .install(|| {
+            run_alpha_lambda(
+                &with(StudyModel::Auto, vec![2, 10]),
+                &auto_dir,
+                Shard::ALL,
+                &|_| {},
+            )
+        })
+        .unwrap();
+    let full = pool(2)
+        .install(|| {
+            run_alpha_lambda(
+                &with(StudyModel::Full, vec![10]),
+                &full_dir,
+                Shard::ALL,
+                &|_| {},
+            )
+        })
+        .unwrap();
+    assert_eq!((auto.records.len(), full.records.len()), (4, 2));
+    for r in &auto.records {
+        let want = if r.n_c == 2 {
+            StudyModel::Full
+        } else {
+            StudyModel::Sector
+        };
+        assert_eq!(r.model, want, "{}", r.key);
+    }
+    let sector: Vec<_> = auto.records.iter().filter(|r| r.n_c == 10).collect();
+    for (s, f) in sector.iter().zip(&full.records) {
+        assert_eq!(s.key, f.key);
+        assert_eq!(f.model, StudyModel::Full);
+        let (ls, lf) = (s.lambda_bif.unwrap(), f.lambda_bif.unwrap());
+        assert!(
+            (ls - lf).abs() < 1e-3,
+            "{}: sector {ls} vs full {lf}",
+            s.key
+        );
+        assert_eq!((s.mode_k, f.mode_k), (Some(2), Some(2)), "{}", s.key);
+        assert!(s.last_change.unwrap() <= 1e-6, "{}", s.key);
+    }
+    let csv = std::fs::read_to_string(auto_dir.join(MAP_CSV)).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "model").unwrap();
+    let models: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).unwrap())
+        .collect();
+    assert_eq!(models, ["full", "full", "sector", "sector"]);
+
+    // Another model in the same directory is refused; a study.json without the field is the
+    // full disc's: the full study resumes in it (nothing solved again), auto is refused.
+    let e = pool(1)
+        .install(|| {
+            run_alpha_lambda(
+                &with(StudyModel::Full, vec![2, 10]),
+                &auto_dir,
+                Shard::ALL,
+                &|_| {},
+            )
+        })
+        .unwrap_err();
+    assert!(matches!(e, StudyError::Mismatch(_)), "{e}");
+    let settings = full_dir.join(SETTINGS_FILE);
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&settings).unwrap()).unwrap();
+    assert_eq!(v["model"], "full");
+    v.as_object_mut().unwrap().remove("model");
+    std::fs::write(&settings, v.to_string()).unwrap();
+    let again = pool(1)
+        .install(|| {
+            run_alpha_lambda(
+                &with(StudyModel::Full, vec![10]),
+                &full_dir,
+                Shard::ALL,
+                &|_| {},
+            )
+        })
+        .unwrap();
+    assert_eq!((again.solved, again.skipped), (0, 2));
+    let e = pool(1)
+        .install(|| {
+            run_alpha_lambda(
+                &with(StudyModel::Auto, vec![10]),
+                &full_dir,
+                Shard::ALL,
+                &|_| {},
+            )
+        })
+        .unwrap_err();
+    assert!(matches!(e, StudyError::Mismatch(_)), "{e}");
+    // An explicit sector study cannot hold n_c = 2.
+    let e = with(StudyModel::Sector, vec![2, 10])
+        .validate()
+        .unwrap_err();
+    assert_eq!(e.field, "model");
+
+    for d in [auto_dir, full_dir] {
         let _ = std::fs::remove_dir_all(d);
     }
 }

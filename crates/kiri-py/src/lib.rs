@@ -590,7 +590,7 @@ fn branches(
 /// `kiri-design study alpha-lambda`: λ_bif over a grid of patterns, resumable in `out`; the
 /// records (map.csv's rows) and counts as JSON text. See `kiri.study`.
 #[pyfunction]
-#[pyo3(signature = (out, n_c, rbar, alpha, design=None, is_path=true, edge_mm=None, lambda_max=kiri_optimize::study::DEFAULT_LAMBDA_MAX, stop_fraction=kiri_optimize::study::DEFAULT_STOP_FRACTION, threads=None, shard=None, allow_large_mesh=false))]
+#[pyo3(signature = (out, n_c, rbar, alpha, design=None, is_path=true, edge_mm=None, lambda_max=kiri_optimize::study::DEFAULT_LAMBDA_MAX, stop_fraction=kiri_optimize::study::DEFAULT_STOP_FRACTION, threads=None, shard=None, allow_large_mesh=false, model="auto"))]
 #[allow(clippy::too_many_arguments)]
 fn study(
     py: Python<'_>,
@@ -606,6 +606,7 @@ fn study(
     threads: Option<usize>,
     shard: Option<&str>,
     allow_large_mesh: bool,
+    model: &str,
 ) -> PyResult<String> {
     let shard = match shard {
         Some(s) => Shard::parse(s).map_err(|e| value_error(format!("--shard: {e}")))?,
@@ -626,6 +627,9 @@ fn study(
         edge_mm,
         lambda_max,
         stop_fraction,
+        model: model
+            .parse()
+            .map_err(|e| value_error(format!("--model: {e}")))?,
     }
     .study()
     .map_err(value_error)?;

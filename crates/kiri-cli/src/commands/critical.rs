@@ -26,11 +26,13 @@ pub enum Param {
 ///
 /// With --model axisym (or auto on an uncut disc) the axisymmetric model's Fourier-harmonic
 /// stability is used instead (milliseconds; "critical" is null if no harmonic k = 2..6
-/// loses stability up to --max).
+/// loses stability up to --max); with --model sector (or auto on a kirigami disc with
+/// n_c ≥ 3 cuts and --param lambda) the sector model's Bloch-wave stability.
 ///
 /// Prints JSON: { "param", "critical", "critical_dimensionless" (κ0R²/h, uniform only),
 /// "mode_k" (dominant rim wavenumber of the critical eigenvector), "last_change" (precision
-/// of the extrapolation), "samples": [{param, lowest_eigenvalue, energy}], "wall_s", "faces" }.
+/// of the extrapolation), "samples": [{param, lowest_eigenvalue, energy}], "wall_s", "faces",
+/// "model": "full" } (other models: see --model).
 #[derive(Args)]
 #[command(verbatim_doc_comment)]
 pub struct CriticalArgs {
@@ -55,8 +57,9 @@ pub struct CriticalArgs {
     pub allow_large_mesh: bool,
     /// Model: full (default: the eigenvalue search on the mesh), axisym (uncut discs: the
     /// axisymmetric branch's Fourier-harmonic stability, k = 2..6, bisected to 1e-6; prints
-    /// "model": "axisym" and the critical load of each harmonic) or auto (axisym for an uncut
-    /// disc, full otherwise), or sector (a kirigami disc with n_c ≥ 3 cuts: one sector on a
+    /// "model": "axisym" and the critical load of each harmonic), auto (axisym for an uncut
+    /// disc, sector for a bilayer with n_c ≥ 3 cuts, full otherwise; the model that ran is
+    /// "model"), or sector (a kirigami disc with n_c ≥ 3 cuts: one sector on a
     /// cyclic mesh, the lowest pinned Bloch eigenvalue of every harmonic k = 0..n_c/2 along
     /// the symmetric branch, root to 1e-6; prints "model": "sector", "mode_k" = the
     /// harmonic that goes unstable (it stands for rim wavenumbers k, n_c − k, k + n_c, …),
@@ -79,7 +82,8 @@ pub fn run(a: CriticalArgs) -> Result<()> {
     design.validate().map_err(bad)?;
     let size = check_size(&design, a.allow_large_mesh)?;
     let settings = CriticalSettings::for_design(&design, a.step, a.max).map_err(bad)?;
-    if a.model == "sector" {
+    let sector_fits = matches!(&design, Design::Bilayer(b) if b.pattern.n_c >= 3);
+    if a.model == "sector" || (a.model == "auto" && sector_fits) {
         return sector_critical_command(&design, a.step, settings.max_param);
     }
     if a.model != "full" {
@@ -99,7 +103,10 @@ pub fn run(a: CriticalArgs) -> Result<()> {
         bar.set_message(format!("{what}: {line}"))
     });
     bar.finish_and_clear();
-    let c = c?;
+    let mut c = serde_json::to_value(c?)?;
+    if let Some(o) = c.as_object_mut() {
+        o.insert("model".into(), "full".into());
+    }
     super::output::print_stdout(&(serde_json::to_string_pretty(&c)? + "\n"))
 }
 

@@ -37,7 +37,10 @@ pub enum StudyKind {
 
 /// For every point of the grid n_c × r̄ × α, follow the n_c-fold symmetric state of the
 /// released disc from flat and locate where it first loses stability, as `kiri-design
-/// critical --param lambda` does: λ_bif and the rim wavenumber k of the critical mode.
+/// critical --param lambda --model sector|full` does: λ_bif and the mode k that goes
+/// unstable. --model auto (the default) runs the sector model for n_c ≥ 3 (one sector on a
+/// cyclic mesh, Bloch-wave stability of every harmonic, λ_bif bisected to 1e-6) and the
+/// full disc for n_c = 2 (the lowest Hessian eigenvalue extrapolated to zero).
 ///
 /// α is the removed fraction of the cut (top) layer; the gaps are dθ = 2πα/(n_c (1 − r̄²))
 /// wide. Each point is meshed at --edge-mm, or finer where its gaps, petals or gap depth
@@ -48,9 +51,14 @@ pub enum StudyKind {
 ///   points.jsonl  one JSON line per finished point, appended as it finishes; a rerun with
 ///                 the same settings skips finished points (an interrupted run resumes)
 ///   map.csv       n_c, rbar, dtheta (rad), alpha, lambda_bif, mode_k, lambda_cross (not
-///                 computed yet: empty), wall_s, edge_mm, faces, last_change (precision
-///                 of λ_bif: its change in the search's last refinement), note (why a
-///                 point failed)
+///                 computed yet: empty), wall_s, edge_mm, faces (of the whole disc),
+///                 last_change (precision of λ_bif: full, its change in the search's last
+///                 refinement; sector, the final bisection bracket), model (sector or
+///                 full: which ran), note (why a point failed)
+///                 mode_k: full, the dominant rim wavenumber of the critical eigenvector;
+///                 sector, the Bloch harmonic k ≤ n_c/2 that goes unstable, which stands
+///                 for the rim wavenumbers k, n_c − k, k + n_c, … (on the paper's disc
+///                 both give k = 2)
 ///   map.svg, map.png   λ_bif vs α
 /// Rows are in (n_c, r̄, α) order whatever the thread count, shard split or resume.
 #[derive(Args)]
@@ -84,6 +92,10 @@ pub struct AlphaLambdaArgs {
     /// mesh's imperfection of the symmetry); in (0, 1).
     #[arg(long, value_name = "F", default_value_t = DEFAULT_STOP_FRACTION)]
     pub stop_fraction: f64,
+    /// Model of every point: auto (sector for n_c ≥ 3, full for n_c = 2), sector (n_c ≥ 3
+    /// only) or full. Part of the study's settings.
+    #[arg(long, value_name = "MODEL", default_value = "auto", value_parser = ["auto", "sector", "full"])]
+    pub model: String,
     /// Worker threads [all cores].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -135,9 +147,15 @@ fn point_line(done: usize, total: usize, r: &PointRecord, elapsed_s: f64) -> Str
         _ => "no λ_bif".into(),
     };
     format!(
-        "[{done:>w$}/{total}] n_c = {}, r̄ = {}, α = {} (dθ = {:.4} rad, edge {:.3} mm{faces}): \
-         {found}; {:.1} s ({elapsed_s:.1} s elapsed)",
-        r.n_c, r.rbar, r.alpha, r.dtheta, r.edge_mm, r.wall_s
+        "[{done:>w$}/{total}] n_c = {}, r̄ = {}, α = {} (dθ = {:.4} rad, edge {:.3} mm{faces}, \
+         {}): {found}; {:.1} s ({elapsed_s:.1} s elapsed)",
+        r.n_c,
+        r.rbar,
+        r.alpha,
+        r.dtheta,
+        r.edge_mm,
+        r.model.name(),
+        r.wall_s
     )
 }
 
@@ -161,6 +179,7 @@ fn run_alpha(a: AlphaLambdaArgs) -> Result<()> {
         edge_mm: a.edge_mm,
         lambda_max: a.lambda_max,
         stop_fraction: a.stop_fraction,
+        model: a.model.parse().map_err(bad)?,
     }
     .study()
     .map_err(bad)?;

@@ -1,8 +1,9 @@
 //! Parameter studies (issue 22). The α–λ study maps, over a grid of wedge patterns (n_c gaps,
 //! inner radius ratio r̄, removed fraction α of the cut layer), where the n_c-fold symmetric
 //! state of a released bilayer first loses stability on the way from flat: λ_bif and the rim
-//! wavenumber k of the mode that goes unstable, each point by
-//! [`find_critical`] (what `kiri-design critical --param lambda` runs).
+//! wavenumber k of the mode that goes unstable, each point by the sector model's Bloch-wave
+//! search ([`sector_critical`], n_c ≥ 3) or the full disc's [`find_critical`] (what
+//! `kiri-design critical --param lambda --model sector|full` runs), as [`StudyModel`] says.
 //!
 //! A study directory holds `study.json` (the settings every point shares; a rerun with other
 //! settings is refused), `points.jsonl` (one line per finished point, appended as it
@@ -19,8 +20,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use kiri_shell::design::{BilayerDesign, Design, Pattern, LAMBDA_LIMIT};
+use kiri_shell::reduced::sector::critical::{sector_critical, SectorCriticalSettings};
 use kiri_shell::stability::critical::{find_critical, CriticalSettings};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::artifacts::ArtifactError;
 pub use request::{parse_counts, StudyRequest};
@@ -48,6 +50,55 @@ pub const DEFAULT_LAMBDA_MAX: f64 = 1.5;
 /// patterns (the mesh's imperfection), where the search's default 1% lets it extrapolate
 /// from the flat bottom.
 pub const DEFAULT_STOP_FRACTION: f64 = 0.05;
+
+/// March step in λ of the sector model's search (as `kiri-design critical --model sector`).
+pub const SECTOR_STEP: f64 = 0.01;
+
+/// Bisection tolerance on λ_bif of the sector model's search.
+pub const SECTOR_TOL: f64 = 1e-6;
+
+/// Which model solves a study's points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StudyModel {
+    /// The sector model where the design has n_c ≥ 3 gaps (its n_c-fold symmetric branch is
+    /// what the sector model follows), the full disc otherwise.
+    #[default]
+    Auto,
+    /// One sector on a cyclic mesh, Bloch-wave stability over the harmonics 0..=n_c/2
+    /// (n_c ≥ 3 only).
+    Sector,
+    /// The full disc: the lowest Hessian eigenvalue extrapolated to zero.
+    Full,
+}
+
+impl StudyModel {
+    /// The name on the command line and in the files.
+    pub fn name(self) -> &'static str {
+        match self {
+            StudyModel::Auto => "auto",
+            StudyModel::Sector => "sector",
+            StudyModel::Full => "full",
+        }
+    }
+
+    /// The model of records written before the study had a model: the full disc.
+    fn legacy() -> StudyModel {
+        StudyModel::Full
+    }
+}
+
+impl std::str::FromStr for StudyModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(StudyModel::Auto),
+            "sector" => Ok(StudyModel::Sector),
+            "full" => Ok(StudyModel::Full),
+            _ => Err(format!("unknown model {s:?} (auto, sector, full)")),
+        }
+    }
+}
 
 /// Values of one study axis from text: `a:b:n` (n values evenly spaced from a to b, both
 /// included), one value `v`, or a list `v1,v2,…`. Values are rounded to 12 decimals so
@@ -164,7 +215,7 @@ impl PointSpec {
 }
 
 /// A study input out of range; `field` names the setting (`n_c`, `rbar`, `alpha`,
-/// `edge_mm`, `lambda_max`, `stop_fraction`, `base`).
+/// `edge_mm`, `lambda_max`, `stop_fraction`, `model`, `base`).
 #[derive(Clone, Debug, thiserror::Error)]
 #[error("{field}: {message}")]
 pub struct InvalidStudy {
@@ -224,7 +275,10 @@ pub struct AlphaLambdaStudy {
     /// The λ search stops approaching the critical point once the lowest eigenvalue is
     /// below this fraction of its first value ([`CriticalSettings::stop_fraction`]):
     /// closer samples are dominated by the mesh's imperfection of the n_c-fold symmetry.
+    /// Full model only.
     pub stop_fraction: f64,
+    /// The model of every point ([`Self::point_model`]).
+    pub model: StudyModel,
 }
 
 /// The settings every point of a study shares, as written to `study.json`.
@@ -237,6 +291,7 @@ struct Settings<'a> {
     lambda_max: f64,
     critical_tol: f64,
     stop_fraction: f64,
+    model: StudyModel,
 }
 
 impl AlphaLambdaStudy {
@@ -307,6 +362,17 @@ impl AlphaLambdaStudy {
                 format!("must lie in (0, 1) (got {})", self.stop_fraction),
             ));
         }
+        if self.model == StudyModel::Sector {
+            if let Some(n) = self.n_c.iter().find(|&&n| n < 3) {
+                return Err(inv(
+                    "model",
+                    format!(
+                        "sector needs n_c ≥ 3 gaps (got n_c = {n}); use auto (full for n_c = 2) \
+                         or full"
+                    ),
+                ));
+            }
+        }
         Design::Bilayer(self.base.clone())
             .validate()
             .map_err(|e| inv("base", e.to_string()))?;
@@ -341,6 +407,16 @@ impl AlphaLambdaStudy {
             }
         }
         out
+    }
+
+    /// The model that solves point `p`: `auto` takes the sector for n_c ≥ 3, the full disc
+    /// for n_c = 2.
+    pub fn point_model(&self, p: &PointSpec) -> StudyModel {
+        match self.model {
+            StudyModel::Auto if p.n_c >= 3 => StudyModel::Sector,
+            StudyModel::Auto => StudyModel::Full,
+            m => m,
+        }
     }
 
     /// The design solved at point `p`: the base disc with `p`'s pattern, meshed at the
@@ -387,16 +463,20 @@ impl AlphaLambdaStudy {
             lambda_max: self.lambda_max,
             critical_tol: CriticalSettings::default().tol,
             stop_fraction: self.stop_fraction,
+            model: self.model,
         };
         serde_json::to_string_pretty(&s).unwrap_or_default() + "\n"
     }
 
-    /// Solves point `p`: λ_bif and its mode by [`find_critical`] from flat up to
-    /// `lambda_max`. A failure is a record with `error` set, not an error: it is a result of
-    /// the point, and a rerun would fail the same way.
+    /// Solves point `p` with [`Self::point_model`]: λ_bif and its mode from flat up to
+    /// `lambda_max`, by [`sector_critical`] (the mode is the Bloch harmonic that goes
+    /// unstable, `last_change` the final bisection bracket) or [`find_critical`]. A failure
+    /// is a record with `error` set, not an error: it is a result of the point, and a rerun
+    /// would fail the same way.
     pub fn solve_point(&self, p: &PointSpec) -> PointRecord {
         let t = Instant::now();
         let design = self.point_design(p);
+        let model = self.point_model(p);
         let dtheta = p.pattern().gap().ok().flatten().unwrap_or(f64::NAN);
         let mut rec = PointRecord {
             key: p.key(),
@@ -414,22 +494,49 @@ impl AlphaLambdaStudy {
             last_change: None,
             lambda_cross: None,
             wall_s: 0.0,
+            model,
             error: None,
         };
-        let settings = CriticalSettings {
-            max_param: self.lambda_max,
-            stop_fraction: self.stop_fraction,
-            ..Default::default()
+        let design = match design {
+            Ok(d) => d,
+            Err(e) => {
+                rec.error = Some(e.to_string());
+                rec.wall_s = t.elapsed().as_secs_f64();
+                return rec;
+            }
         };
-        match design
-            .map_err(|e| e.to_string())
-            .and_then(|d| find_critical(&d, &settings).map_err(|e| e.to_string()))
-        {
-            Ok(c) => {
-                rec.faces = Some(c.faces);
-                rec.lambda_bif = Some(c.critical);
-                rec.mode_k = Some(c.mode_k);
-                rec.last_change = Some(c.last_change);
+        let found = if model == StudyModel::Sector {
+            let settings = SectorCriticalSettings {
+                step: SECTOR_STEP,
+                tol: SECTOR_TOL,
+                max_param: self.lambda_max,
+            };
+            sector_critical(&design, p.n_c, &settings)
+                .map(|c| {
+                    (
+                        c.sectors * c.sector_faces,
+                        c.critical,
+                        c.harmonic,
+                        c.bracket,
+                    )
+                })
+                .map_err(|e| e.to_string())
+        } else {
+            let settings = CriticalSettings {
+                max_param: self.lambda_max,
+                stop_fraction: self.stop_fraction,
+                ..Default::default()
+            };
+            find_critical(&design, &settings)
+                .map(|c| (c.faces, c.critical, c.mode_k, c.last_change))
+                .map_err(|e| e.to_string())
+        };
+        match found {
+            Ok((faces, critical, k, last_change)) => {
+                rec.faces = Some(faces);
+                rec.lambda_bif = Some(critical);
+                rec.mode_k = Some(k);
+                rec.last_change = Some(last_change);
             }
             Err(e) => rec.error = Some(e),
         }
@@ -483,7 +590,7 @@ fn claim_dir(dir: &Path, settings: &str) -> Result<(), StudyError> {
     let path = dir.join(SETTINGS_FILE);
     match std::fs::read_to_string(&path) {
         Ok(old) => {
-            let parse = |s: &str| serde_json::from_str::<serde_json::Value>(s).ok();
+            let parse = |s: &str| parse_settings(s).ok();
             if parse(&old).is_none() || parse(&old) != parse(settings) {
                 return Err(StudyError::Mismatch(format!(
                     "{} holds a study with other settings (its {SETTINGS_FILE} differs from \
@@ -498,6 +605,17 @@ fn claim_dir(dir: &Path, settings: &str) -> Result<(), StudyError> {
         }
         Err(e) => Err(io_err(&path)(e)),
     }
+}
+
+/// A `study.json` as JSON, compared as such; one written before studies had a model (no
+/// `model` field) ran the full disc, and is read as `"model": "full"`.
+fn parse_settings(text: &str) -> Result<serde_json::Value, serde_json::Error> {
+    let mut v: serde_json::Value = serde_json::from_str(text)?;
+    if let Some(o) = v.as_object_mut() {
+        o.entry("model")
+            .or_insert_with(|| StudyModel::legacy().name().into());
+    }
+    Ok(v)
 }
 
 /// Orders records by (n_c, r̄, α).
@@ -546,13 +664,18 @@ pub fn run_alpha_lambda(
     let done = std::sync::atomic::AtomicUsize::new(finished.len());
     let write_failure: std::sync::Mutex<Option<std::io::Error>> = std::sync::Mutex::new(None);
     let solved = todo.len();
-    // Cost ∝ faces ∝ 1/edge²; narrower gaps also grade the mesh finer.
+    // Cost ∝ faces ∝ 1/edge² (the sector model solves one n_c-th of them); narrower gaps
+    // also grade the mesh finer.
     let cost = |p: &PointSpec| {
         let e = study
             .point_design(p)
             .map(|d| d.mesh().edge_mm)
             .unwrap_or(1.0);
-        1.0 / (e * e) + 1e-3 / p.alpha
+        let share = match study.point_model(p) {
+            StudyModel::Sector => 1.0 / p.n_c as f64,
+            _ => 1.0,
+        };
+        share * (1.0 / (e * e) + 1e-3 / p.alpha)
     };
     crate::schedule::map_longest_first(todo, cost, |p| {
         let rec = study.solve_point(&p);
@@ -610,13 +733,13 @@ fn rewrite_sorted(path: &Path, loaded: &LoadedPoints) -> Result<(), StudyError> 
 }
 
 /// Header of `map.csv`.
-pub const MAP_HEADER: &str =
-    "n_c,rbar,dtheta,alpha,lambda_bif,mode_k,lambda_cross,wall_s,edge_mm,faces,last_change,note";
+pub const MAP_HEADER: &str = "n_c,rbar,dtheta,alpha,lambda_bif,mode_k,lambda_cross,wall_s,\
+     edge_mm,faces,last_change,model,note";
 
 /// The map as CSV: [`MAP_HEADER`], then one line per record in the given order; numbers in
 /// shortest round-trip form (wall_s to ms), absent values empty, `last_change` the change of
-/// λ_bif in the search's last refinement (its precision), `note` the error if any (quoted
-/// when it holds a comma or quote).
+/// λ_bif in the search's last refinement (its precision), `model` the model that ran
+/// (`sector` or `full`), `note` the error if any (quoted when it holds a comma or quote).
 pub fn map_csv(records: &[PointRecord]) -> String {
     use std::fmt::Write as _;
     let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
@@ -634,7 +757,7 @@ pub fn map_csv(records: &[PointRecord]) -> String {
         };
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{:.3},{},{},{},{}",
+            "{},{},{},{},{},{},{},{:.3},{},{},{},{},{}",
             r.n_c,
             r.rbar,
             r.dtheta,
@@ -646,6 +769,7 @@ pub fn map_csv(records: &[PointRecord]) -> String {
             r.edge_mm,
             r.faces.map(|k| k.to_string()).unwrap_or_default(),
             opt(r.last_change),
+            r.model.name(),
             note
         );
     }
@@ -699,7 +823,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeOutcome, StudyError> {
             }
             Err(e) => return Err(io_err(&sp)(e)),
         };
-        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        let value = parse_settings(&text).map_err(|e| {
             StudyError::Mismatch(format!("{} is not a study's settings: {e}", sp.display()))
         })?;
         match &settings {
@@ -809,6 +933,7 @@ mod tests {
             edge_mm: 1.5,
             lambda_max: 1.5,
             stop_fraction: DEFAULT_STOP_FRACTION,
+            model: StudyModel::Auto,
         }
     }
 

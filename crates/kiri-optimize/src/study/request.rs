@@ -6,7 +6,7 @@
 use kiri_shell::design::{BilayerDesign, Design};
 
 use super::{parse_values, AlphaLambdaStudy, InvalidStudy, DEFAULT_LAMBDA_MAX};
-use super::{StudyError, DEFAULT_STOP_FRACTION};
+use super::{StudyError, StudyModel, DEFAULT_STOP_FRACTION};
 
 /// Mesh edge length (mm) of a study without a base design or an edge of its own.
 pub const DEFAULT_EDGE_MM: f64 = 1.5;
@@ -50,6 +50,7 @@ pub fn option_of(field: &str) -> &'static str {
         "edge_mm" => "--edge-mm",
         "lambda_max" => "--lambda-max",
         "stop_fraction" => "--stop-fraction",
+        "model" => "--model",
         _ => "--design",
     }
 }
@@ -86,6 +87,8 @@ pub struct StudyRequest {
     pub lambda_max: f64,
     /// Stop fraction of the lowest eigenvalue ([`AlphaLambdaStudy::stop_fraction`]).
     pub stop_fraction: f64,
+    /// The model ([`AlphaLambdaStudy::model`]).
+    pub model: StudyModel,
 }
 
 impl Default for StudyRequest {
@@ -98,6 +101,7 @@ impl Default for StudyRequest {
             edge_mm: None,
             lambda_max: DEFAULT_LAMBDA_MAX,
             stop_fraction: DEFAULT_STOP_FRACTION,
+            model: StudyModel::Auto,
         }
     }
 }
@@ -124,6 +128,7 @@ impl StudyRequest {
             edge_mm: self.edge_mm.or(design_edge).unwrap_or(DEFAULT_EDGE_MM),
             lambda_max: self.lambda_max,
             stop_fraction: self.stop_fraction,
+            model: self.model,
         };
         study.validate().map_err(|e| invalid_message(&e))?;
         Ok(study)

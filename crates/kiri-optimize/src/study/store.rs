@@ -14,6 +14,8 @@ use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
 
+use super::StudyModel;
+
 /// File name of the points file in a study directory.
 pub const POINTS_FILE: &str = "points.jsonl";
 
@@ -41,10 +43,13 @@ pub struct PointRecord {
     /// flat (absent when none was found).
     #[serde(default)]
     pub lambda_bif: Option<f64>,
-    /// Dominant rim wavenumber k of the mode that goes unstable there.
+    /// The mode that goes unstable there: full model, the dominant rim wavenumber k of the
+    /// critical eigenvector; sector model, the Bloch harmonic k ≤ n_c/2 that goes unstable
+    /// (it stands for the rim wavenumbers k, n_c − k, k + n_c, …).
     #[serde(default)]
     pub mode_k: Option<usize>,
-    /// Change of the extrapolated λ_bif in the search's last refinement: its precision.
+    /// Precision of λ_bif: full model, the change of the extrapolated λ_bif in the search's
+    /// last refinement; sector model, the width of the final bisection bracket.
     #[serde(default)]
     pub last_change: Option<f64>,
     /// Prestretch λ where the k = 0 and k = 2 branches have equal energy (not computed yet:
@@ -53,6 +58,10 @@ pub struct PointRecord {
     pub lambda_cross: Option<f64>,
     /// Wall time of the point (s).
     pub wall_s: f64,
+    /// The model that solved the point (`sector` or `full`; a record written before studies
+    /// had a model ran the full disc).
+    #[serde(default = "StudyModel::legacy")]
+    pub model: StudyModel,
     /// Why no λ_bif was found (absent on success).
     #[serde(default)]
     pub error: Option<String>,
@@ -174,8 +183,22 @@ mod tests {
             last_change: Some(1e-5),
             lambda_cross: None,
             wall_s: 1.0,
+            model: StudyModel::Sector,
             error: None,
         }
+    }
+
+    /// A line written before records had a model loads as the full disc's; the model
+    /// round-trips.
+    #[test]
+    fn records_without_a_model_ran_the_full_disc() {
+        let mut r = record("a", 1.07);
+        let line = serde_json::to_string(&r).unwrap();
+        assert!(line.contains(r#""model":"sector""#), "{line}");
+        assert_eq!(serde_json::from_str::<PointRecord>(&line).unwrap(), r);
+        let old = line.replace(r#","model":"sector""#, "");
+        r.model = StudyModel::Full;
+        assert_eq!(serde_json::from_str::<PointRecord>(&old).unwrap(), r);
     }
 
     /// A torn last line and a garbage line are dropped, the file is repaired before the next

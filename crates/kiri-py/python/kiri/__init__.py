@@ -422,6 +422,7 @@ def study(
     threads: Optional[int] = None,
     shard: Optional[str] = None,
     allow_large_mesh: bool = False,
+    model: str = "auto",
 ) -> Dict[str, Any]:
     """The α–λ map, as ``kiri-design study alpha-lambda``: for every n_c × r̄ × α, where the
     n_c-fold symmetric state first loses stability (λ_bif) and its mode k.
@@ -442,6 +443,8 @@ def study(
         shard: ``"i/N"``: run every N-th point only.
         allow_large_mesh: run even when the finest point's mesh is estimated to exceed 80%
             of the available memory.
+        model: ``"auto"`` (the sector model for n_c ≥ 3, the full disc for n_c = 2),
+            ``"sector"`` or ``"full"``; each record's ``model`` says which ran.
 
     Returns:
         ``{"records": [...], "solved": int, "skipped": int, "wall_s": float}``: the records
@@ -468,5 +471,6 @@ def study(
             threads=threads,
             shard=shard,
             allow_large_mesh=allow_large_mesh,
+            model=model,
         )
     )

@@ -109,5 +109,6 @@ def study(
     threads: Optional[int] = None,
     shard: Optional[str] = None,
     allow_large_mesh: bool = False,
+    model: str = "auto",
 ) -> str:
     """``kiri-design study alpha-lambda``: records and counts as JSON (see ``kiri.study``)."""
