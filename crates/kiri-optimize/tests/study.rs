@@ -282,6 +282,21 @@ fn sector_and_full_agree_and_auto_picks_by_gap_count() {
         .unwrap_err();
     assert_eq!(e.field, "model");
 
+    // The narrow-gap edge rule holds on the sector's cyclic mesh: at α = 0.02 the gaps are
+    // 0.30 mm wide at the rim, a 2 mm edge is refused for the cyclic scene, and the point is
+    // meshed at 1.9 gap widths.
+    let narrow = AlphaLambdaStudy {
+        alpha: vec![0.02],
+        ..with(StudyModel::Auto, vec![10])
+    };
+    let p = narrow.points()[0];
+    let mut d = narrow.point_design(&p).unwrap();
+    let gap_mm = p.pattern().gap().unwrap().unwrap() * 20.0;
+    assert!((d.mesh().edge_mm - 1.9 * gap_mm).abs() < 1e-12);
+    assert!(kiri_shell::scene::Scene::cyclic(&d, 10).is_ok());
+    d.mesh_mut().edge_mm = 2.0;
+    assert!(kiri_shell::scene::Scene::cyclic(&d, 10).is_err());
+
     for d in [auto_dir, full_dir] {
         let _ = std::fs::remove_dir_all(d);
     }
