@@ -37,6 +37,7 @@ enum Command {
     /// Equilibrium branches in a parameter range: CSV, SVG diagram, critical points.
     Branches(commands::branches::BranchesArgs),
     /// Where the symmetric branch first loses stability (JSON on stdout).
+    #[command(long_about = commands::critical::CRITICAL_HELP)]
     Critical(commands::critical::CriticalArgs),
     /// Parameter studies (α–λ map of where the symmetric state loses stability), resumable
     /// and shardable; `study merge` joins shards.

@@ -20,21 +20,23 @@ pub enum Param {
     Kappa0,
 }
 
-/// Locate where the symmetric branch (k = 0 uncut, n_c-fold with cuts) first loses
-/// stability, following the stable branch from the stress-free state and extrapolating the
-/// lowest eigenvalue of the rigid-mode-free Hessian to zero from the stable side.
-///
-/// With --model axisym (or auto on an uncut disc) the axisymmetric model's Fourier-harmonic
-/// stability is used instead (milliseconds; "critical" is null if no harmonic k = 2..6
-/// loses stability up to --max); with --model sector (or auto on a kirigami disc with
-/// n_c ≥ 3 cuts and --param lambda) the sector model's Bloch-wave stability.
-///
-/// Prints JSON: { "param", "critical", "critical_dimensionless" (κ0R²/h, uniform only),
-/// "mode_k" (dominant rim wavenumber of the critical eigenvector), "last_change" (precision
-/// of the extrapolation), "samples": [{param, lowest_eigenvalue, energy}], "wall_s", "faces",
-/// "model": "full" } (other models: see --model).
+/// `critical --help`: what the search does and what it prints.
+pub const CRITICAL_HELP: &str = r#"Locate where the symmetric branch (k = 0 uncut, n_c-fold with cuts) first loses
+stability, following the stable branch from the stress-free state and extrapolating the
+lowest eigenvalue of the rigid-mode-free Hessian to zero from the stable side.
+
+With --model axisym (or auto on an uncut disc) the axisymmetric model's Fourier-harmonic
+stability is used instead (milliseconds; "critical" is null if no harmonic k = 2..6
+loses stability up to --max); with --model sector (or auto on a kirigami disc with
+n_c ≥ 3 cuts and --param lambda) the sector model's Bloch-wave stability.
+
+Prints JSON: { "param", "critical", "critical_dimensionless" (κ0R²/h, uniform only),
+"mode_k" (dominant rim wavenumber of the critical eigenvector), "last_change" (precision
+of the extrapolation), "samples": [{param, lowest_eigenvalue, energy}], "wall_s", "faces",
+"model": "full" } (other models: see --model)."#;
+
+/// The arguments of `critical` ([`CRITICAL_HELP`]).
 #[derive(Args)]
-#[command(verbatim_doc_comment)]
 pub struct CriticalArgs {
     /// Design file (JSON).
     #[arg(long, value_name = "FILE.json")]

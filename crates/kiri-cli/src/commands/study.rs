@@ -30,39 +30,42 @@ pub struct StudyArgs {
 pub enum StudyKind {
     /// λ_bif (where the n_c-fold symmetric state first loses stability) over a grid of
     /// removed fractions α (and gap counts n_c, inner radius ratios r̄).
+    #[command(long_about = ALPHA_LAMBDA_HELP)]
     AlphaLambda(AlphaLambdaArgs),
     /// Join study directories (e.g. shards) into one, with its map.
     Merge(MergeArgs),
 }
 
-/// For every point of the grid n_c × r̄ × α, follow the n_c-fold symmetric state of the
-/// released disc from flat and locate where it first loses stability, as `kiri-design
-/// critical --param lambda --model sector|full` does: λ_bif and the mode k that goes
-/// unstable. --model auto (the default) runs the sector model for n_c ≥ 3 (one sector on a
-/// cyclic mesh, Bloch-wave stability of every harmonic, λ_bif bisected to 1e-6) and the
-/// full disc for n_c = 2 (the lowest Hessian eigenvalue extrapolated to zero).
-///
-/// α is the removed fraction of the cut (top) layer; the gaps are dθ = 2πα/(n_c (1 − r̄²))
-/// wide. Each point is meshed at --edge-mm, or finer where its gaps, petals or gap depth
-/// are narrower than half of it at the rim (1.9 × that width; the edge used is in map.csv).
-///
-/// Writes into DIR:
-///   study.json    the settings every point shares (a rerun with other settings is refused)
-///   points.jsonl  one JSON line per finished point, appended as it finishes; a rerun with
-///                 the same settings skips finished points (an interrupted run resumes)
-///   map.csv       n_c, rbar, dtheta (rad), alpha, lambda_bif, mode_k, lambda_cross (not
-///                 computed yet: empty), wall_s, edge_mm, faces (of the whole disc),
-///                 last_change (precision of λ_bif: full, its change in the search's last
-///                 refinement; sector, the final bisection bracket), model (sector or
-///                 full: which ran), note (why a point failed)
-///                 mode_k: full, the dominant rim wavenumber of the critical eigenvector;
-///                 sector, the Bloch harmonic k ≤ n_c/2 that goes unstable, which stands
-///                 for the rim wavenumbers k, n_c − k, k + n_c, … (on the paper's disc
-///                 both give k = 2)
-///   map.svg, map.png   λ_bif vs α
-/// Rows are in (n_c, r̄, α) order whatever the thread count, shard split or resume.
+/// `study alpha-lambda --help`: what each point solves and what the study writes.
+const ALPHA_LAMBDA_HELP: &str = r#"For every point of the grid n_c × r̄ × α, follow the n_c-fold symmetric state of the
+released disc from flat and locate where it first loses stability, as `kiri-design
+critical --param lambda --model sector|full` does: λ_bif and the mode k that goes
+unstable. --model auto (the default) runs the sector model for n_c ≥ 3 (one sector on a
+cyclic mesh, Bloch-wave stability of every harmonic, λ_bif bisected to 1e-6) and the
+full disc for n_c = 2 (the lowest Hessian eigenvalue extrapolated to zero).
+
+α is the removed fraction of the cut (top) layer; the gaps are dθ = 2πα/(n_c (1 − r̄²))
+wide. Each point is meshed at --edge-mm, or finer where its gaps, petals or gap depth
+are narrower than half of it at the rim (1.9 × that width; the edge used is in map.csv).
+
+Writes into DIR:
+  study.json    the settings every point shares (a rerun with other settings is refused)
+  points.jsonl  one JSON line per finished point, appended as it finishes; a rerun with
+                the same settings skips finished points (an interrupted run resumes)
+  map.csv       n_c, rbar, dtheta (rad), alpha, lambda_bif, mode_k, lambda_cross (not
+                computed yet: empty), wall_s, edge_mm, faces (of the whole disc),
+                last_change (precision of λ_bif: full, its change in the search's last
+                refinement; sector, the final bisection bracket), model (sector or
+                full: which ran), note (why a point failed)
+                mode_k: full, the dominant rim wavenumber of the critical eigenvector;
+                sector, the Bloch harmonic k ≤ n_c/2 that goes unstable, which stands
+                for the rim wavenumbers k, n_c − k, k + n_c, … (on the paper's disc
+                both give k = 2)
+  map.svg, map.png   λ_bif vs α
+Rows are in (n_c, r̄, α) order whatever the thread count, shard split or resume."#;
+
+/// The arguments of `study alpha-lambda` ([`ALPHA_LAMBDA_HELP`]).
 #[derive(Args)]
-#[command(verbatim_doc_comment)]
 pub struct AlphaLambdaArgs {
     /// Gap counts n_c (each ≥ 2): `10`, `8,10,12` or a range `8:12`.
     #[arg(long = "n-c", value_name = "N", default_value = "10")]
