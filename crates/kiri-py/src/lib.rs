@@ -537,6 +537,11 @@ fn critical(
             &serde_json::json!({ "error": e.to_string(), "param": design.param_name() }),
         )
     })?;
+    // As `kiri-design critical --model full` prints it.
+    let mut c = serde_json::to_value(&c).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    if let Some(o) = c.as_object_mut() {
+        o.insert("model".into(), "full".into());
+    }
     serde_json::to_string(&c).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 

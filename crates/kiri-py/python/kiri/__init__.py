@@ -328,7 +328,8 @@ def critical(
 
     Returns:
         The command's JSON as a dict: ``param``, ``critical``, ``critical_dimensionless``
-        (uniform only), ``mode_k``, ``last_change``, ``samples``, ``wall_s``, ``faces``.
+        (uniform only), ``mode_k``, ``last_change``, ``samples``, ``wall_s``, ``faces``,
+        ``model`` (``"full"``: the full disc, as the CLI's default ``--model full``).
 
     Raises:
         ValueError: bad input.
