@@ -537,6 +537,11 @@ fn critical(
             &serde_json::json!({ "error": e.to_string(), "param": design.param_name() }),
         )
     })?;
+    // As `kiri-design critical --model full` prints it.
+    let mut c = serde_json::to_value(&c).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    if let Some(o) = c.as_object_mut() {
+        o.insert("model".into(), "full".into());
+    }
     serde_json::to_string(&c).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
@@ -590,7 +595,7 @@ fn branches(
 /// `kiri-design study alpha-lambda`: λ_bif over a grid of patterns, resumable in `out`; the
 /// records (map.csv's rows) and counts as JSON text. See `kiri.study`.
 #[pyfunction]
-#[pyo3(signature = (out, n_c, rbar, alpha, design=None, is_path=true, edge_mm=None, lambda_max=kiri_optimize::study::DEFAULT_LAMBDA_MAX, stop_fraction=kiri_optimize::study::DEFAULT_STOP_FRACTION, threads=None, shard=None, allow_large_mesh=false))]
+#[pyo3(signature = (out, n_c, rbar, alpha, design=None, is_path=true, edge_mm=None, lambda_max=kiri_optimize::study::DEFAULT_LAMBDA_MAX, stop_fraction=kiri_optimize::study::DEFAULT_STOP_FRACTION, threads=None, shard=None, allow_large_mesh=false, model="auto"))]
 #[allow(clippy::too_many_arguments)]
 fn study(
     py: Python<'_>,
@@ -606,6 +611,7 @@ fn study(
     threads: Option<usize>,
     shard: Option<&str>,
     allow_large_mesh: bool,
+    model: &str,
 ) -> PyResult<String> {
     let shard = match shard {
         Some(s) => Shard::parse(s).map_err(|e| value_error(format!("--shard: {e}")))?,
@@ -626,6 +632,9 @@ fn study(
         edge_mm,
         lambda_max,
         stop_fraction,
+        model: model
+            .parse()
+            .map_err(|e| value_error(format!("--model: {e}")))?,
     }
     .study()
     .map_err(value_error)?;

@@ -328,7 +328,8 @@ def critical(
 
     Returns:
         The command's JSON as a dict: ``param``, ``critical``, ``critical_dimensionless``
-        (uniform only), ``mode_k``, ``last_change``, ``samples``, ``wall_s``, ``faces``.
+        (uniform only), ``mode_k``, ``last_change``, ``samples``, ``wall_s``, ``faces``,
+        ``model`` (``"full"``: the full disc, as the CLI's default ``--model full``).
 
     Raises:
         ValueError: bad input.
@@ -422,6 +423,7 @@ def study(
     threads: Optional[int] = None,
     shard: Optional[str] = None,
     allow_large_mesh: bool = False,
+    model: str = "auto",
 ) -> Dict[str, Any]:
     """The α–λ map, as ``kiri-design study alpha-lambda``: for every n_c × r̄ × α, where the
     n_c-fold symmetric state first loses stability (λ_bif) and its mode k.
@@ -442,6 +444,8 @@ def study(
         shard: ``"i/N"``: run every N-th point only.
         allow_large_mesh: run even when the finest point's mesh is estimated to exceed 80%
             of the available memory.
+        model: ``"auto"`` (the sector model for n_c ≥ 3, the full disc for n_c = 2),
+            ``"sector"`` or ``"full"``; each record's ``model`` says which ran.
 
     Returns:
         ``{"records": [...], "solved": int, "skipped": int, "wall_s": float}``: the records
@@ -468,5 +472,6 @@ def study(
             threads=threads,
             shard=shard,
             allow_large_mesh=allow_large_mesh,
+            model=model,
         )
     )
