@@ -182,27 +182,12 @@ fn sector_and_full_agree_and_auto_picks_by_gap_count() {
         model,
         ..study()
     };
+    let run_in = |dir: &Path, model, n_c: Vec<usize>, threads: usize| {
+        pool(threads).install(|| run_alpha_lambda(&with(model, n_c), dir, Shard::ALL, &|_| {}))
+    };
     let (auto_dir, full_dir) = (scratch("auto"), scratch("full-model"));
-    let auto = pool(2)
-        .install(|| {
-            run_alpha_lambda(
-                &with(StudyModel::Auto, vec![2, 10]),
-                &auto_dir,
-                Shard::ALL,
-                &|_| {},
-            )
-        })
-        .unwrap();
-    let full = pool(2)
-        .install(|| {
-            run_alpha_lambda(
-                &with(StudyModel::Full, vec![10]),
-                &full_dir,
-                Shard::ALL,
-                &|_| {},
-            )
-        })
-        .unwrap();
+    let auto = run_in(&auto_dir, StudyModel::Auto, vec![2, 10], 2).unwrap();
+    let full = run_in(&full_dir, StudyModel::Full, vec![10], 2).unwrap();
     assert_eq!((auto.records.len(), full.records.len()), (4, 2));
     for r in &auto.records {
         let want = if r.n_c == 2 {
@@ -237,16 +222,7 @@ fn sector_and_full_agree_and_auto_picks_by_gap_count() {
 
     // Another model in the same directory is refused; a study.json without the field is the
     // full disc's: the full study resumes in it (nothing solved again), auto is refused.
-    let e = pool(1)
-        .install(|| {
-            run_alpha_lambda(
-                &with(StudyModel::Full, vec![2, 10]),
-                &auto_dir,
-                Shard::ALL,
-                &|_| {},
-            )
-        })
-        .unwrap_err();
+    let e = run_in(&auto_dir, StudyModel::Full, vec![2, 10], 1).unwrap_err();
     assert!(matches!(e, StudyError::Mismatch(_)), "{e}");
     let settings = full_dir.join(SETTINGS_FILE);
     let mut v: serde_json::Value =
@@ -254,27 +230,9 @@ fn sector_and_full_agree_and_auto_picks_by_gap_count() {
     assert_eq!(v["model"], "full");
     v.as_object_mut().unwrap().remove("model");
     std::fs::write(&settings, v.to_string()).unwrap();
-    let again = pool(1)
-        .install(|| {
-            run_alpha_lambda(
-                &with(StudyModel::Full, vec![10]),
-                &full_dir,
-                Shard::ALL,
-                &|_| {},
-            )
-        })
-        .unwrap();
+    let again = run_in(&full_dir, StudyModel::Full, vec![10], 1).unwrap();
     assert_eq!((again.solved, again.skipped), (0, 2));
-    let e = pool(1)
-        .install(|| {
-            run_alpha_lambda(
-                &with(StudyModel::Auto, vec![10]),
-                &full_dir,
-                Shard::ALL,
-                &|_| {},
-            )
-        })
-        .unwrap_err();
+    let e = run_in(&full_dir, StudyModel::Auto, vec![10], 1).unwrap_err();
     assert!(matches!(e, StudyError::Mismatch(_)), "{e}");
     // An explicit sector study cannot hold n_c = 2.
     let e = with(StudyModel::Sector, vec![2, 10])

@@ -17,6 +17,7 @@ use super::hermite::{nodes, shape, GAUSS4};
 use super::hyperdual::{HyperDual, Real};
 use super::kinematics::{strains, PointJet};
 use crate::design::{Design, Domain};
+use crate::solve::backtracking::armijo_backtrack;
 
 /// DOFs per node: `r, r', z, z'` (mm, 1, mm, 1).
 pub const NODE_DOFS: usize = 4;
@@ -388,27 +389,16 @@ impl Axisym {
                 return Ok((x, e, it + 1, norm, true));
             }
             let slope: f64 = p.iter().zip(&gf).map(|(a, b)| a * b).sum();
-            let mut t = 1.0;
-            let mut accepted = false;
-            for _ in 0..40 {
+            let accepted = armijo_backtrack(e, slope, 40, |t| {
                 let mut xt = x.clone();
                 for (k, &i) in free.iter().enumerate() {
                     xt[i] += t * p[k];
                 }
-                if let Some(et) = self.energy(&lam, &xt) {
-                    // Near the solution the energy difference is at rounding level: accept a
-                    // full step whose energy does not rise beyond it.
-                    let noise = 1e-12 * e.abs().max(1e-300);
-                    if et <= e + 1e-4 * t * slope || (t == 1.0 && et <= e + noise) {
-                        x = xt;
-                        accepted = true;
-                        break;
-                    }
-                }
-                t *= 0.5;
-            }
-            if !accepted {
-                return Err((norm, it));
+                self.energy(&lam, &xt).map(|et| (et, xt))
+            });
+            match accepted {
+                Some(xt) => x = xt,
+                None => return Err((norm, it)),
             }
         }
         Err((last_norm, max_iter))

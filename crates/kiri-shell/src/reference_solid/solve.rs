@@ -5,6 +5,7 @@
 use super::material::MooneyRivlin;
 use super::mesh::MeridianMesh;
 use super::model::{Laminate, SolidModel};
+use crate::solve::backtracking::armijo_backtrack;
 
 /// Why a solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -288,22 +289,13 @@ fn newton(
             });
         }
         let slope: f64 = p.iter().zip(&g).map(|(a, b)| a * b).sum();
-        let mut t = 1.0;
-        let mut accepted = false;
-        for _ in 0..30 {
+        let accepted = armijo_backtrack(e, slope, 30, |t| {
             let xt: Vec<f64> = x.iter().zip(&p).map(|(a, b)| a + t * b).collect();
-            if let Some(et) = model.energy(lam, &xt) {
-                let noise = 1e-12 * e.abs().max(1e-300);
-                if et <= e + 1e-4 * t * slope || (t == 1.0 && et <= e + noise) {
-                    x = xt;
-                    accepted = true;
-                    break;
-                }
-            }
-            t *= 0.5;
-        }
-        if !accepted {
-            return Err((norm, it));
+            model.energy(lam, &xt).map(|et| (et, xt))
+        });
+        match accepted {
+            Some(xt) => x = xt,
+            None => return Err((norm, it)),
         }
     }
     Err((norm, MAX_NEWTON))

@@ -1,6 +1,7 @@
 //! Equilibrium solvers: sparse factorization with inertia, Newton with line search and
 //! inertia-aware shifts, continuation in the load parameter.
 
+pub mod backtracking;
 pub mod ccd;
 pub mod contact;
 pub mod continuation;
