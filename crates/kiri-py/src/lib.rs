@@ -32,7 +32,7 @@ use kiri_optimize::summary::{no_state_message, not_reached_message, result_block
 use kiri_shell::design::size::check_size;
 use kiri_shell::design::{Design, Layers, Overrides};
 use kiri_shell::forward::Simulation;
-use kiri_shell::stability::branches::{trace_branches_reporting, BranchSettings};
+use kiri_shell::stability::branches::{trace_branches_reporting, BranchSettings, SymmetricModel};
 use kiri_shell::stability::critical::{find_critical_reporting, CriticalSettings};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -548,7 +548,7 @@ fn critical(
 /// `kiri-design branches`: every equilibrium branch between two loads; the report (points,
 /// bifurcations, energy crossings, branch origins) as JSON text. See `kiri.branches`.
 #[pyfunction]
-#[pyo3(signature = (design, is_path, from_, to, intervals=12, at=Vec::new(), modes=vec![2, 3, 4, 5], edge_mm=None, allow_large_mesh=false))]
+#[pyo3(signature = (design, is_path, from_, to, intervals=12, at=Vec::new(), modes=vec![2, 3, 4, 5], edge_mm=None, allow_large_mesh=false, model="full"))]
 #[allow(clippy::too_many_arguments)]
 fn branches(
     py: Python<'_>,
@@ -561,6 +561,7 @@ fn branches(
     modes: Vec<usize>,
     edge_mm: Option<f64>,
     allow_large_mesh: bool,
+    model: &str,
 ) -> PyResult<String> {
     let mut design = load_design(design, is_path)?;
     if let Some(h) = edge_mm {
@@ -568,8 +569,9 @@ fn branches(
     }
     design.validate().map_err(value_error)?;
     check_size(&design, allow_large_mesh).map_err(value_error)?;
-    let settings = BranchSettings::for_design(&design, from_, to, intervals, &at, &modes)
+    let mut settings = BranchSettings::for_design(&design, from_, to, intervals, &at, &modes)
         .map_err(value_error)?;
+    settings.symmetric = SymmetricModel::for_design(model, &design).map_err(value_error)?;
     let report = run_interruptible(py, |cancel| {
         trace_branches_reporting(&design, &settings, &mut |_| cancel.check())
     })?;
@@ -587,6 +589,7 @@ fn branches(
         "energy_crossings": report.crossings,
         "branches": report.origins,
         "faces": report.faces,
+        "symmetric_model": settings.symmetric,
         "wall_s": report.wall_s,
     });
     Ok(value.to_string())

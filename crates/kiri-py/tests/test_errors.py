@@ -54,6 +54,9 @@ def test_bad_tolerance_and_invalid_design_are_value_errors(cli, tmp_path):
         kiri.simulate({"kind": "bilayer", "layers": "paper-vhb", "lambda": 1.1})
     with pytest.raises(ValueError, match="no-such.json"):
         kiri.simulate("no-such.json")
+    uncut = {"kind": "bilayer", "radius_mm": 20, "layers": "paper-vhb", "lambda": 1.1}
+    with pytest.raises(ValueError, match="n_c ≥ 3"):
+        kiri.branches(uncut, 1.0, 1.1, model="sector")
 
 
 def test_wrong_argument_types_are_type_errors():

@@ -16,10 +16,12 @@ def test_critical_matches_the_cli_json(cli):
     assert c["param"] == "lambda" and c["mode_k"] >= 2 and 1.0 < c["critical"] < 1.5
 
 
-def test_branches_report_matches_the_cli_files(cli, tmp_path):
+@pytest.mark.parametrize("model", ["full", "sector"])
+def test_branches_report_matches_the_cli_files(cli, tmp_path, model):
     args = ["--from", "1.0", "--to", "1.1", "--intervals", "2", "--modes", "2", "--edge-mm", "3"]
-    run_cli(cli, "branches", "--design", str(PAPER), *args, "--out", str(tmp_path))
-    b = kiri.branches(PAPER, 1.0, 1.1, intervals=2, modes=[2], edge_mm=3.0)
+    run_cli(cli, "branches", "--design", str(PAPER), *args, "--model", model, "--out", str(tmp_path))
+    b = kiri.branches(PAPER, 1.0, 1.1, intervals=2, modes=[2], edge_mm=3.0, model=model)
+    assert b["symmetric_model"] == model
     cli_critical = json.loads((tmp_path / "critical.json").read_text())
     assert without_times({k: v for k, v in b.items() if k != "points"}) == without_times(cli_critical)
     rows = list(csv.DictReader((tmp_path / "branches.csv").open()))

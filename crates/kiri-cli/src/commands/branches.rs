@@ -83,17 +83,8 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     let mut settings =
         BranchSettings::for_design(&design, a.from, a.to, a.intervals, &a.at, &a.modes)
             .map_err(bad)?;
-    if a.model == "sector" {
-        match &design {
-            Design::Bilayer(b) if b.pattern.n_c >= 3 => {}
-            _ => {
-                return Err(bad(
-                    "--model sector needs a kirigami disc with n_c ≥ 3 cuts; use --model full",
-                ))
-            }
-        }
-        settings.symmetric = SymmetricModel::Sector;
-    }
+    settings.symmetric =
+        SymmetricModel::for_design(&a.model, &design).map_err(|e| bad(format!("--{e}")))?;
     prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
     let what = format!("tracing branches on ~{} faces", size.faces);
     let bar = spinner(false, what.clone());

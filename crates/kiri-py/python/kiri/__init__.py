@@ -360,6 +360,7 @@ def branches(
     modes: Sequence[int] = (2, 3, 4, 5),
     edge_mm: Optional[float] = None,
     allow_large_mesh: bool = False,
+    model: str = "full",
 ) -> Dict[str, Any]:
     """Every equilibrium branch between two loads, as ``kiri-design branches``.
 
@@ -372,12 +373,15 @@ def branches(
         modes: rim wavenumbers of the multi-start perturbations.
         edge_mm: mesh edge length override (mm).
         allow_large_mesh: run a mesh estimated to exceed 80% of the available memory.
+        model: ``"full"`` or ``"sector"``: the model that follows the n_c-fold symmetric
+            branch (``--model``; sector: over the whole range, every branch on the cyclic
+            mesh; kirigami discs with n_c ≥ 3).
 
     Returns:
         A dict: ``points`` (one dict per equilibrium: branch, param, energy, height_mm,
         mode_k, stable, min_eigenvalue, self_intersections — the rows of ``branches.csv`` at full precision),
         and ``critical.json``'s ``param``, ``bifurcations``, ``energy_crossings``,
-        ``branches`` (origins), ``faces``, ``wall_s``.
+        ``branches`` (origins), ``faces``, ``symmetric_model``, ``wall_s``.
 
     Raises:
         ValueError: bad input.
@@ -396,6 +400,7 @@ def branches(
             modes=[int(m) for m in modes],
             edge_mm=edge_mm,
             allow_large_mesh=allow_large_mesh,
+            model=model,
         )
     )
 

@@ -93,6 +93,7 @@ def branches(
     modes: List[int] = ...,
     edge_mm: Optional[float] = None,
     allow_large_mesh: bool = False,
+    model: str = "full",
 ) -> str:
     """``kiri-design branches``: the report as JSON (see ``kiri.branches``)."""
 

@@ -64,6 +64,21 @@ pub enum SymmetricModel {
     Sector,
 }
 
+impl SymmetricModel {
+    /// The model named `name` (`full` or `sector`) for `design`, checked up front: the
+    /// sector model needs a kirigami disc with n_c ≥ 3 cuts.
+    pub fn for_design(name: &str, design: &Design) -> Result<SymmetricModel, String> {
+        match name {
+            "full" => Ok(SymmetricModel::Full),
+            "sector" => match design {
+                Design::Bilayer(b) if b.pattern.n_c >= 3 => Ok(SymmetricModel::Sector),
+                _ => Err("model sector needs a kirigami disc with n_c ≥ 3 cuts; use full".into()),
+            },
+            _ => Err(format!("unknown model {name:?} (full, sector)")),
+        }
+    }
+}
+
 impl Default for BranchSettings {
     fn default() -> Self {
         BranchSettings {
