@@ -209,6 +209,19 @@ fn sector_and_full_agree_and_auto_picks_by_gap_count() {
         );
         assert_eq!((s.mode_k, f.mode_k), (Some(2), Some(2)), "{}", s.key);
         assert!(s.last_change.unwrap() <= 1e-6, "{}", s.key);
+        // λ_cross: the broken state's energy meets the symmetric one at λ_bif
+        // (supercritical) or below it (subcritical), never above; the full model does not
+        // compute it.
+        let kind = s.crossing.as_deref().unwrap_or("");
+        let lc = s
+            .lambda_cross
+            .unwrap_or_else(|| panic!("{}: {kind}", s.key));
+        match kind {
+            "supercritical" => assert_eq!(lc, ls, "{}", s.key),
+            "subcritical" => assert!(lc < ls, "{}: {lc} vs {ls}", s.key),
+            other => panic!("{}: {other}", s.key),
+        }
+        assert!(f.lambda_cross.is_none() && f.crossing.is_none());
     }
     let csv = std::fs::read_to_string(auto_dir.join(MAP_CSV)).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();

@@ -81,3 +81,41 @@ fn sector_model_follows_the_symmetric_branch_through_its_bifurcation() {
         assert!(q.energy < p.energy, "{q:?} vs {p:?}");
     }
 }
+
+/// The paper's disc sheds its two-fold branch at a supercritical pitchfork (the branch
+/// study's E_k0 − E_k2 grows as (λ − λ_bif)², results/branches_sector.md): a step below
+/// λ_bif the two-fold state falls back to the symmetric one, so λ_cross = λ_bif; a step
+/// above it, the two-fold state is lower by an energy of order c·δ² (c ≈ 5e3 kPa·mm³ from
+/// that table: 0.5 at δ = 0.01), positive and small against E.
+#[test]
+fn the_paper_disc_crosses_at_its_bifurcation() {
+    use kiri_shell::reduced::sector::crossing::{energy_crossing, CrossingKind, CrossingSettings};
+    let d = paper_disc();
+    let c = sector_critical(
+        &d,
+        10,
+        &SectorCriticalSettings {
+            step: 0.01,
+            tol: 1e-6,
+            max_param: 1.2,
+        },
+    )
+    .unwrap();
+    let x = energy_crossing(
+        &d,
+        10,
+        c.critical,
+        c.bracket,
+        c.harmonic,
+        &CrossingSettings::default(),
+    )
+    .unwrap();
+    eprintln!("{x:?}");
+    assert_eq!(x.kind, CrossingKind::Supercritical);
+    assert_eq!(x.lambda_cross, c.critical);
+    assert_eq!(x.mode_k, 2);
+    assert!(
+        x.energy_gap_above > 0.05 && x.energy_gap_above < 5.0,
+        "{x:?}"
+    );
+}

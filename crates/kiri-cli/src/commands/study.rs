@@ -52,8 +52,10 @@ Writes into DIR:
   study.json    the settings every point shares (a rerun with other settings is refused)
   points.jsonl  one JSON line per finished point, appended as it finishes; a rerun with
                 the same settings skips finished points (an interrupted run resumes)
-  map.csv       n_c, rbar, dtheta (rad), alpha, lambda_bif, mode_k, lambda_cross (not
-                computed yet: empty), wall_s, edge_mm, faces (of the whole disc),
+  map.csv       n_c, rbar, dtheta (rad), alpha, lambda_bif, mode_k, lambda_cross
+                (where the symmetric and the broken state have equal energy; sector
+                model only), crossing (supercritical: λ_cross = λ_bif; subcritical;
+                or why not found), wall_s, edge_mm, faces (of the whole disc),
                 last_change (precision of λ_bif: full, its change in the search's last
                 refinement; sector, the final bisection bracket), model (sector or
                 full: which ran), note (why a point failed)

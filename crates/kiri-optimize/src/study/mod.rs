@@ -21,6 +21,7 @@ use std::time::Instant;
 
 use kiri_shell::design::{BilayerDesign, Design, Pattern, LAMBDA_LIMIT};
 use kiri_shell::reduced::sector::critical::{sector_critical, SectorCriticalSettings};
+use kiri_shell::reduced::sector::crossing::{energy_crossing, CrossingKind, CrossingSettings};
 use kiri_shell::stability::critical::{find_critical, CriticalSettings};
 use serde::{Deserialize, Serialize};
 
@@ -493,6 +494,7 @@ impl AlphaLambdaStudy {
             mode_k: None,
             last_change: None,
             lambda_cross: None,
+            crossing: None,
             wall_s: 0.0,
             model,
             error: None,
@@ -513,6 +515,27 @@ impl AlphaLambdaStudy {
             };
             sector_critical(&design, p.n_c, &settings)
                 .map(|c| {
+                    let x = energy_crossing(
+                        &design,
+                        p.n_c,
+                        c.critical,
+                        c.bracket,
+                        c.harmonic,
+                        &CrossingSettings::default(),
+                    );
+                    match x {
+                        Ok(x) => {
+                            rec.lambda_cross = Some(x.lambda_cross);
+                            rec.crossing = Some(
+                                match x.kind {
+                                    CrossingKind::Supercritical => "supercritical",
+                                    CrossingKind::Subcritical => "subcritical",
+                                }
+                                .into(),
+                            );
+                        }
+                        Err(e) => rec.crossing = Some(format!("not found: {e}")),
+                    }
                     (
                         c.sectors * c.sector_faces,
                         c.critical,
@@ -733,8 +756,21 @@ fn rewrite_sorted(path: &Path, loaded: &LoadedPoints) -> Result<(), StudyError> 
 }
 
 /// Header of `map.csv`.
-pub const MAP_HEADER: &str = "n_c,rbar,dtheta,alpha,lambda_bif,mode_k,lambda_cross,wall_s,\
-     edge_mm,faces,last_change,model,note";
+pub const MAP_HEADER: &str = "n_c,rbar,dtheta,alpha,lambda_bif,mode_k,lambda_cross,crossing,\
+     wall_s,edge_mm,faces,last_change,model,note";
+
+/// `text` as one CSV field: quoted (quotes doubled, line breaks as spaces) where it holds
+/// a comma, quote or line break.
+fn quote(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!(
+            "\"{}\"",
+            text.replace('"', "\"\"").replace(['\n', '\r'], " ")
+        )
+    } else {
+        text.to_string()
+    }
+}
 
 /// The map as CSV: [`MAP_HEADER`], then one line per record in the given order; numbers in
 /// shortest round-trip form (wall_s to ms), absent values empty, `last_change` the change of
@@ -746,18 +782,10 @@ pub fn map_csv(records: &[PointRecord]) -> String {
     let mut s = String::from(MAP_HEADER);
     s.push('\n');
     for r in records {
-        let note = r.error.clone().unwrap_or_default();
-        let note = if note.contains([',', '"', '\n', '\r']) {
-            format!(
-                "\"{}\"",
-                note.replace('"', "\"\"").replace(['\n', '\r'], " ")
-            )
-        } else {
-            note
-        };
+        let note = quote(r.error.as_deref().unwrap_or_default());
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{:.3},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{:.3},{},{},{},{},{}",
             r.n_c,
             r.rbar,
             r.dtheta,
@@ -765,6 +793,7 @@ pub fn map_csv(records: &[PointRecord]) -> String {
             opt(r.lambda_bif),
             r.mode_k.map(|k| k.to_string()).unwrap_or_default(),
             opt(r.lambda_cross),
+            quote(r.crossing.as_deref().unwrap_or_default()),
             r.wall_s,
             r.edge_mm,
             r.faces.map(|k| k.to_string()).unwrap_or_default(),

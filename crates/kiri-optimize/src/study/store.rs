@@ -52,10 +52,15 @@ pub struct PointRecord {
     /// last refinement; sector model, the width of the final bisection bracket.
     #[serde(default)]
     pub last_change: Option<f64>,
-    /// Prestretch λ where the k = 0 and k = 2 branches have equal energy (not computed yet:
-    /// always absent).
+    /// Prestretch λ where the symmetric state and the state that breaks its symmetry have
+    /// equal energy (sector model only; absent where not found, `crossing` says why).
     #[serde(default)]
     pub lambda_cross: Option<f64>,
+    /// How λ_cross was found: `supercritical` (the broken state exists only past λ_bif, so
+    /// λ_cross = λ_bif), `subcritical` (it persists below λ_bif and its energy crosses the
+    /// symmetric one there), or why it was not (absent for the full model).
+    #[serde(default)]
+    pub crossing: Option<String>,
     /// Wall time of the point (s).
     pub wall_s: f64,
     /// The model that solved the point (`sector` or `full`; a record written before studies
@@ -182,6 +187,7 @@ mod tests {
             mode_k: Some(2),
             last_change: Some(1e-5),
             lambda_cross: None,
+            crossing: None,
             wall_s: 1.0,
             model: StudyModel::Sector,
             error: None,

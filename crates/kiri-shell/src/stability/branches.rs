@@ -330,7 +330,8 @@ impl<'a, 'p> Study<'a, 'p> {
     }
 }
 
-fn perturb(scene: &Scene, x: &[f64], k: usize, amplitude: f64) -> Vec<f64> {
+/// `x` with the rim wave `δz = A R (r/R)^k cos kθ` added (A = `amplitude`).
+pub fn perturb(scene: &Scene, x: &[f64], k: usize, amplitude: f64) -> Vec<f64> {
     let mut y = x.to_vec();
     let c = scene.mesh.vertices[scene.center_vertex];
     let r_max = scene.size_mm;

@@ -11,11 +11,13 @@
 //! - [`newton`]: sector equilibria (Newton, continuation in the load);
 //! - [`bloch`]: harmonic matrices, their spectra and pinned lowest eigenvalues;
 //! - [`critical`]: the critical load of the symmetric branch;
+//! - [`crossing`]: where the symmetric and the broken branch have equal energy;
 //! - [`simulate`]: a design's symmetric equilibrium as a whole-disc [`crate::forward::Simulation`].
 
 pub mod assembly;
 pub mod bloch;
 pub mod critical;
+pub mod crossing;
 pub mod newton;
 pub mod orbit;
 pub mod pattern;

@@ -1,0 +1,246 @@
+//! Where the n-fold symmetric state and the state that breaks its symmetry have equal
+//! energy (λ_cross), on the cyclic mesh the sector tiles: the symmetric energy from the
+//! sector model (it stays on the symmetric branch past its loss of stability), the broken
+//! state from the whole disc, minimized from the symmetric state perturbed by a rim wave of
+//! the harmonic that went unstable and followed down in the load from just past λ_bif.
+//!
+//! At a supercritical pitchfork the broken branch leaves the symmetric one at λ_bif with
+//! lower energy, E_k0 − E_k ∝ (λ − λ_bif)², and does not exist below it: the two energies
+//! are equal only at λ_bif. At a subcritical one the broken state persists below λ_bif and
+//! its energy crosses the symmetric one somewhere there.
+
+use serde::Serialize;
+
+use super::critical::{SectorBranch, SectorCriticalError};
+use crate::analysis::shape_metrics;
+use crate::design::Design;
+use crate::scene::Scene;
+use crate::solve::continuation::continue_to;
+use crate::solve::newton::NewtonSolver;
+use crate::stability::branches::perturb;
+
+/// Settings of the λ_cross search.
+#[derive(Clone, Debug)]
+pub struct CrossingSettings {
+    /// Load step δ: the broken state is made at λ_bif + δ and followed down in steps of δ.
+    pub step: f64,
+    /// Amplitude of the rim-wave perturbation, as a fraction of R.
+    pub amplitude: f64,
+    /// Steps below λ_bif before giving up.
+    pub max_steps: usize,
+    /// Where the rim-wave perturbations (±A, 0.4 A, 2 A) do not reach a stable broken
+    /// state, continue the whole disc from flat to λ_bif + δ (robust but a full
+    /// continuation: minutes on a fine mesh).
+    pub from_flat: bool,
+}
+
+impl Default for CrossingSettings {
+    fn default() -> Self {
+        CrossingSettings {
+            step: 0.01,
+            amplitude: 0.05,
+            max_steps: 10,
+            from_flat: false,
+        }
+    }
+}
+
+/// How the broken branch meets the symmetric one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrossingKind {
+    /// The broken state does not exist a step below λ_bif: λ_cross = λ_bif.
+    Supercritical,
+    /// The broken state persists below λ_bif and its energy crosses the symmetric one there.
+    Subcritical,
+}
+
+/// The energy crossing of the symmetric and the broken branch.
+#[derive(Clone, Debug, Serialize)]
+pub struct EnergyCrossing {
+    /// Load where E_k0 = E_k (λ or κ0).
+    pub lambda_cross: f64,
+    /// How the branches meet.
+    pub kind: CrossingKind,
+    /// Precision of `lambda_cross` (load units): λ_bif's for a supercritical pitchfork, the
+    /// step of the bracketing interval otherwise.
+    pub precision: f64,
+    /// Rim wavenumber of the broken state just past λ_bif.
+    pub mode_k: usize,
+    /// E_k0 − E_k at λ_bif + δ (kPa·mm³, > 0).
+    pub energy_gap_above: f64,
+}
+
+/// Locates λ_cross of `design`'s `sectors`-fold symmetric branch, which loses stability at
+/// `critical` (bracket `precision`) to the Bloch harmonic `harmonic` (≥ 2).
+pub fn energy_crossing(
+    design: &Design,
+    sectors: usize,
+    critical: f64,
+    precision: f64,
+    harmonic: usize,
+    settings: &CrossingSettings,
+) -> Result<EnergyCrossing, SectorCriticalError> {
+    let fail = |m: String| SectorCriticalError::Unsupported(m);
+    if harmonic < 2 {
+        return Err(fail(format!(
+            "the symmetric branch loses stability to harmonic {harmonic}, not to a rim wave"
+        )));
+    }
+    let mut sb = SectorBranch::new(design, sectors, 0.02)?;
+    let scene: Scene = sb.scene.clone();
+    let rest = design.param_rest();
+    let shell0 = scene.shell_at(rest)?;
+    let flat = shell0.flat_state();
+    let mut newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
+    // The symmetric state at `lam` on the disc and its energy.
+    let mut symmetric = |lam: f64| -> Result<(Vec<f64>, f64), SectorCriticalError> {
+        sb.solve_at(lam)?;
+        let y = sb
+            .states
+            .iter()
+            .find(|(t, _)| *t == lam)
+            .map(|(_, y)| y.clone())
+            .ok_or_else(|| fail("internal: no solved state".into()))?;
+        let x = sb.solver.map().replicate(&y);
+        let e = scene
+            .shell_at(lam)?
+            .energy(&x)
+            .map_err(|e| fail(e.to_string()))?;
+        Ok((x, e))
+    };
+    let above = critical + settings.step;
+    let (x0, e0) = symmetric(above)?;
+    // The broken state past λ_bif: minimized from the symmetric state perturbed by the rim
+    // wave, or (if asked) what continuation from flat reaches.
+    let good = |r: &Option<(f64, usize, usize)>| {
+        r.is_some_and(|(e, negative, k)| k != 0 && negative == 0 && e < e0)
+    };
+    let mut x = x0.clone();
+    let mut found = None;
+    for a in [1.0, -1.0, 0.4, 2.0] {
+        x = perturb(&scene, &x0, harmonic, a * settings.amplitude);
+        found = minimize(&mut newton, &scene, &flat, above, &mut x);
+        if good(&found) {
+            break;
+        }
+    }
+    if !good(&found) && settings.from_flat {
+        x = flat.clone();
+        found = released(&mut newton, &scene, design, &flat, above, &mut x)
+            .and_then(|()| minimize(&mut newton, &scene, &flat, above, &mut x));
+    }
+    let Some((e, _, mode_k)) = found.filter(|_| good(&found)) else {
+        return Err(fail(format!(
+            "no stable state breaking the symmetry below the symmetric one at {above:.4} \
+             (from the rim waves: {found:?} as (E, negative eigenvalues, mode))"
+        )));
+    };
+    let energy_gap_above = e0 - e;
+    let mut prev = (above, e - e0);
+    for i in 1..=settings.max_steps {
+        let lam = critical - settings.step * i as f64;
+        if lam <= rest {
+            break;
+        }
+        let (_, e0) = symmetric(lam)?;
+        let Some((e, negative, k)) = minimize(&mut newton, &scene, &flat, lam, &mut x) else {
+            return Err(fail(format!(
+                "the broken state did not converge at {lam:.4}"
+            )));
+        };
+        let back = k == 0 || (e - e0).abs() <= 1e-9 * e0.abs();
+        if back && i == 1 {
+            return Ok(EnergyCrossing {
+                lambda_cross: critical,
+                kind: CrossingKind::Supercritical,
+                precision,
+                mode_k,
+                energy_gap_above,
+            });
+        }
+        let d = e - e0;
+        if back || negative > 0 || d >= 0.0 {
+            // The broken branch ended (or crossed) between lam and the previous load: the
+            // crossing is in that interval, by linear interpolation of ΔE where it changed
+            // sign, else at its lower end.
+            let (t1, d1) = prev;
+            let t = if !back && d > 0.0 {
+                lam + (t1 - lam) * d / (d - d1)
+            } else {
+                lam
+            };
+            return Ok(EnergyCrossing {
+                lambda_cross: t,
+                kind: CrossingKind::Subcritical,
+                precision: settings.step,
+                mode_k,
+                energy_gap_above,
+            });
+        }
+        prev = (lam, d);
+    }
+    Err(fail(format!(
+        "the broken state is still below the symmetric one {} steps under λ_bif",
+        settings.max_steps
+    )))
+}
+
+/// Minimizes the whole disc from `x` at `lam`: its energy, negative eigenvalues and rim mode.
+fn minimize(
+    newton: &mut NewtonSolver,
+    scene: &Scene,
+    flat: &[f64],
+    lam: f64,
+    x: &mut [f64],
+) -> Option<(f64, usize, usize)> {
+    let shell = scene.shell_at(lam).ok()?;
+    let g = newton.residual(&shell, flat).ok().filter(|g| *g > 0.0);
+    let r = newton.solve(&shell, x, g).ok()?;
+    let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
+        .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+        .collect();
+    let m = shape_metrics(
+        &deformed,
+        &scene.mesh.vertices,
+        scene.center_vertex,
+        &scene.rim,
+        scene.size_mm,
+    )
+    .ok()?;
+    Some((r.energy, r.inertia.negative, m.mode_k))
+}
+
+/// Continuation of the whole disc from the flat state `x` to `lam` (what `simulate` does):
+/// past λ_bif it leaves the symmetric branch for a stable broken state.
+fn released(
+    newton: &mut NewtonSolver,
+    scene: &Scene,
+    design: &Design,
+    flat: &[f64],
+    lam: f64,
+    x: &mut Vec<f64>,
+) -> Option<()> {
+    let shell_at = |p: f64| {
+        scene
+            .shell_at(p)
+            .expect("reference faces checked at set-up")
+    };
+    let flat = flat.to_vec();
+    let g_ref = move |s: &crate::energy::shell::Shell, nw: &mut NewtonSolver| {
+        nw.residual(s, &flat).ok().filter(|g| *g > 0.0)
+    };
+    continue_to(
+        newton,
+        &design.solver().continuation,
+        design.param_name(),
+        design.param_rest(),
+        lam,
+        x,
+        &shell_at,
+        &g_ref,
+        &mut |_| {},
+    )
+    .ok()
+    .map(|_| ())
+}
