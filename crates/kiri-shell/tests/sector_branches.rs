@@ -4,7 +4,9 @@
 //! and lies above the two-fold branch it sheds.
 
 use kiri_shell::design::Design;
-use kiri_shell::reduced::sector::critical::{sector_critical, SectorCriticalSettings};
+use kiri_shell::reduced::sector::critical::{
+    sector_critical, SectorCritical, SectorCriticalSettings,
+};
 use kiri_shell::stability::branches::{trace_branches, BranchSettings, SymmetricModel};
 
 fn paper_disc() -> Design {
@@ -13,6 +15,16 @@ fn paper_disc() -> Design {
             "pattern":{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4},"mesh":{"edge_mm":2.0}}"#,
     )
     .unwrap()
+}
+
+/// The Bloch-wave search for the loss of stability up to `max` (bisected to 1e-6).
+fn critical(d: &Design, max: f64) -> SectorCritical {
+    let settings = SectorCriticalSettings {
+        step: 0.01,
+        tol: 1e-6,
+        max_param: max,
+    };
+    sector_critical(d, 10, &settings).unwrap()
 }
 
 #[test]
@@ -38,16 +50,7 @@ fn sector_model_follows_the_symmetric_branch_through_its_bifurcation() {
     assert_eq!(of(symmetric).count(), grid.len(), "{:?}", r.origins);
     assert!(of(symmetric).all(|p| p.mode_k == 0));
     // The bifurcation is the Bloch-wave search's, on the same cyclic mesh.
-    let c = sector_critical(
-        &d,
-        10,
-        &SectorCriticalSettings {
-            step: 0.01,
-            tol: 1e-6,
-            max_param: 1.15,
-        },
-    )
-    .unwrap();
+    let c = critical(&d, 1.15);
     assert_eq!(r.bifurcations.len(), 1);
     let b = &r.bifurcations[0];
     assert!(
@@ -91,16 +94,7 @@ fn sector_model_follows_the_symmetric_branch_through_its_bifurcation() {
 fn the_paper_disc_crosses_at_its_bifurcation() {
     use kiri_shell::reduced::sector::crossing::{energy_crossing, CrossingKind, CrossingSettings};
     let d = paper_disc();
-    let c = sector_critical(
-        &d,
-        10,
-        &SectorCriticalSettings {
-            step: 0.01,
-            tol: 1e-6,
-            max_param: 1.2,
-        },
-    )
-    .unwrap();
+    let c = critical(&d, 1.2);
     let x = energy_crossing(
         &d,
         10,
