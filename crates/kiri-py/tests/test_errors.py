@@ -100,9 +100,16 @@ def test_critical_not_found_is_a_solve_error_with_the_cli_message(cli):
     assert str(e.value) == "--param kappa0 needs a uniform design"
 
 
+def _interrupt_with_keyboard_interrupt():
+    """Python's own SIGINT handler, whatever the runner inherited (a shell starts background
+    jobs with SIGINT ignored, and then Ctrl-C never reaches Python)."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def test_ctrl_c_interrupts_a_long_simulation():
     """The paper disc at λ = 1.25 on a 1 mm mesh takes minutes (it is solved again with
     self-contact); SIGINT 1 s in stops it at the next continuation step."""
+    _interrupt_with_keyboard_interrupt()
     timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
@@ -117,6 +124,7 @@ def test_ctrl_c_interrupts_a_long_simulation():
 def test_ctrl_c_interrupts_a_branch_study():
     """Branches of the paper disc on a 1 mm mesh from 1.0 to 1.3 take minutes; SIGINT 1 s in
     stops the study at its next point or continuation step."""
+    _interrupt_with_keyboard_interrupt()
     timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
