@@ -51,10 +51,10 @@ fn critical_prints_the_bifurcation() {
 /// same answer as `--model sector`); `--model full` says so and finds the same mode k = 2.
 /// (Their λ are compared in kiri-optimize's study test, at the study's stop fraction: with
 /// `critical`'s default 1% the full search on this 2 mm mesh extrapolates from the
-/// eigenvalue's flat bottom, λ = 1.113 with a last change of 0.017.)
+/// eigenvalue's flat bottom, λ = 1.113 with a last change of 0.017, and warns so.)
 #[test]
 fn critical_auto_takes_the_sector_model_for_kirigami() {
-    let run = |model: &str| -> serde_json::Value {
+    let run = |model: &str| -> (serde_json::Value, String) {
         let o = Command::new(kiri_design())
             .args([
                 "critical",
@@ -70,10 +70,18 @@ fn critical_auto_takes_the_sector_model_for_kirigami() {
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        serde_json::from_slice(&o.stdout).unwrap()
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(o.status.success(), "{err}");
+        (serde_json::from_slice(&o.stdout).unwrap(), err)
     };
-    let (auto, sector, full) = (run("auto"), run("sector"), run("full"));
+    let ((auto, _), (sector, _), (full, full_err)) = (run("auto"), run("sector"), run("full"));
+    // A full search that ends unresolved (last change > 1e-3) says so and points to auto.
+    let unresolved = full["last_change"].as_f64().unwrap() > 1e-3;
+    assert_eq!(
+        full_err.contains("resolved only to") && full_err.contains("--model auto"),
+        unresolved,
+        "{full_err}"
+    );
     assert_eq!(auto["model"], "sector");
     assert_eq!(auto["critical"], sector["critical"]);
     assert_eq!(full["model"], "full");

@@ -105,7 +105,22 @@ pub fn run(a: CriticalArgs) -> Result<()> {
         bar.set_message(format!("{what}: {line}"))
     });
     bar.finish_and_clear();
-    let mut c = serde_json::to_value(c?)?;
+    let c = c?;
+    if let (Design::Bilayer(b), true) = (&design, c.last_change > 1e-3) {
+        eprintln!(
+            "warning: λ_c = {:.4} is resolved only to ±{:.1e} (its last change): the lowest \
+             eigenvalue levelled off before reaching zero{}",
+            c.critical,
+            c.last_change,
+            if b.pattern.n_c >= 3 {
+                " (the free mesh is not exactly n_c-fold, so the bifurcation is imperfect); \
+                 --model auto finds it with the sector model on an exactly symmetric mesh"
+            } else {
+                "; a finer mesh or a smaller --step may help"
+            }
+        );
+    }
+    let mut c = serde_json::to_value(c)?;
     if let Some(o) = c.as_object_mut() {
         o.insert("model".into(), "full".into());
     }
