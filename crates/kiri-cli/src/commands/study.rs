@@ -64,6 +64,8 @@ Writes into DIR:
                 for the rim wavenumbers k, n_c − k, k + n_c, … (on the paper's disc
                 both give k = 2)
   map.svg, map.png   λ_bif vs α
+  heat.svg, heat.png λ_bif over the grid, one row per (n_c, r̄), one column per α
+                (grids of more than one n_c or r̄)
 Rows are in (n_c, r̄, α) order whatever the thread count, shard split or resume."#;
 
 /// The arguments of `study alpha-lambda` ([`ALPHA_LAMBDA_HELP`]).
@@ -251,7 +253,7 @@ fn run_alpha(a: AlphaLambdaArgs) -> Result<()> {
         .filter(|r| r.lambda_bif.is_none())
         .count();
     eprintln!(
-        "{} points ({} solved now, {} finished before{}), {:.1} s → {} (map.csv, map.svg, map.png)",
+        "{} points ({} solved now, {} finished before{}), {:.1} s → {} ({})",
         outcome.records.len(),
         outcome.solved,
         outcome.skipped,
@@ -261,15 +263,27 @@ fn run_alpha(a: AlphaLambdaArgs) -> Result<()> {
             String::new()
         },
         outcome.wall_s,
-        a.out.display()
+        a.out.display(),
+        written(&outcome.records)
     );
     Ok(())
+}
+
+/// The map files a study of `records` writes: the heat map too for more than one (n_c, r̄).
+fn written(records: &[PointRecord]) -> &'static str {
+    let rows: std::collections::BTreeSet<(usize, u64)> =
+        records.iter().map(|r| (r.n_c, r.rbar.to_bits())).collect();
+    if rows.len() > 1 {
+        "map.csv, map.svg, map.png, heat.svg, heat.png"
+    } else {
+        "map.csv, map.svg, map.png"
+    }
 }
 
 fn run_merge(a: MergeArgs) -> Result<()> {
     let m = merge(&a.dirs, &a.out).map_err(study_error)?;
     eprintln!(
-        "{} points from {} directories{}{} → {} (map.csv, map.svg, map.png)",
+        "{} points from {} directories{}{} → {} ({})",
         m.records.len(),
         a.dirs.len(),
         if m.repeated > 0 {
@@ -282,7 +296,8 @@ fn run_merge(a: MergeArgs) -> Result<()> {
         } else {
             String::new()
         },
-        a.out.display()
+        a.out.display(),
+        written(&m.records)
     );
     Ok(())
 }

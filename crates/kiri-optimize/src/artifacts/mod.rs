@@ -15,6 +15,7 @@ pub mod history;
 mod plots;
 mod raster;
 pub mod report;
+pub mod study_heat;
 pub mod study_map;
 
 pub use cut_outline::{top_layer_outline, Corner};

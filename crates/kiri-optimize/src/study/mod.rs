@@ -37,6 +37,10 @@ pub const MAP_CSV: &str = "map.csv";
 pub const MAP_SVG: &str = "map.svg";
 /// File name of the map picture (PNG).
 pub const MAP_PNG: &str = "map.png";
+/// File name of the heat map of a grid over several (n_c, r̄) (SVG).
+pub const HEAT_SVG: &str = "heat.svg";
+/// File name of that heat map (PNG).
+pub const HEAT_PNG: &str = "heat.png";
 
 /// Edge length used for a pattern too fine for the requested one, as a multiple of its
 /// narrowest feature at the rim (gap width, petal width, gap depth; mm): the mesher needs
@@ -814,6 +818,12 @@ pub fn write_map(dir: &Path, records: &[PointRecord]) -> Result<(), StudyError> 
     kiri_mesh::write_atomic(&p, svg.as_bytes()).map_err(io_err(&p))?;
     let p = dir.join(MAP_PNG);
     kiri_mesh::write_atomic(&p, &png).map_err(io_err(&p))?;
+    if let Some((svg, png)) = crate::artifacts::study_heat::heat_pictures(records)? {
+        let p = dir.join(HEAT_SVG);
+        kiri_mesh::write_atomic(&p, svg.as_bytes()).map_err(io_err(&p))?;
+        let p = dir.join(HEAT_PNG);
+        kiri_mesh::write_atomic(&p, &png).map_err(io_err(&p))?;
+    }
     Ok(())
 }
 

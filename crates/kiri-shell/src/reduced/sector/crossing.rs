@@ -160,18 +160,20 @@ pub fn energy_crossing(
             });
         }
         let d = e - e0;
-        if back || negative > 0 || d >= 0.0 {
-            // The broken branch ended (or crossed) between lam and the previous load: the
-            // crossing is in that interval, by linear interpolation of ΔE where it changed
-            // sign, else at its lower end.
+        if back || negative > 0 {
+            // The broken branch ended (a fold, or it lost stability) between `lam` and the
+            // previous load while still below the symmetric state: no crossing.
+            return Err(fail(format!(
+                "subcritical: the broken state is lower than the symmetric one down to {:.4} \
+                 and ends between {lam:.4} and it without their energies crossing",
+                prev.0
+            )));
+        }
+        if d >= 0.0 {
+            // ΔE changed sign between `lam` and the previous load: linear interpolation.
             let (t1, d1) = prev;
-            let t = if !back && d > 0.0 {
-                lam + (t1 - lam) * d / (d - d1)
-            } else {
-                lam
-            };
             return Ok(EnergyCrossing {
-                lambda_cross: t,
+                lambda_cross: lam + (t1 - lam) * d / (d - d1),
                 kind: CrossingKind::Subcritical,
                 precision: settings.step,
                 mode_k,
