@@ -154,27 +154,7 @@ pub fn heat_pictures(records: &[PointRecord]) -> Result<Option<(String, Vec<u8>)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::StudyModel;
-
-    fn record(n_c: usize, alpha: f64, lambda_bif: Option<f64>) -> PointRecord {
-        PointRecord {
-            key: format!("n_c={n_c},rbar=0.4,alpha={alpha}"),
-            n_c,
-            rbar: 0.4,
-            alpha,
-            dtheta: 0.1,
-            edge_mm: 1.5,
-            faces: Some(1000),
-            lambda_bif,
-            mode_k: Some(2),
-            last_change: Some(1e-6),
-            lambda_cross: None,
-            crossing: None,
-            wall_s: 1.0,
-            model: StudyModel::Sector,
-            error: None,
-        }
-    }
+    use crate::study::store::sample_record as record;
 
     /// One row: no heat map. Two rows × two α with one point unsolved: every cell drawn,
     /// labelled with its λ_bif to three decimals (or a dash), and a PNG.

@@ -170,6 +170,28 @@ impl PointWriter {
     }
 }
 
+/// A finished sector-model point of the paper's family (r̄ = 0.4, k = 2), for tests.
+#[cfg(test)]
+pub(crate) fn sample_record(n_c: usize, alpha: f64, lambda_bif: Option<f64>) -> PointRecord {
+    PointRecord {
+        key: format!("n_c={n_c},rbar=0.4,alpha={alpha}"),
+        n_c,
+        rbar: 0.4,
+        alpha,
+        dtheta: 0.0748,
+        edge_mm: 1.5,
+        faces: Some(1000),
+        lambda_bif,
+        mode_k: Some(2),
+        last_change: Some(1e-5),
+        lambda_cross: None,
+        crossing: None,
+        wall_s: 1.0,
+        model: StudyModel::Sector,
+        error: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -177,20 +199,7 @@ mod tests {
     fn record(key: &str, lambda: f64) -> PointRecord {
         PointRecord {
             key: key.into(),
-            n_c: 10,
-            rbar: 0.4,
-            alpha: 0.1,
-            dtheta: 0.0748,
-            edge_mm: 1.5,
-            faces: Some(1000),
-            lambda_bif: Some(lambda),
-            mode_k: Some(2),
-            last_change: Some(1e-5),
-            lambda_cross: None,
-            crossing: None,
-            wall_s: 1.0,
-            model: StudyModel::Sector,
-            error: None,
+            ..sample_record(10, 0.1, Some(lambda))
         }
     }
 
