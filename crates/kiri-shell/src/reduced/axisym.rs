@@ -359,24 +359,10 @@ impl Axisym {
             if it == max_iter {
                 break;
             }
-            let factor = match chol.clone() {
-                Some(c) => c,
-                None => {
-                    let mut shift = 1e-8 * hf.max_diagonal().max(1e-300);
-                    loop {
-                        let mut s = hf.clone();
-                        s.shift_diagonal(shift);
-                        if let Some(c) = s.cholesky() {
-                            break c;
-                        }
-                        shift *= 10.0;
-                        if !shift.is_finite() {
-                            return Err((norm, it));
-                        }
-                    }
-                }
-            };
             let pd = chol.is_some();
+            let Some(factor) = chol.or_else(|| hf.shifted_cholesky()) else {
+                return Err((norm, it));
+            };
             let rhs: Vec<f64> = gf.iter().map(|v| -v).collect();
             let p = factor.cholesky_solve(&rhs);
             // At rounding level the gradient stalls; a pure Newton step below 1e-9 R₀ on a

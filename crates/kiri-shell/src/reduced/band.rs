@@ -96,6 +96,22 @@ impl Band {
         Some(l)
     }
 
+    /// The Cholesky factor of `A + σI` for the smallest σ = 1e-8·max|A_ii|·10^m (m = 0,
+    /// 1, …) that makes it positive definite: the shifted Newton matrix of a solve that is
+    /// away from a minimum. `None` when no finite shift does.
+    pub fn shifted_cholesky(&self) -> Option<Band> {
+        let mut shift = 1e-8 * self.max_diagonal().max(1e-300);
+        while shift.is_finite() {
+            let mut s = self.clone();
+            s.shift_diagonal(shift);
+            if let Some(c) = s.cholesky() {
+                return Some(c);
+            }
+            shift *= 10.0;
+        }
+        None
+    }
+
     /// Solves `L Lᵀ x = b` with `self` a Cholesky factor from [`Band::cholesky`].
     pub fn cholesky_solve(&self, b: &[f64]) -> Vec<f64> {
         let (n, bw) = (self.n, self.bw);

@@ -255,22 +255,8 @@ fn newton(
             break;
         }
         let positive_definite = chol.is_some();
-        let factor = match chol {
-            Some(c) => c,
-            None => {
-                let mut shift = 1e-8 * h.max_diagonal().max(1e-300);
-                loop {
-                    let mut s = h.clone();
-                    s.shift_diagonal(shift);
-                    if let Some(c) = s.cholesky() {
-                        break c;
-                    }
-                    shift *= 10.0;
-                    if !shift.is_finite() {
-                        return Err((norm, it));
-                    }
-                }
-            }
+        let Some(factor) = chol.or_else(|| h.shifted_cholesky()) else {
+            return Err((norm, it));
         };
         let p = factor.cholesky_solve(&g.iter().map(|v| -v).collect::<Vec<_>>());
         let step_max = p.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
