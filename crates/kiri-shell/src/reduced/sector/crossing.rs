@@ -15,7 +15,6 @@ use super::critical::{SectorBranch, SectorCriticalError};
 use crate::analysis::shape_metrics;
 use crate::design::Design;
 use crate::scene::Scene;
-use crate::solve::continuation::continue_to;
 use crate::solve::newton::NewtonSolver;
 use crate::stability::branches::perturb;
 
@@ -28,10 +27,6 @@ pub struct CrossingSettings {
     pub amplitude: f64,
     /// Steps below λ_bif before giving up.
     pub max_steps: usize,
-    /// Where the rim-wave perturbations (±A, 0.4 A, 2 A) do not reach a stable broken
-    /// state, continue the whole disc from flat to λ_bif + δ (robust but a full
-    /// continuation: minutes on a fine mesh).
-    pub from_flat: bool,
 }
 
 impl Default for CrossingSettings {
@@ -40,7 +35,6 @@ impl Default for CrossingSettings {
             step: 0.01,
             amplitude: 0.05,
             max_steps: 10,
-            from_flat: false,
         }
     }
 }
@@ -111,8 +105,8 @@ pub fn energy_crossing(
     };
     let above = critical + settings.step;
     let (x0, e0) = symmetric(above)?;
-    // The broken state past λ_bif: minimized from the symmetric state perturbed by the rim
-    // wave, or (if asked) what continuation from flat reaches.
+    // The broken state past λ_bif: minimized from the symmetric state perturbed by rim
+    // waves of amplitude ±A, 0.4 A and 2 A, the first that reaches a stable broken state.
     let good = |r: &Option<(f64, usize, usize)>| {
         r.is_some_and(|(e, negative, k)| k != 0 && negative == 0 && e < e0)
     };
@@ -124,11 +118,6 @@ pub fn energy_crossing(
         if good(&found) {
             break;
         }
-    }
-    if !good(&found) && settings.from_flat {
-        x = flat.clone();
-        found = released(&mut newton, &scene, design, &flat, above, &mut x)
-            .and_then(|()| minimize(&mut newton, &scene, &flat, above, &mut x));
     }
     let Some((e, _, mode_k)) = found.filter(|_| good(&found)) else {
         return Err(fail(format!(
@@ -211,38 +200,4 @@ fn minimize(
     )
     .ok()?;
     Some((r.energy, r.inertia.negative, m.mode_k))
-}
-
-/// Continuation of the whole disc from the flat state `x` to `lam` (what `simulate` does):
-/// past λ_bif it leaves the symmetric branch for a stable broken state.
-fn released(
-    newton: &mut NewtonSolver,
-    scene: &Scene,
-    design: &Design,
-    flat: &[f64],
-    lam: f64,
-    x: &mut Vec<f64>,
-) -> Option<()> {
-    let shell_at = |p: f64| {
-        scene
-            .shell_at(p)
-            .expect("reference faces checked at set-up")
-    };
-    let flat = flat.to_vec();
-    let g_ref = move |s: &crate::energy::shell::Shell, nw: &mut NewtonSolver| {
-        nw.residual(s, &flat).ok().filter(|g| *g > 0.0)
-    };
-    continue_to(
-        newton,
-        &design.solver().continuation,
-        design.param_name(),
-        design.param_rest(),
-        lam,
-        x,
-        &shell_at,
-        &g_ref,
-        &mut |_| {},
-    )
-    .ok()
-    .map(|_| ())
 }
