@@ -826,36 +826,25 @@ fn symmetric_by_sector(
         ));
     }
     // Branch switching past the bifurcation: the unstable harmonic's rim wave.
-    let Some(c) = crit.filter(|c| c.harmonic >= 2) else {
-        return Ok(SectorFindings {
-            bifurcation,
-            branches,
-        });
-    };
-    let Some(i_s) = grid.iter().position(|&g| g > c.critical) else {
-        return Ok(SectorFindings {
-            bifurcation,
-            branches,
-        });
-    };
-    let Some((_, x_s)) = states.iter().find(|(t, _)| *t == grid[i_s]) else {
-        return Ok(SectorFindings {
-            bifurcation,
-            branches,
-        });
-    };
-    for sign in [1.0, -1.0] {
-        let mut x = perturb(st.scene, x_s, c.harmonic, sign * settings.amplitude);
-        let lam = grid[i_s];
-        let Some((energy, negative)) = st.minimize(lam, &mut x) else {
-            continue;
-        };
-        let shell = st.scene.shell_at(lam)?;
-        let p0 = st.point(usize::MAX, lam, &shell, &x, energy, negative);
-        if p0.mode_k == 0 || negative > 0 {
-            continue;
-        }
-        let origin = format!(
+    // The first grid point past a bifurcation to a rim wave, and the symmetric state there.
+    let start = crit.filter(|c| c.harmonic >= 2).and_then(|c| {
+        let i_s = grid.iter().position(|&g| g > c.critical)?;
+        let (_, x_s) = states.iter().find(|(t, _)| *t == grid[i_s])?;
+        Some((c, i_s, x_s))
+    });
+    if let Some((c, i_s, x_s)) = start {
+        for sign in [1.0, -1.0] {
+            let mut x = perturb(st.scene, x_s, c.harmonic, sign * settings.amplitude);
+            let lam = grid[i_s];
+            let Some((energy, negative)) = st.minimize(lam, &mut x) else {
+                continue;
+            };
+            let shell = st.scene.shell_at(lam)?;
+            let p0 = st.point(usize::MAX, lam, &shell, &x, energy, negative);
+            if p0.mode_k == 0 || negative > 0 {
+                continue;
+            }
+            let origin = format!(
             "branch switching at the bifurcation {:.6} (sector model, harmonic {}) by a k = {} \
              rim wave ({}), mode {}",
             c.critical,
@@ -864,21 +853,22 @@ fn symmetric_by_sector(
             if sign > 0.0 { "+" } else { "−" },
             p0.mode_k
         );
-        let mode = p0.mode_k;
-        let mut followed = vec![p0];
-        for &lam in &grid[i_s + 1..] {
-            let Some((e, neg)) = st.minimize(lam, &mut x) else {
-                break;
-            };
-            let shell = st.scene.shell_at(lam)?;
-            let p = st.point(usize::MAX, lam, &shell, &x, e, neg);
-            if p.mode_k != mode {
-                break;
+            let mode = p0.mode_k;
+            let mut followed = vec![p0];
+            for &lam in &grid[i_s + 1..] {
+                let Some((e, neg)) = st.minimize(lam, &mut x) else {
+                    break;
+                };
+                let shell = st.scene.shell_at(lam)?;
+                let p = st.point(usize::MAX, lam, &shell, &x, e, neg);
+                if p.mode_k != mode {
+                    break;
+                }
+                followed.push(p);
             }
-            followed.push(p);
+            branches.push((origin, followed));
+            break;
         }
-        branches.push((origin, followed));
-        break;
     }
     Ok(SectorFindings {
         bifurcation,
