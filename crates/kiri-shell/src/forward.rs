@@ -371,6 +371,8 @@ fn simulate_avoiding(
                 steps: vec![step],
                 rejected_steps: 0,
                 jumps: 0,
+                switches: 0,
+                halved_at_crossings: 0,
                 total_iterations: report.iterations,
                 timings: newton.spent().since(&spent0),
                 rejected_s: fine_rejected_s,
@@ -519,6 +521,8 @@ impl Simulation {
             continuation_steps: self.continuation.steps.len(),
             rejected_steps: self.continuation.rejected_steps,
             snap_throughs: self.continuation.jumps,
+            halved_at_crossings: self.continuation.halved_at_crossings,
+            branch_switches: self.continuation.switches,
             residual: last.residual,
             residual_reference: last.residual_reference,
             dofs: self.scene.mesh.vertices.len() * 3 + self.scene.topology.edges.len(),
@@ -619,6 +623,12 @@ pub struct Summary {
     pub rejected_steps: usize,
     /// Continuation steps that crossed a fold by a long minimization (snap-through).
     pub snap_throughs: usize,
+    /// Continuation steps halved before any solve because their prediction had passed
+    /// more than one loss of stability (several negative Hessian eigenvalues).
+    pub halved_at_crossings: usize,
+    /// Continuation steps started from the prediction moved along its critical
+    /// eigenvector (one negative eigenvalue: a loss of stability just crossed).
+    pub branch_switches: usize,
     /// Final free-DOF gradient norm.
     pub residual: f64,
     /// Reference gradient norm (flat state at the target load).

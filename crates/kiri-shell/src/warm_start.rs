@@ -213,6 +213,8 @@ pub fn resolve_from_state(
                     steps: vec![step],
                     rejected_steps: 0,
                     jumps: 0,
+                    switches: 0,
+                    halved_at_crossings: 0,
                     total_iterations: report.iterations,
                     timings: report.timings,
                     rejected_s: 0.0,

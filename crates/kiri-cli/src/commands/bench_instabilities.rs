@@ -55,15 +55,18 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
          fine-mesh iterations come after its coarse level's. Wall times depend on the \
          machine's load; iterations do not. \"In rejected solves\", \"in coarse levels\" and \
          \"accounted\" are shares of the run's `wall_s` from summary.json's `timings` \
-         (`rejected_s`, `coarse_levels_s`, `accounted_s`: the sum of every timed phase).\n"
+         (`rejected_s`, `coarse_levels_s`, `accounted_s`: the sum of every timed phase). \
+         \"Halved at crossings\": steps shortened before any solve because the Hessian at \
+         their prediction had several negative eigenvalues; \"switches\": steps started \
+         from the prediction moved along its one negative-curvature eigenvector.\n"
     )?;
     writeln!(
         md,
-        "| design (n_c, dθ, r̄, λ) | faces | Newton it. | coarse it. | steps | rejected | snap-throughs | wall s | in rejected solves | in coarse levels | accounted | energy kPa·mm³ | stable | k | H mm | warm start +1%: it. | outcome | wall s |"
+        "| design (n_c, dθ, r̄, λ) | faces | Newton it. | coarse it. | steps | rejected | halved at crossings | switches | snap-throughs | wall s | in rejected solves | in coarse levels | accounted | energy kPa·mm³ | stable | k | H mm | warm start +1%: it. | outcome | wall s |"
     )?;
     writeln!(
         md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     )?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     for (name, json) in DESIGNS {
@@ -80,12 +83,14 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
         let warm_wall = t1.elapsed().as_secs_f64();
         writeln!(
             md,
-            "| {name} | {} | {} | {} | {} | {} | {} | {wall:.2} | {:.0}% | {:.0}% | {:.1}% | {:.9e} | {} | {} | {:.4} | {} | {:?} | {warm_wall:.2} |",
+            "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {wall:.2} | {:.0}% | {:.0}% | {:.1}% | {:.9e} | {} | {} | {:.4} | {} | {:?} | {warm_wall:.2} |",
             s.faces,
             s.newton_iterations,
             s.sequencing.as_ref().map_or(0, |q| q.coarse_newton_iterations),
             s.continuation_steps,
             s.rejected_steps,
+            s.halved_at_crossings,
+            s.branch_switches,
             s.snap_throughs,
             100.0 * s.timings.rejected_s / s.wall_s,
             100.0 * s.timings.coarse_levels_s / s.wall_s,

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::branch_switch::{leave_unstable, Crossing};
 use super::newton::{NewtonError, NewtonReport, NewtonSolver, NewtonTimings};
 use crate::energy::shell::Shell;
 
@@ -25,6 +26,10 @@ pub struct ContinuationSettings {
     pub jump_after_failures: usize,
     /// Newton iteration cap of a snap-through minimization [400].
     pub jump_iterations: usize,
+    /// Check each secant prediction's inertia from a stable state: a step past more than one
+    /// loss of stability is halved, one past a single loss starts Newton from the prediction
+    /// moved along the critical eigenvector ([`super::branch_switch`]) [true].
+    pub branch_switch: bool,
 }
 
 impl Default for ContinuationSettings {
@@ -37,6 +42,7 @@ impl Default for ContinuationSettings {
             step_iterations: 40,
             jump_after_failures: 4,
             jump_iterations: 400,
+            branch_switch: true,
         }
     }
 }
@@ -65,6 +71,11 @@ pub struct ContinuationReport {
     pub rejected_steps: usize,
     /// Snap-throughs: steps solved by a long minimization past a fold.
     pub jumps: usize,
+    /// Steps started along a critical eigenvector (a loss of stability crossed).
+    pub switches: usize,
+    /// Steps halved before any solve because their prediction was past more than one loss
+    /// of stability.
+    pub halved_at_crossings: usize,
     /// Newton iterations over all steps (accepted and rejected).
     pub total_iterations: usize,
     /// Report of the final Newton solve.
@@ -74,8 +85,8 @@ pub struct ContinuationReport {
     pub timings: NewtonTimings,
     /// Of which in solves that failed (rejected steps and retries; s).
     pub rejected_s: f64,
-    /// Outside the solves: each step's shell at its load, residual reference and
-    /// predictor (s).
+    /// Outside the solves: each step's shell at its load, residual reference, predictor
+    /// and the prediction's inertia check and branch switch (s).
     pub steps_s: f64,
 }
 
@@ -122,6 +133,10 @@ pub fn continue_to(
     let mut steps = Vec::new();
     let mut rejected = 0;
     let mut jumps = 0;
+    let mut switches = 0;
+    let mut halved_at_crossings = 0;
+    // Negative eigenvalues of the last equilibrium (the start is taken as stable).
+    let mut last_negative = 0;
     let mut consecutive_failures = 0;
     let mut total_iterations = 0;
     let spent0 = newton.spent();
@@ -146,6 +161,28 @@ pub fn continue_to(
             // With contact on, a predictor that passes through the sheet is not a start.
             if !newton.admits_start(&shell, &trial) {
                 trial.copy_from_slice(x);
+            }
+        }
+        // Started along a critical eigenvector: the secant does not span the switch.
+        let mut switched = false;
+        if settings.branch_switch && prev.is_some() && last_negative == 0 {
+            let crossing = leave_unstable(newton, &shell, &mut trial);
+            if newton.debug() {
+                eprintln!("continuation {t:.6} -> {t_next:.6}: prediction {crossing:?}");
+            }
+            match crossing {
+                Ok(Crossing::Several(_)) if (t_next - t).abs() > 2.0 * min_step => {
+                    halved_at_crossings += 1;
+                    step = 0.5 * (t_next - t);
+                    steps_s += step_start.elapsed().as_secs_f64();
+                    continue;
+                }
+                Ok(Crossing::Switched { .. }) => {
+                    switches += 1;
+                    switched = true;
+                }
+                // A failed check leaves the prediction as it was.
+                _ => {}
             }
         }
         newton.settings.max_iterations = if steps.is_empty() && prev.is_none() && t_next == t1 {
@@ -213,11 +250,16 @@ pub fn continue_to(
                     negative_eigenvalues: report.inertia.negative,
                     faces: shell.faces.len(),
                 };
+                last_negative = report.inertia.negative;
                 progress(&s);
                 steps.push(s);
                 let old = std::mem::replace(x, trial);
-                // A snap-through breaks the branch: no secant across it.
-                prev = if jumped { None } else { Some((t, old)) };
+                // A snap-through or a branch switch breaks the branch: no secant across it.
+                prev = if jumped || switched {
+                    None
+                } else {
+                    Some((t, old))
+                };
                 let fast = report.iterations <= settings.fast_iterations;
                 t = t_next;
                 if jumped {
@@ -228,6 +270,8 @@ pub fn continue_to(
                         steps,
                         rejected_steps: rejected,
                         jumps,
+                        switches,
+                        halved_at_crossings,
                         total_iterations,
                         last: report,
                         timings: newton.spent().since(&spent0),

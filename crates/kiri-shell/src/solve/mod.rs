@@ -2,6 +2,7 @@
 //! inertia-aware shifts, continuation in the load parameter.
 
 pub mod backtracking;
+pub mod branch_switch;
 pub mod ccd;
 pub mod contact;
 pub mod continuation;

@@ -355,6 +355,11 @@ impl NewtonSolver {
         })
     }
 
+    /// Whether `KIRI_DEBUG` asked for per-iteration diagnostics on stderr.
+    pub fn debug(&self) -> bool {
+        self.debug
+    }
+
     /// Number of free DOFs.
     pub fn n_free(&self) -> usize {
         self.free_dofs.len()

@@ -119,6 +119,8 @@ pub fn simulate_sector(
         }],
         rejected_steps: 0,
         jumps: 0,
+        switches: 0,
+        halved_at_crossings: 0,
         total_iterations: iterations,
         last,
         timings: NewtonTimings::default(),
