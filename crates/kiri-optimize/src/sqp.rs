@@ -91,6 +91,9 @@ pub struct SqpResult {
     pub solves: (usize, usize),
     /// Faces of the design mesh the final state lives on.
     pub faces: usize,
+    /// Bounds, manufacturing limits and the stability margin within 1% (5% for the margin)
+    /// of binding at the final state ([`crate::summary::binding`]).
+    pub binding: Vec<String>,
 }
 
 /// Merit of a state: `D + ρ·(manufacturing violation in mm + margin shortfall relative to
@@ -200,7 +203,15 @@ impl<'t> SqpRun<'t> {
 
     /// Ends the run: the result with the stop reason (the iteration cap if none).
     pub fn finish(self) -> SqpResult {
+        let margin_ratio = self
+            .current
+            .eigenvalues
+            .first()
+            .copied()
+            .unwrap_or(f64::NAN)
+            / self.current.mu_min;
         SqpResult {
+            binding: crate::summary::binding(&self.space, &self.current.p, margin_ratio),
             stop: self
                 .stop
                 .unwrap_or_else(|| format!("iteration cap {}", self.iteration)),

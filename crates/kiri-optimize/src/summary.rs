@@ -79,6 +79,8 @@ pub struct CountRow {
     pub feasible: bool,
     /// Why not feasible, or why there is no result.
     pub note: Option<String>,
+    /// What binds at the final state (bounds, manufacturing, stability margin).
+    pub binding: Vec<String>,
     /// SQP iterations (trials).
     pub trials: usize,
     /// Why the SQP stopped.
@@ -252,6 +254,7 @@ fn count_row(c: &CountOutcome) -> CountRow {
             }
             None => None,
         }),
+        binding: c.sqp.as_ref().map_or(Vec::new(), |s| s.binding.clone()),
         trials: c.sqp.as_ref().map_or(0, |s| s.trials.len()),
         stop: c.sqp.as_ref().map(|s| s.stop.clone()),
         start: c.start_index,
@@ -665,7 +668,11 @@ pub fn report_data(
             binding_constraint: c
                 .failure
                 .clone()
-                .or_else(|| c.state().and_then(|s| s.infeasibility())),
+                .or_else(|| c.state().and_then(|s| s.infeasibility()))
+                .or_else(|| {
+                    let b = &c.sqp.as_ref()?.binding;
+                    (!b.is_empty()).then(|| format!("binds: {}", b.join("; ")))
+                }),
         })
         .collect();
     Some(ReportData {

@@ -33,7 +33,8 @@ pub struct NcBest {
     pub start_objective: f64,
     /// Why its SQP stopped, if it ran.
     pub stop: Option<String>,
-    /// The constraint that binds (or is violated) at it, e.g. "stability margin μ ≥ μ_min".
+    /// The constraint violated at it, or those that bind there (bounds, manufacturing,
+    /// stability margin).
     pub binding_constraint: Option<String>,
 }
 
@@ -154,7 +155,7 @@ fn markdown(d: &ReportData) -> String {
     if !d.per_nc.is_empty() {
         let _ = writeln!(
             s,
-            "| n_c | start D (screening) | best two-way RMS (mm) | status | SQP stop | infeasible because |\n|---|---|---|---|---|---|"
+            "| n_c | start D (screening) | best two-way RMS (mm) | status | SQP stop | infeasible because, or what binds |\n|---|---|---|---|---|---|"
         );
         for b in &d.per_nc {
             let num = |v: f64, digits: usize| {
