@@ -1,7 +1,8 @@
 //! Branch switching: past the bifurcation of the axisymmetric cap of a thin uniform disc
 //! (R/h = 50, ν = 0.5, κ̄R²/h ≈ 4.60), stepping along the critical eigenvector and
 //! minimizing finds the k = 2 branch, stable and lower in energy than the (unstable)
-//! symmetric branch at the same κ0.
+//! symmetric branch at the same κ0; followed down, it rejoins the symmetric branch between
+//! the bifurcation and where it was found (its end bisected to 1e-4).
 
 use kiri_shell::design::Design;
 use kiri_shell::stability::branches::{trace_branches, BranchSettings};
@@ -74,4 +75,21 @@ fn switching_at_the_bifurcation_finds_the_k2_branch() {
         }
         assert!(compared > 0);
     }
+    // Followed down, the switched k = 2 branch rejoins the symmetric one at the pitchfork:
+    // it stops being two-fold between the bifurcation and the grid point where it was
+    // found, and that end is bisected to 1e-4 (relative).
+    let first = sw.iter().map(|p| p.param).fold(f64::INFINITY, f64::min);
+    let down = r
+        .ends
+        .iter()
+        .find(|e| e.branch == switched && e.beyond < e.last)
+        .expect("the k = 2 branch ends below where it was found");
+    assert_eq!(down.mode_k, 2);
+    assert!(
+        down.last > b.param && down.last <= first,
+        "end {down:?}, bifurcation {}, first point {first}",
+        b.param
+    );
+    assert!(down.last - down.beyond <= 1e-4 * first, "{down:?}");
+    assert_eq!(down.beyond_state, "mode k = 0", "{down:?}");
 }

@@ -30,7 +30,9 @@ use super::size_check::check_size;
 ///                  study has no contact, so such a state is marked, not physical)
 ///   branches.svg   energy and H vs the parameter per branch; stable solid, unstable dashed
 ///   critical.json  bifurcations (parameter, mode k, precision), energy crossings (parameter
-///                  where two branches of different modes have equal energy), branch origins
+///                  where two branches of different modes have equal energy), branch ends
+///                  (where a followed branch stops inside the range, bisected to 1e-4: a
+///                  fold, a mode change or a failed solve), branch origins
 #[derive(Args)]
 #[command(verbatim_doc_comment)]
 pub struct BranchesArgs {
@@ -119,6 +121,7 @@ pub fn run(a: BranchesArgs) -> Result<()> {
             "param": report.param,
             "bifurcations": report.bifurcations,
             "energy_crossings": report.crossings,
+            "branch_ends": report.ends,
             "branches": report.origins,
             "faces": report.faces,
             "symmetric_model": settings.symmetric,
@@ -126,11 +129,12 @@ pub fn run(a: BranchesArgs) -> Result<()> {
         }),
     )?;
     eprintln!(
-        "{} branches, {} points, {} bifurcations, {} energy crossings, {:.1} s → {}",
+        "{} branches, {} points, {} bifurcations, {} energy crossings, {} branch ends, {:.1} s → {}",
         report.origins.len(),
         report.points.len(),
         report.bifurcations.len(),
         report.crossings.len(),
+        report.ends.len(),
         report.wall_s,
         a.out.display()
     );

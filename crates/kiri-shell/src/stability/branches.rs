@@ -139,6 +139,34 @@ pub struct Crossing {
     pub sign_above: i32,
 }
 
+/// Where a followed branch stops inside the grid, located by bisection in the parameter.
+#[derive(Clone, Debug, Serialize)]
+pub struct BranchEnd {
+    /// Branch index.
+    pub branch: usize,
+    /// Rim mode of the branch.
+    pub mode_k: usize,
+    /// Last parameter value at which the branch was reached (a minimum of its mode).
+    pub last: f64,
+    /// Nearest parameter value beyond `last` at which it was not (within [`END_TOL`] of
+    /// `last`, relative).
+    pub beyond: f64,
+    /// Lowest eigenvalue at `last` (Hessian units).
+    pub min_eigenvalue: f64,
+    /// Lowest eigenvalue at the last grid point of the branch.
+    pub grid_min_eigenvalue: f64,
+    /// `fold`: the lowest eigenvalue falls towards zero there (below a quarter of its grid
+    /// value), so the branch ends at a fold or bifurcation; `mode change`: it reaches a
+    /// state of another rim mode with its stability intact; `solve failed`: Newton found no
+    /// minimum from the last state.
+    pub kind: String,
+    /// What the minimizer reached at `beyond` (e.g. its rim mode).
+    pub beyond_state: String,
+}
+
+/// Relative parameter tolerance of a located branch end (1e-4 in λ ≈ 1).
+pub const END_TOL: f64 = 1e-4;
+
 /// Result of a branch study.
 #[derive(Clone, Debug, Serialize)]
 pub struct BranchReport {
@@ -152,6 +180,8 @@ pub struct BranchReport {
     pub bifurcations: Vec<Bifurcation>,
     /// Energy crossings between branches of different modes.
     pub crossings: Vec<Crossing>,
+    /// Where followed branches stop inside the grid.
+    pub ends: Vec<BranchEnd>,
     /// Mesh faces.
     pub faces: usize,
     /// Wall time (s).
@@ -188,6 +218,8 @@ struct Study<'a, 'p> {
     eig: EigenSettings,
     /// Told about every classified point.
     progress: &'p mut dyn FnMut(&str),
+    /// Ends of followed branches located so far.
+    ends: Vec<BranchEnd>,
     /// The load parameter's name, for the progress lines.
     name: &'static str,
 }
@@ -212,6 +244,7 @@ impl<'a, 'p> Study<'a, 'p> {
             },
             progress,
             name: design.param_name(),
+            ends: Vec::new(),
         })
     }
 
@@ -323,33 +356,140 @@ impl<'a, 'p> Study<'a, 'p> {
 
     /// Follows the state `x` (an equilibrium of rim mode `mode` at grid point `i0`) along
     /// the grid in direction `dir` (±1) by minimization, classifying each point as branch
-    /// `branch`, until the mode changes or a solve fails.
+    /// `branch`, until the mode changes or a solve fails; where it stops inside the grid the
+    /// end is located by bisection ([`Self::locate_end`]) and kept in `self.ends`.
+    #[allow(clippy::too_many_arguments)]
     fn follow(
         &mut self,
         grid: &[f64],
         i0: usize,
         x: &[f64],
         mode: usize,
+        mu0: f64,
         dir: i64,
         branch: usize,
     ) -> Result<Vec<BranchPoint>, BranchError> {
         let mut out = Vec::new();
-        let mut y = x.to_vec();
+        let mut good = (grid[i0], x.to_vec(), mu0);
         let mut i = i0 as i64 + dir;
         while i >= 0 && (i as usize) < grid.len() {
             let lam = grid[i as usize];
-            let Some((e, neg)) = self.minimize(lam, &mut y) else {
+            let mut y = good.1.clone();
+            let reached = match self.minimize(lam, &mut y) {
+                Some((e, neg)) => {
+                    let shell = self.scene.shell_at(lam)?;
+                    let p = self.point(branch, lam, &shell, &y, e, neg);
+                    (p.mode_k == mode).then_some(p)
+                }
+                None => None,
+            };
+            let Some(p) = reached else {
+                let end = self.locate_end(good, lam, mode, branch)?;
+                (self.progress)(&format!(
+                    "branch {}: mode k = {mode} ends between {} = {:.5} and {:.5} ({})",
+                    if branch == usize::MAX {
+                        "(new)".to_string()
+                    } else {
+                        branch.to_string()
+                    },
+                    self.name,
+                    end.last,
+                    end.beyond,
+                    end.kind
+                ));
+                self.ends.push(end);
                 break;
             };
-            let shell = self.scene.shell_at(lam)?;
-            let p = self.point(branch, lam, &shell, &y, e, neg);
-            if p.mode_k != mode {
-                break;
-            }
+            good = (lam, y, p.min_eigenvalue);
             out.push(p);
             i += dir;
         }
         Ok(out)
+    }
+
+    /// Bisects between `good` (parameter, equilibrium and lowest eigenvalue of the last grid
+    /// point where the branch was reached) and `bad` (the next grid value, where it was not)
+    /// to [`END_TOL`] (relative): a midpoint is on the branch when the minimizer started from the last
+    /// state on it converges to a state of the same rim mode (as on the grid).
+    fn locate_end(
+        &mut self,
+        good: (f64, Vec<f64>, f64),
+        bad: f64,
+        mode: usize,
+        branch: usize,
+    ) -> Result<BranchEnd, BranchError> {
+        let (mut lo, mut x_lo, grid_mu) = good;
+        let mut hi = bad;
+        let mut beyond_state = String::new();
+        let tol = END_TOL * lo.abs().max(hi.abs());
+        while (hi - lo).abs() > tol {
+            let mid = 0.5 * (lo + hi);
+            let mut y = x_lo.clone();
+            match self.minimize(mid, &mut y) {
+                Some((_, neg)) => {
+                    let k = self.mode_of(&y);
+                    if k == mode {
+                        lo = mid;
+                        x_lo = y;
+                        continue;
+                    }
+                    beyond_state =
+                        format!("mode k = {k}{}", if neg > 0 { ", unstable" } else { "" });
+                }
+                None => beyond_state = "no converged state".to_string(),
+            }
+            hi = mid;
+        }
+        if beyond_state.is_empty() {
+            let mut y = x_lo.clone();
+            beyond_state = match self.minimize(hi, &mut y) {
+                Some((_, neg)) => format!(
+                    "mode k = {}{}",
+                    self.mode_of(&y),
+                    if neg > 0 { ", unstable" } else { "" }
+                ),
+                None => "no converged state".to_string(),
+            };
+        }
+        let shell = self.scene.shell_at(lo)?;
+        let mu = self
+            .newton
+            .lowest_eigenpairs(&shell, &x_lo, &self.eig)
+            .map(|p| p.values[0])
+            .unwrap_or(f64::NAN);
+        let kind = if mu < 0.25 * grid_mu {
+            "fold"
+        } else if beyond_state.starts_with("mode") {
+            "mode change"
+        } else {
+            "solve failed"
+        };
+        Ok(BranchEnd {
+            branch,
+            mode_k: mode,
+            last: lo,
+            beyond: hi,
+            min_eigenvalue: mu,
+            grid_min_eigenvalue: grid_mu,
+            kind: kind.to_string(),
+            beyond_state,
+        })
+    }
+
+    /// Rim mode of the state `x`.
+    fn mode_of(&self, x: &[f64]) -> usize {
+        let deformed: Vec<[f64; 3]> = (0..self.scene.mesh.vertices.len())
+            .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+            .collect();
+        shape_metrics(
+            &deformed,
+            &self.scene.mesh.vertices,
+            self.scene.center_vertex,
+            &self.scene.rim,
+            self.scene.size_mm,
+        )
+        .map(|m| m.mode_k)
+        .unwrap_or(usize::MAX)
     }
 
     /// Minimizes from `x` at `param`.
@@ -549,6 +689,10 @@ pub fn trace_branches_reporting(
         bifurcations.extend(found.bifurcation);
         for (origin, branch_points) in found.branches {
             let branch = origins.len();
+            // Ends the sector study located before the branch had its index.
+            for e in st.ends.iter_mut().filter(|e| e.branch == usize::MAX) {
+                e.branch = branch;
+            }
             origins.push(origin);
             points.extend(
                 branch_points
@@ -613,11 +757,12 @@ pub fn trace_branches_reporting(
                         p0.mode_k
                     ));
                     let mode = p0.mode_k;
+                    let mu0 = p0.min_eigenvalue;
                     points.push(BranchPoint { branch, ..p0 });
                     // Up the grid, and down below the bifurcation (a subcritical branch
                     // persists there; a supercritical one falls back at once).
                     for dir in [1, -1] {
-                        points.extend(st.follow(&grid, i_s, &x, mode, dir, branch)?);
+                        points.extend(st.follow(&grid, i_s, &x, mode, mu0, dir, branch)?);
                     }
                     break;
                 }
@@ -721,10 +866,11 @@ pub fn trace_branches_reporting(
                 p0.mode_k
             ));
             let mode = p0.mode_k;
+            let mu0 = p0.min_eigenvalue;
             points.push(BranchPoint { branch, ..p0 });
             // Follow down and up the grid while the mode persists.
             for dir in [-1i64, 1] {
-                points.extend(st.follow(&grid, i0, &x, mode, dir, branch)?);
+                points.extend(st.follow(&grid, i0, &x, mode, mu0, dir, branch)?);
             }
         }
     }
@@ -736,6 +882,7 @@ pub fn trace_branches_reporting(
         origins,
         bifurcations,
         crossings,
+        ends: std::mem::take(&mut st.ends),
         faces: scene.mesh.faces.len(),
         wall_s: start.elapsed().as_secs_f64(),
     })
@@ -864,9 +1011,10 @@ fn symmetric_by_sector(
             p0.mode_k
         );
             let mode = p0.mode_k;
+            let mu0 = p0.min_eigenvalue;
             let mut followed = vec![p0];
             for dir in [1, -1] {
-                followed.extend(st.follow(grid, i_s, &x, mode, dir, usize::MAX)?);
+                followed.extend(st.follow(grid, i_s, &x, mode, mu0, dir, usize::MAX)?);
             }
             branches.push((origin, followed));
             break;
