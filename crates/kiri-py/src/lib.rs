@@ -585,16 +585,8 @@ fn branches(
             &serde_json::json!({ "error": e.to_string() }),
         )
     })?;
-    let value = serde_json::json!({
-        "param": report.param,
-        "points": report.points,
-        "bifurcations": report.bifurcations,
-        "energy_crossings": report.crossings,
-        "branches": report.origins,
-        "faces": report.faces,
-        "symmetric_model": settings.symmetric,
-        "wall_s": report.wall_s,
-    });
+    let mut value = report.critical_json(settings.symmetric);
+    value["points"] = serde_json::json!(report.points);
     Ok(value.to_string())
 }
 

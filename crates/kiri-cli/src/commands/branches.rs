@@ -117,16 +117,7 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     branch_diagram(&report, &a.out.join("branches.svg"))?;
     write_json(
         &a.out.join("critical.json"),
-        &serde_json::json!({
-            "param": report.param,
-            "bifurcations": report.bifurcations,
-            "energy_crossings": report.crossings,
-            "branch_ends": report.ends,
-            "branches": report.origins,
-            "faces": report.faces,
-            "symmetric_model": settings.symmetric,
-            "wall_s": report.wall_s,
-        }),
+        &report.critical_json(settings.symmetric),
     )?;
     eprintln!(
         "{} branches, {} points, {} bifurcations, {} energy crossings, {} branch ends, {:.1} s → {}",

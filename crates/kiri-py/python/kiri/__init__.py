@@ -383,7 +383,7 @@ def branches(
         A dict: ``points`` (one dict per equilibrium: branch, param, energy, height_mm,
         mode_k, stable, min_eigenvalue, self_intersections — the rows of ``branches.csv`` at full precision),
         and ``critical.json``'s ``param``, ``bifurcations``, ``energy_crossings``,
-        ``branches`` (origins), ``faces``, ``symmetric_model``, ``wall_s``.
+        ``branch_ends``, ``branches`` (origins), ``faces``, ``symmetric_model``, ``wall_s``.
 
     Raises:
         ValueError: bad input.

@@ -188,6 +188,24 @@ pub struct BranchReport {
     pub wall_s: f64,
 }
 
+impl BranchReport {
+    /// The study's findings as `critical.json` holds them (every field but the points):
+    /// bifurcations, energy crossings, branch ends, how each branch was found, the mesh,
+    /// the symmetric branch's model and the wall time.
+    pub fn critical_json(&self, symmetric: SymmetricModel) -> serde_json::Value {
+        serde_json::json!({
+            "param": self.param,
+            "bifurcations": self.bifurcations,
+            "energy_crossings": self.crossings,
+            "branch_ends": self.ends,
+            "branches": self.origins,
+            "faces": self.faces,
+            "symmetric_model": symmetric,
+            "wall_s": self.wall_s,
+        })
+    }
+}
+
 /// Errors of a branch study.
 #[derive(Debug, thiserror::Error)]
 pub enum BranchError {
