@@ -17,14 +17,20 @@ fn paper_disc() -> Design {
     .unwrap()
 }
 
-/// The Bloch-wave search for the loss of stability up to `max` (bisected to 1e-6).
-fn critical(d: &Design, max: f64) -> SectorCritical {
+/// The Bloch-wave search for the loss of stability of `d`'s `n`-fold state up to `max`
+/// (bisected to 1e-6).
+fn critical_n(d: &Design, n: usize, max: f64) -> SectorCritical {
     let settings = SectorCriticalSettings {
         step: 0.01,
         tol: 1e-6,
         max_param: max,
     };
-    sector_critical(d, 10, &settings).unwrap()
+    sector_critical(d, n, &settings).unwrap()
+}
+
+/// [`critical_n`] of the ten-fold paper disc.
+fn critical(d: &Design, max: f64) -> SectorCritical {
+    critical_n(d, 10, max)
 }
 
 #[test]
@@ -112,4 +118,43 @@ fn the_paper_disc_crosses_at_its_bifurcation() {
         x.energy_gap_above > 0.05 && x.energy_gap_above < 5.0,
         "{x:?}"
     );
+}
+
+/// The six-gap disc at α = 0.15 (results/alpha_lambda_grid) sheds its two-fold branch at a
+/// subcritical pitchfork: the two-fold state persists below λ_bif, lower than the symmetric
+/// one, and ends there without the energies crossing. The end is bisected to 1e-4
+/// (relative) and lies below λ_bif.
+#[test]
+fn a_subcritical_branch_end_is_bisected_below_the_bifurcation() {
+    use kiri_shell::reduced::sector::crossing::{energy_crossing, CrossingSettings};
+    let d: Design = serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
+            "pattern":{"n_c":6,"gap_rad":0.18699956271367815,"inner_ratio":0.4},
+            "mesh":{"edge_mm":1.5}}"#,
+    )
+    .unwrap();
+    let c = critical_n(&d, 6, 1.3);
+    assert_eq!(c.harmonic, 2);
+    let e = energy_crossing(
+        &d,
+        6,
+        c.critical,
+        c.bracket,
+        c.harmonic,
+        &CrossingSettings::default(),
+    )
+    .expect_err("no crossing: the broken branch ends first")
+    .to_string();
+    let numbers: Vec<f64> = e
+        .split(|ch: char| !(ch.is_ascii_digit() || ch == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert!(e.contains("subcritical") && e.contains("bisected"), "{e}");
+    let (last, beyond) = (numbers[0], numbers[1]);
+    assert!(
+        beyond < last && last < c.critical,
+        "{e}, λ_bif = {}",
+        c.critical
+    );
+    assert!(last - beyond <= 1e-4 * last, "{e}");
 }

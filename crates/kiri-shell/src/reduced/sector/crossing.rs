@@ -16,7 +16,7 @@ use crate::analysis::shape_metrics;
 use crate::design::Design;
 use crate::scene::Scene;
 use crate::solve::newton::NewtonSolver;
-use crate::stability::branches::perturb;
+use crate::stability::branches::{perturb, END_TOL};
 
 /// Settings of the λ_cross search.
 #[derive(Clone, Debug)]
@@ -127,6 +127,8 @@ pub fn energy_crossing(
     };
     let energy_gap_above = e0 - e;
     let mut prev = (above, e - e0);
+    // The broken state at `prev.0`, where each step down starts.
+    let mut x_prev = x.clone();
     for i in 1..=settings.max_steps {
         let lam = critical - settings.step * i as f64;
         if lam <= rest {
@@ -151,11 +153,30 @@ pub fn energy_crossing(
         let d = e - e0;
         if back || negative > 0 {
             // The broken branch ended (a fold, or it lost stability) between `lam` and the
-            // previous load while still below the symmetric state: no crossing.
+            // previous load while still below the symmetric state: no crossing. The end is
+            // bisected to END_TOL (relative): a load is on the branch when the minimizer
+            // from the last broken state there reaches a stable broken state.
+            let (mut lo, mut hi) = (prev.0, lam);
+            let tol = END_TOL * lo.abs().max(hi.abs());
+            while (lo - hi).abs() > tol {
+                let mid = 0.5 * (lo + hi);
+                let (_, e0_mid) = symmetric(mid)?;
+                let mut y = x_prev.clone();
+                let on = minimize(&mut newton, &scene, &flat, mid, &mut y).is_some_and(
+                    |(e, negative, k)| {
+                        k != 0 && negative == 0 && (e - e0_mid).abs() > 1e-9 * e0_mid.abs()
+                    },
+                );
+                if on {
+                    lo = mid;
+                    x_prev = y;
+                } else {
+                    hi = mid;
+                }
+            }
             return Err(fail(format!(
-                "subcritical: the broken state is lower than the symmetric one down to {:.4} \
-                 and ends between {lam:.4} and it without their energies crossing",
-                prev.0
+                "subcritical: the broken state is lower than the symmetric one down to {lo:.5} \
+                 and ends between {hi:.5} and it (bisected) without their energies crossing"
             )));
         }
         if d >= 0.0 {
@@ -170,6 +191,7 @@ pub fn energy_crossing(
             });
         }
         prev = (lam, d);
+        x_prev.copy_from_slice(&x);
     }
     Err(fail(format!(
         "the broken state is still below the symmetric one {} steps under λ_bif",
