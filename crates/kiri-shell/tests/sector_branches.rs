@@ -158,3 +158,34 @@ fn a_subcritical_branch_end_is_bisected_below_the_bifurcation() {
     );
     assert!(last - beyond <= 1e-4 * last, "{e}");
 }
+
+/// The four-gap disc at α = 0.1 (2 mm mesh) sheds its two-fold branch at a subcritical
+/// pitchfork whose broken state crosses the symmetric one below λ_bif: the crossing is
+/// bisected to 1e-4 (relative).
+#[test]
+fn a_subcritical_crossing_is_bisected_below_the_bifurcation() {
+    use kiri_shell::reduced::sector::crossing::{energy_crossing, CrossingKind, CrossingSettings};
+    let d: Design = serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
+            "pattern":{"n_c":4,"gap_rad":0.18699956271367818,"inner_ratio":0.4},
+            "mesh":{"edge_mm":2.0}}"#,
+    )
+    .unwrap();
+    let c = critical_n(&d, 4, 1.3);
+    let x = energy_crossing(
+        &d,
+        4,
+        c.critical,
+        c.bracket,
+        c.harmonic,
+        &CrossingSettings::default(),
+    )
+    .unwrap();
+    assert_eq!(x.kind, CrossingKind::Subcritical, "{x:?}");
+    assert!(x.lambda_cross < c.critical, "{x:?}, λ_bif = {}", c.critical);
+    assert!(
+        x.precision > 0.0 && x.precision <= 1e-4 * x.lambda_cross,
+        "{x:?}"
+    );
+    assert!(x.energy_gap_above > 0.0, "{x:?}");
+}

@@ -57,7 +57,7 @@ pub struct EnergyCrossing {
     /// How the branches meet.
     pub kind: CrossingKind,
     /// Precision of `lambda_cross` (load units): λ_bif's for a supercritical pitchfork, the
-    /// step of the bracketing interval otherwise.
+    /// width of the bisected bracket (≤ 1e-4 relative) otherwise.
     pub precision: f64,
     /// Rim wavenumber of the broken state just past λ_bif.
     pub mode_k: usize,
@@ -180,12 +180,35 @@ pub fn energy_crossing(
             )));
         }
         if d >= 0.0 {
-            // ΔE changed sign between `lam` and the previous load: linear interpolation.
-            let (t1, d1) = prev;
+            // ΔE changed sign between `lam` and the previous load: the bracket is bisected
+            // to END_TOL (relative; the broken state minimized from the last one below the
+            // symmetric state, a load where it is not reached counting as above), then
+            // interpolated linearly.
+            let (mut lo, mut d_lo) = prev;
+            let (mut hi, mut d_hi) = (lam, d);
+            let tol = END_TOL * lo.abs().max(hi.abs());
+            while (lo - hi).abs() > tol {
+                let mid = 0.5 * (lo + hi);
+                let (_, e0_mid) = symmetric(mid)?;
+                let mut y = x_prev.clone();
+                match minimize(&mut newton, &scene, &flat, mid, &mut y) {
+                    Some((e, 0, k)) if k != 0 && e < e0_mid => {
+                        (lo, d_lo) = (mid, e - e0_mid);
+                        x_prev = y;
+                    }
+                    Some((e, _, _)) => (hi, d_hi) = (mid, (e - e0_mid).max(0.0)),
+                    None => (hi, d_hi) = (mid, 0.0),
+                }
+            }
+            let lambda_cross = if d_hi > d_lo {
+                lo + (hi - lo) * (-d_lo) / (d_hi - d_lo)
+            } else {
+                hi
+            };
             return Ok(EnergyCrossing {
-                lambda_cross: lam + (t1 - lam) * d / (d - d1),
+                lambda_cross,
                 kind: CrossingKind::Subcritical,
-                precision: settings.step,
+                precision: (hi - lo).abs(),
                 mode_k,
                 energy_gap_above,
             });
