@@ -104,7 +104,7 @@ pub fn design_file(
 }
 
 /// The design of the cut count `best` (an index into `outcome.counts`) at the verification
-/// edge.
+/// edge, with self-contact on when its state was solved with it (as the verification ran).
 fn winner_design(req: &Request, outcome: &Outcome, best: usize) -> Result<Design, ArtifactError> {
     let best = &outcome.counts[best];
     let (space, _) = req
@@ -113,7 +113,11 @@ fn winner_design(req: &Request, outcome: &Outcome, best: usize) -> Result<Design
     let state = best
         .state()
         .ok_or_else(|| ArtifactError::InvalidData("the winner has no state".into()))?;
-    Ok(space.design(&state.p, req.verify_edge_mm))
+    let mut design = space.design(&state.p, req.verify_edge_mm);
+    if state.contact.is_some() {
+        design.solver_mut().contact.enabled = true;
+    }
+    Ok(design)
 }
 
 /// The fine equilibrium of a verification placed onto its target (mm): what `shape.obj`

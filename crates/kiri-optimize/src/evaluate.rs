@@ -13,6 +13,7 @@ use kiri_adjoint::target_distance::TargetDistance;
 use kiri_shell::analysis::shape_metrics;
 use kiri_shell::energy::shell::Shell;
 use kiri_shell::scene::Scene;
+use kiri_shell::solve::contact::{ContactSettings, ContactState};
 use kiri_shell::solve::continuation::{continue_to, ContinuationSettings};
 use kiri_shell::solve::eigen::{sym_matvec, EigenSettings};
 use kiri_shell::solve::linear::Inertia;
@@ -36,6 +37,9 @@ pub struct EvalSettings {
     pub newton: NewtonSettings,
     /// Continuation settings of the solves from flat.
     pub continuation: ContinuationSettings,
+    /// Self-contact: `enabled` solves every point with the barrier on; `auto` (the
+    /// default) solves a point whose state passes through itself again with it, from flat.
+    pub contact: ContactSettings,
 }
 
 impl Default for EvalSettings {
@@ -46,6 +50,7 @@ impl Default for EvalSettings {
             eigen_tol: 1e-8,
             newton: NewtonSettings::default(),
             continuation: ContinuationSettings::default(),
+            contact: ContactSettings::default(),
         }
     }
 }
@@ -89,6 +94,9 @@ pub struct State {
     pub height_mm: f64,
     /// Intersecting triangle pairs of the deformed sheet.
     pub self_intersections: usize,
+    /// The contact term as the solve left it (stiffness, pairs), when the state was solved
+    /// with self-contact on; its barrier is part of the state's Hessian.
+    pub contact: Option<ContactState>,
     /// The distance to the target.
     pub fit: Fit,
     /// Newton iterations this evaluation took.
@@ -256,6 +264,9 @@ impl<'t> Evaluator<'t> {
         self.solve(&scene, p, None, t0)
     }
 
+    /// The state at `p` from `start` (or from flat): with self-contact when `start` was
+    /// solved with it or the settings enable it; with `auto`, a state that passes through
+    /// itself is solved again from flat with contact on.
     fn solve(
         &mut self,
         scene: &Scene,
@@ -263,6 +274,33 @@ impl<'t> Evaluator<'t> {
         start: Option<&State>,
         t0: Instant,
     ) -> Result<State, EvalError> {
+        let settings = self.settings.contact.clone();
+        let new_contact = || -> Result<ContactState, EvalError> {
+            let shell = scene.shell_at(p[2]).map_err(numerics)?;
+            Ok(ContactState::new(&shell, settings.clone()))
+        };
+        let contact = match start.and_then(|s| s.contact.clone()) {
+            Some(c) => Some(c),
+            None if settings.enabled => Some(new_contact()?),
+            None => None,
+        };
+        let state = self.solve_with(scene, p, start, t0, contact)?;
+        if state.self_intersections > 0 && state.contact.is_none() && settings.auto {
+            return self.solve_with(scene, p, None, t0, Some(new_contact()?));
+        }
+        Ok(state)
+    }
+
+    /// [`Self::solve`] with the contact term given (`None`: off).
+    fn solve_with(
+        &mut self,
+        scene: &Scene,
+        p: &Vars,
+        start: Option<&State>,
+        t0: Instant,
+        contact: Option<ContactState>,
+    ) -> Result<State, EvalError> {
+        self.newton.set_contact(contact);
         let lambda = p[2];
         let shell = scene.shell_at(lambda).map_err(numerics)?;
         let flat = shell.flat_state();
@@ -335,6 +373,7 @@ impl<'t> Evaluator<'t> {
             mode_k: metrics.mode_k,
             height_mm: metrics.height_mm,
             self_intersections,
+            contact: self.newton.contact_state().cloned(),
             fit,
             newton_iterations: report_iterations,
             from_flat: start.is_none(),
@@ -369,7 +408,12 @@ impl<'t> Evaluator<'t> {
         let shell = scene.shell_at(p[2]).map_err(numerics)?;
         let nv = scene.mesh.vertices.len();
         let n = shell.n_dofs();
-        // Factorization at the equilibrium (the eigen-solver replaced the held one).
+        // Factorization at the equilibrium (the eigen-solver replaced the held one), with
+        // the state's contact term: its barrier Hessian belongs to the state's. The barrier
+        // depends on the positions only (at the solve's stiffness and d̂), so ∂g/∂p below
+        // is the shell's; what it leaves out is the layers' thickness offsets' dependence on
+        // λ at pairs in contact.
+        self.newton.set_contact(state.contact.clone());
         self.newton.inertia_at(&shell, &state.x).map_err(numerics)?;
         // The state's alignment is already optimal: linearize at it, no new alignment.
         let corr =

@@ -243,11 +243,10 @@ fn run_target(
             let fine = req
                 .space(outcome.counts[i].n_c, &outcome.shape)
                 .and_then(|(space, _)| {
-                    let p = outcome.counts[i]
+                    let state = outcome.counts[i]
                         .state()
-                        .ok_or_else(|| "the winner has no state".to_string())?
-                        .p;
-                    verify(&space, &p, t.refine_edge_mm, &distance)
+                        .ok_or_else(|| "the winner has no state".to_string())?;
+                    verify(&space, state, t.refine_edge_mm, &distance)
                 })
                 .map(|f| verified(size, &f));
             let change = fine

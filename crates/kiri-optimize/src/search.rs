@@ -549,7 +549,7 @@ pub fn run(
         progress(Event::Verifying(outcomes[i].n_c));
         let state = outcomes[i].state().expect("feasible");
         let (space, _) = request.space(outcomes[i].n_c, &shape)?;
-        verify(&space, &state.p, request.verify_edge_mm, &distance)
+        verify(&space, state, request.verify_edge_mm, &distance)
     };
     let (mut verified, mut verified_runner_up) =
         rayon::join(|| best.map(verify_one), || runner_up.map(verify_one));
@@ -667,15 +667,20 @@ impl Verification {
     }
 }
 
-/// Simulates design `p` on a fresh conforming mesh of edge `edge_mm`, from flat, and measures
-/// it the same way as the design evaluations.
+/// Simulates the design of `state` on a fresh conforming mesh of edge `edge_mm`, from flat,
+/// and measures it the same way as the design evaluations; with self-contact on from the
+/// start when the state was solved with it (so the fine solve follows the same physics).
 pub fn verify(
     space: &Space,
-    p: &Vars,
+    state: &State,
     edge_mm: f64,
     distance: &TargetDistance,
 ) -> Result<Verification, String> {
-    verify_design(space.design(p, edge_mm), distance)
+    let mut design = space.design(&state.p, edge_mm);
+    if state.contact.is_some() {
+        design.solver_mut().contact.enabled = true;
+    }
+    verify_design(design, distance)
 }
 
 /// Simulates `design` from flat (as `kiri-design simulate` does) and measures it against the

@@ -389,6 +389,21 @@ fn design_request(options: &Bound<'_, PyDict>) -> PyResult<(Request, f64, usize)
             "finalists" => r.finalists = value.extract()?,
             "starts" => r.starts = value.extract()?,
             "max_iterations" => r.sqp.max_iterations = value.extract()?,
+            "contact" => {
+                let mode: String = value.extract()?;
+                let (enabled, auto) = match mode.as_str() {
+                    "auto" => (false, true),
+                    "on" => (true, false),
+                    "off" => (false, false),
+                    _ => {
+                        return Err(value_error(format!(
+                            "--contact: `{mode}` is not one of auto, on, off"
+                        )))
+                    }
+                };
+                r.sqp.eval.contact.enabled = enabled;
+                r.sqp.eval.contact.auto = auto;
+            }
             "tolerance_pct" => tolerance_pct = value.extract()?,
             "threads" => threads = value.extract()?,
             _ => {

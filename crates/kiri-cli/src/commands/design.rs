@@ -6,7 +6,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use kiri_adjoint::target_distance::TargetDistance;
 use kiri_mesh::TargetSurface;
@@ -107,6 +107,11 @@ pub struct DesignArgs {
     /// SQP iterations in all of a finalist (accepted and rejected steps).
     #[arg(long, value_name = "N", default_value_t = 30)]
     pub max_iterations: usize,
+    /// Self-contact in the design solves: `auto` solves a state that passes through itself
+    /// again with the contact barrier (its petals touch instead of crossing), `on` solves
+    /// every state with it, `off` rejects intersecting states.
+    #[arg(long, value_enum, default_value_t = ContactMode::Auto)]
+    pub contact: ContactMode,
     /// Fine RMS distance (% of the target's size L = √(area/2π), which is ρ for a hemisphere of
     /// radius ρ) that counts as reaching the target.
     #[arg(long, value_name = "PCT", default_value_t = 5.0)]
@@ -127,6 +132,17 @@ pub struct DesignArgs {
     /// Prestretches at which each reference design is measured [the design's own λ].
     #[arg(long, value_name = "L,L,...", value_delimiter = ',')]
     pub compare_lambda: Vec<f64>,
+}
+
+/// Self-contact in the design solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ContactMode {
+    /// Contact for states that would pass through themselves.
+    Auto,
+    /// Contact in every solve.
+    On,
+    /// No contact: intersecting states are infeasible.
+    Off,
 }
 
 /// A bad-input error: exit status 2, nothing written.
@@ -172,6 +188,8 @@ pub fn request(a: &DesignArgs) -> Result<Request, BadInput> {
         ..Request::default()
     };
     r.sqp.max_iterations = a.max_iterations;
+    r.sqp.eval.contact.enabled = a.contact == ContactMode::On;
+    r.sqp.eval.contact.auto = a.contact == ContactMode::Auto;
     r.validate().map_err(|e| BadInput(e.to_string()))?;
     if !(a.tolerance_pct.is_finite() && a.tolerance_pct > 0.0) {
         return Err(BadInput(format!(

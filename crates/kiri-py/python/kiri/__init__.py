@@ -267,8 +267,9 @@ def design(target: TargetLike, **options: Any) -> DesignResult:
             a JSON file path or a dict; "paper-vhb"), ``min_gap_mm`` (0.5),
             ``min_petal_mm`` (1.0), ``edge_mm`` (1.6), ``verify_edge_mm`` (0.62),
             ``screen_edge_mm`` (3.2), ``polish`` (6), ``first_round`` (5), ``finalists``
-            (2), ``starts`` (1), ``max_iterations`` (30), ``tolerance_pct`` (5.0),
-            ``threads`` (2; results are identical for any count).
+            (2), ``starts`` (1), ``max_iterations`` (30), ``contact`` ("auto", "on" or
+            "off"; "auto"), ``tolerance_pct`` (5.0), ``threads`` (2; results are
+            identical for any count).
 
     Returns:
         A :class:`DesignResult` (also when the best design is farther than the tolerance:

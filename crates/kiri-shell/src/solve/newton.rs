@@ -409,6 +409,12 @@ impl NewtonSolver {
         self.contact = contact;
     }
 
+    /// The contact term (`None`: contact off), e.g. to install it again in a solver that
+    /// works on the same state later.
+    pub fn contact_state(&self) -> Option<&ContactState> {
+        self.contact.as_ref()
+    }
+
     /// What the contact term did (`None`: contact off).
     pub fn contact_report(&self) -> Option<&ContactReport> {
         self.contact.as_ref().map(|c| &c.report)
