@@ -88,6 +88,13 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     settings.symmetric =
         SymmetricModel::for_design(&a.model, &design).map_err(|e| bad(format!("--{e}")))?;
     prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
+    if design.solver().contact.enabled {
+        eprintln!(
+            "note: branches runs without self-contact (the design's solver.contact.enabled is \
+             not used here); states that pass through themselves are marked in the \
+             self_intersections column"
+        );
+    }
     let what = format!("tracing branches on ~{} faces", size.faces);
     let bar = spinner(false, what.clone());
     let report = trace_branches_reporting(&design, &settings, &mut |line| {
