@@ -120,31 +120,50 @@ fn the_paper_disc_crosses_at_its_bifurcation() {
     );
 }
 
+/// A paper-vhb disc of R = 20 mm with `n_c` gaps of `gap_rad` from r̄ = 0.4, on an
+/// `edge_mm` mesh: its loss of stability (Bloch search to 1.3) and the energy crossing of
+/// its broken branch.
+fn crossing_of(
+    n_c: usize,
+    gap_rad: f64,
+    edge_mm: f64,
+) -> (
+    SectorCritical,
+    Result<
+        kiri_shell::reduced::sector::crossing::EnergyCrossing,
+        kiri_shell::reduced::sector::critical::SectorCriticalError,
+    >,
+) {
+    use kiri_shell::reduced::sector::crossing::{energy_crossing, CrossingSettings};
+    let d: Design = serde_json::from_str(&format!(
+        r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
+            "pattern":{{"n_c":{n_c},"gap_rad":{gap_rad},"inner_ratio":0.4}},
+            "mesh":{{"edge_mm":{edge_mm}}}}}"#
+    ))
+    .unwrap();
+    let c = critical_n(&d, n_c, 1.3);
+    let x = energy_crossing(
+        &d,
+        n_c,
+        c.critical,
+        c.bracket,
+        c.harmonic,
+        &CrossingSettings::default(),
+    );
+    (c, x)
+}
+
 /// The six-gap disc at α = 0.15 (results/alpha_lambda_grid) sheds its two-fold branch at a
 /// subcritical pitchfork: the two-fold state persists below λ_bif, lower than the symmetric
 /// one, and ends there without the energies crossing. The end is bisected to 1e-4
 /// (relative) and lies below λ_bif.
 #[test]
 fn a_subcritical_branch_end_is_bisected_below_the_bifurcation() {
-    use kiri_shell::reduced::sector::crossing::{energy_crossing, CrossingSettings};
-    let d: Design = serde_json::from_str(
-        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
-            "pattern":{"n_c":6,"gap_rad":0.18699956271367815,"inner_ratio":0.4},
-            "mesh":{"edge_mm":1.5}}"#,
-    )
-    .unwrap();
-    let c = critical_n(&d, 6, 1.3);
+    let (c, x) = crossing_of(6, 0.18699956271367815, 1.5);
     assert_eq!(c.harmonic, 2);
-    let e = energy_crossing(
-        &d,
-        6,
-        c.critical,
-        c.bracket,
-        c.harmonic,
-        &CrossingSettings::default(),
-    )
-    .expect_err("no crossing: the broken branch ends first")
-    .to_string();
+    let e = x
+        .expect_err("no crossing: the broken branch ends first")
+        .to_string();
     let numbers: Vec<f64> = e
         .split(|ch: char| !(ch.is_ascii_digit() || ch == '.'))
         .filter_map(|w| w.parse().ok())
@@ -164,23 +183,9 @@ fn a_subcritical_branch_end_is_bisected_below_the_bifurcation() {
 /// bisected to 1e-4 (relative).
 #[test]
 fn a_subcritical_crossing_is_bisected_below_the_bifurcation() {
-    use kiri_shell::reduced::sector::crossing::{energy_crossing, CrossingKind, CrossingSettings};
-    let d: Design = serde_json::from_str(
-        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
-            "pattern":{"n_c":4,"gap_rad":0.18699956271367818,"inner_ratio":0.4},
-            "mesh":{"edge_mm":2.0}}"#,
-    )
-    .unwrap();
-    let c = critical_n(&d, 4, 1.3);
-    let x = energy_crossing(
-        &d,
-        4,
-        c.critical,
-        c.bracket,
-        c.harmonic,
-        &CrossingSettings::default(),
-    )
-    .unwrap();
+    use kiri_shell::reduced::sector::crossing::CrossingKind;
+    let (c, x) = crossing_of(4, 0.18699956271367818, 2.0);
+    let x = x.unwrap();
     assert_eq!(x.kind, CrossingKind::Subcritical, "{x:?}");
     assert!(x.lambda_cross < c.critical, "{x:?}, λ_bif = {}", c.critical);
     assert!(
