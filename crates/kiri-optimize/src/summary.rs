@@ -143,6 +143,9 @@ pub struct ResultBlock {
     pub design_mesh: Distances,
     /// Stability margin on the design mesh: μ / μ_min (≥ 1 required).
     pub margin_ratio: f64,
+    /// Contact pairs within the barrier's activation distance at the design-mesh state, when
+    /// it was solved with self-contact (`None`: solved without).
+    pub contact_pairs: Option<usize>,
     /// Fine-mesh figures (the ones to trust), if the verification ran.
     pub verified: Option<Verified>,
     /// Why the verification failed, if it did.
@@ -325,6 +328,7 @@ pub fn result_block(
             &state.fit.alignment,
         ),
         margin_ratio,
+        contact_pairs: state.contact.as_ref().map(|c| c.report.active_pairs),
         discretization_error_mm: fine
             .as_ref()
             .map(|f| f.distances.rms_mm - state.fit.alignment.rms_mm),
@@ -553,6 +557,13 @@ pub fn report_data(
         (
             "stability margin μ/μ_min (design mesh)".into(),
             format!("{:.2}", b.margin_ratio),
+        ),
+        (
+            "self-contact (design mesh)".into(),
+            match b.contact_pairs {
+                None => "off: the state does not pass through itself".to_string(),
+                Some(n) => format!("on: {n} pairs within the activation distance"),
+            },
         ),
         ("rim mode k".into(), fine.mode_k.to_string()),
         (
