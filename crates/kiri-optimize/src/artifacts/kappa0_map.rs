@@ -10,9 +10,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::error::ArtifactError;
-use super::font::ensure_font;
 use super::plots::{tick, SERIES};
-use super::raster::{pe, render_png};
+use super::raster::{pe, render_png, render_svg};
 use crate::study::kappa0::Kappa0Record;
 
 /// Pixel size of the κ0 map picture.
@@ -140,18 +139,9 @@ fn draw<DB: DrawingBackend>(
 
 /// The κ0 map of `records` as SVG text and PNG bytes.
 pub fn kappa0_map_pictures(records: &[Kappa0Record]) -> Result<(String, Vec<u8>), ArtifactError> {
-    ensure_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, KAPPA0_MAP_SIZE).into_drawing_area();
-        let plot_err = |reason: String| ArtifactError::Plot {
-            picture: crate::study::MAP_SVG.into(),
-            reason,
-        };
-        root.fill(&WHITE).map_err(|e| plot_err(e.to_string()))?;
-        draw(&root, records).map_err(plot_err)?;
-        root.present().map_err(|e| plot_err(e.to_string()))?;
-    }
+    let svg = render_svg(crate::study::MAP_SVG, KAPPA0_MAP_SIZE, |root| {
+        draw(root, records)
+    })?;
     let png = render_png(crate::study::MAP_PNG, KAPPA0_MAP_SIZE, |root| {
         draw(root, records)
     })?;

@@ -10,9 +10,8 @@ use plotters::prelude::*;
 
 use super::colormap::viridis;
 use super::error::ArtifactError;
-use super::font::ensure_font;
 use super::plots::tick;
-use super::raster::{pe, render_png};
+use super::raster::{pe, render_png, render_svg};
 use crate::study::PointRecord;
 
 /// Pixel size of the heat map.
@@ -133,18 +132,9 @@ pub fn heat_pictures(records: &[PointRecord]) -> Result<Option<(String, Vec<u8>)
     if axes(records).0.len() < 2 {
         return Ok(None);
     }
-    ensure_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, HEAT_SIZE).into_drawing_area();
-        let plot_err = |reason: String| ArtifactError::Plot {
-            picture: crate::study::HEAT_SVG.into(),
-            reason,
-        };
-        root.fill(&WHITE).map_err(|e| plot_err(e.to_string()))?;
-        draw(&root, records).map_err(plot_err)?;
-        root.present().map_err(|e| plot_err(e.to_string()))?;
-    }
+    let svg = render_svg(crate::study::HEAT_SVG, HEAT_SIZE, |root| {
+        draw(root, records)
+    })?;
     let png = render_png(crate::study::HEAT_PNG, HEAT_SIZE, |root| {
         draw(root, records)
     })?;

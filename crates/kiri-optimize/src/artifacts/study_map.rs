@@ -9,9 +9,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::error::ArtifactError;
-use super::font::ensure_font;
 use super::plots::{tick, SERIES};
-use super::raster::{pe, render_png};
+use super::raster::{pe, render_png, render_svg};
 use crate::study::PointRecord;
 
 /// Pixel size of the map picture.
@@ -125,18 +124,7 @@ fn draw<DB: DrawingBackend>(
 
 /// The map of `records` as SVG text and PNG bytes.
 pub fn map_pictures(records: &[PointRecord]) -> Result<(String, Vec<u8>), ArtifactError> {
-    ensure_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, MAP_SIZE).into_drawing_area();
-        let plot_err = |reason: String| ArtifactError::Plot {
-            picture: crate::study::MAP_SVG.into(),
-            reason,
-        };
-        root.fill(&WHITE).map_err(|e| plot_err(e.to_string()))?;
-        draw(&root, records).map_err(plot_err)?;
-        root.present().map_err(|e| plot_err(e.to_string()))?;
-    }
+    let svg = render_svg(crate::study::MAP_SVG, MAP_SIZE, |root| draw(root, records))?;
     let png = render_png(crate::study::MAP_PNG, MAP_SIZE, |root| draw(root, records))?;
     Ok((svg, png))
 }
