@@ -62,12 +62,18 @@ pub(crate) fn claim_dir(dir: &Path, settings: &str) -> Result<(), StudyError> {
 }
 
 /// A `study.json` as JSON, compared as such; one written before studies had a model (no
-/// `model` field) ran the full disc, and is read as `"model": "full"`.
+/// `model` field) ran the full disc, and is read as `"model": "full"`. The base design is
+/// read as a design and written again, so a setting added since (with its default) does
+/// not make an older study directory look like another study.
 pub(crate) fn parse_settings(text: &str) -> Result<serde_json::Value, serde_json::Error> {
     let mut v: serde_json::Value = serde_json::from_str(text)?;
     if let Some(o) = v.as_object_mut() {
         o.entry("model")
             .or_insert_with(|| StudyModel::legacy().name().into());
+        if let Some(base) = o.get_mut("base") {
+            let design: kiri_shell::design::Design = serde_json::from_value(base.clone())?;
+            *base = serde_json::to_value(&design)?;
+        }
     }
     Ok(v)
 }
@@ -283,4 +289,32 @@ pub fn merge_grid<S: GridStudy>(
         repeated,
         dropped,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_settings;
+
+    /// A study.json written before `solver.continuation.branch_switch` existed reads as the
+    /// same settings as one written with its default.
+    #[test]
+    fn a_setting_added_with_its_default_keeps_the_study() {
+        let design: kiri_shell::design::Design = serde_json::from_str(
+            r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.1,
+                "pattern":{"n_c":10,"gap_rad":0.1,"inner_ratio":0.4}}"#,
+        )
+        .unwrap();
+        let now = serde_json::json!({"study": "alpha-lambda", "model": "sector", "base": design});
+        let mut old = now.clone();
+        let removed = old["base"]["solver"]["continuation"]
+            .as_object_mut()
+            .unwrap()
+            .remove("branch_switch");
+        assert!(removed.is_some());
+        assert_ne!(old, now);
+        assert_eq!(
+            parse_settings(&old.to_string()).unwrap(),
+            parse_settings(&now.to_string()).unwrap()
+        );
+    }
 }
