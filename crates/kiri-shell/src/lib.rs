@@ -19,4 +19,5 @@ pub mod scene;
 pub mod sequencing;
 pub mod solve;
 pub mod stability;
+pub mod stack;
 pub mod warm_start;

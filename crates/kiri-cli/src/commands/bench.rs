@@ -35,6 +35,9 @@ pub enum BenchSet {
     /// Forward solves through a loss of symmetry (kirigami discs, the buckled uniform
     /// disc) and warm starts (`results/continuation_benchmark.md`; about 3 min of CPU).
     Instabilities,
+    /// Two strips pressed together, held by contact alone, against one strip
+    /// (`results/contact/stack.md`; about a minute).
+    ContactStack,
 }
 
 /// Forward-solver benchmark (build with --release). Single-threaded; writes a Markdown table.
@@ -132,6 +135,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
             a.out.display()
         );
         return super::bench_instabilities::run(&a.out, &command);
+    }
+    if a.set == BenchSet::ContactStack {
+        let command = format!(
+            "kiri-design bench --set contact-stack --out {}",
+            a.out.display()
+        );
+        return super::bench_contact_stack::run(&a.out, &command);
     }
     if a.set == BenchSet::ModelError {
         let command = format!(

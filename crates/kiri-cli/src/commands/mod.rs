@@ -2,6 +2,7 @@
 //! check, progress display, output files and plots.
 
 pub mod bench;
+pub mod bench_contact_stack;
 pub mod bench_instabilities;
 pub mod bench_reduced;
 pub mod branches;

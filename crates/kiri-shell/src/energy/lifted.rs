@@ -180,7 +180,9 @@ impl OneRingChart {
             }
             start = end;
         }
-        Ok(energy)
+        // The load acts on positions only, the same DOFs in both charts.
+        shell.add_load_gradient(&mut state.grad, Some(grad_abs));
+        Ok(energy + shell.load_potential(x))
     }
 
     /// `out = J p` (= `J⁻¹ p`) for full-length DOF vectors: positions copied, angles

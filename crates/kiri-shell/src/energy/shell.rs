@@ -44,6 +44,10 @@ pub struct Shell {
     /// surface at this shell's load (what the contact offset subtracts); zeros unless the
     /// scene sets it ([`crate::scene::Scene::shell_at`] does).
     pub thickness: Vec<f64>,
+    /// Dead load: the external force on each position DOF (mN = kPa·mm², length
+    /// `3·n_vertices`), or empty for none. Its potential `−f·x` is part of the energy, so
+    /// every solver sees it; it adds nothing to the Hessian.
+    pub load: Vec<f64>,
 }
 
 /// Error from evaluating the shell energy.
@@ -84,6 +88,7 @@ impl Shell {
             face_edges: topo.face_edges.clone(),
             face_edge_sign: topo.face_edge_sign.clone(),
             thickness: vec![0.0; quads.len()],
+            load: Vec::new(),
             quads,
         }
     }
@@ -164,7 +169,24 @@ impl Shell {
         for (f, r) in per_face.into_iter().enumerate() {
             e += r.map_err(|_| ShellError::Degenerate { face: f })?;
         }
-        Ok(e)
+        Ok(e + self.load_potential(x))
+    }
+
+    /// The dead load's potential `−f·x` (kPa·mm³; 0 without a load).
+    pub fn load_potential(&self, x: &[f64]) -> f64 {
+        -self.load.iter().zip(x).map(|(f, xi)| f * xi).sum::<f64>()
+    }
+
+    /// Adds the dead load's gradient `−f` to `grad` and `|f|` to `grad_abs` when given.
+    pub(crate) fn add_load_gradient(&self, grad: &mut [f64], grad_abs: Option<&mut [f64]>) {
+        for (g, f) in grad.iter_mut().zip(&self.load) {
+            *g -= f;
+        }
+        if let Some(ga) = grad_abs {
+            for (g, f) in ga.iter_mut().zip(&self.load) {
+                *g += f.abs();
+            }
+        }
     }
 
     /// Energy and gradient (length `n_dofs`), and, if `hess_sink` is given, every face's local
@@ -233,7 +255,8 @@ impl Shell {
             }
             start = end;
         }
-        Ok(energy)
+        self.add_load_gradient(grad, grad_abs);
+        Ok(energy + self.load_potential(x))
     }
 
     /// Energy with its gradient in the director angles only (`grad` has length `n_dofs`;
@@ -266,7 +289,8 @@ impl Shell {
             }
             hess_sink(f, &h);
         }
-        Ok(energy)
+        // Positions are held: the load's potential is a constant, kept for equal energies.
+        Ok(energy + self.load_potential(x))
     }
 }
 
@@ -293,6 +317,54 @@ impl<const N: usize> Default for FaceEval<N> {
 
 #[cfg(test)]
 mod tests {
+    /// A dead load adds exactly `−f·x` to the energy and `−f` to the gradient, in the
+    /// shell's chart and in the one-ring chart, and nothing to the Hessian.
+    #[test]
+    fn dead_load_adds_its_potential_and_nothing_to_the_hessian() {
+        let (_, mut shell) = crate::solve::sparse_pattern::tests::small_cut_scene();
+        let mut x = shell.flat_state();
+        for v in 0..shell.n_vertices() {
+            x[3 * v + 2] = 0.02 * (x[3 * v] * x[3 * v] + x[3 * v + 1]);
+        }
+        let n = shell.n_dofs();
+        let (mut g0, mut g1) = (vec![0.0; n], vec![0.0; n]);
+        let mut h0 = Vec::new();
+        let e0 = shell
+            .evaluate(
+                &x,
+                &mut g0,
+                Some(&mut |_, h: &super::LocalHess| h0.push(*h)),
+            )
+            .unwrap();
+        let load: Vec<f64> = (0..3 * shell.n_vertices())
+            .map(|i| ((i * 37 % 11) as f64 - 5.0) * 1e-3)
+            .collect();
+        shell.load = load.clone();
+        let mut h1 = Vec::new();
+        let e1 = shell
+            .evaluate(
+                &x,
+                &mut g1,
+                Some(&mut |_, h: &super::LocalHess| h1.push(*h)),
+            )
+            .unwrap();
+        let work: f64 = load.iter().zip(&x).map(|(f, xi)| f * xi).sum();
+        assert!((e1 - (e0 - work)).abs() <= 1e-12 * (e0.abs() + work.abs()));
+        assert_eq!(shell.energy(&x).unwrap(), e1);
+        for i in 0..n {
+            let f = load.get(i).copied().unwrap_or(0.0);
+            assert!((g1[i] - (g0[i] - f)).abs() <= 1e-12 * (1.0 + g0[i].abs()));
+        }
+        assert_eq!(h0, h1);
+        let chart = crate::energy::lifted::OneRingChart::new(&shell);
+        let mut state = crate::energy::lifted::OneRingState::default();
+        let mut abs = vec![0.0; n];
+        let e2 = chart
+            .evaluate(&shell, &x, &mut state, &mut abs, &mut |_, _| {})
+            .unwrap();
+        assert!((e2 - e1).abs() <= 1e-12 * e1.abs().max(work.abs()));
+    }
+
     /// Time per face of the gradient + Hessian evaluation (one thread), on the small cut
     /// scene bent into a bowl: `cargo test --release -p kiri-shell bench_face_derivatives --
     /// --ignored --nocapture`.
