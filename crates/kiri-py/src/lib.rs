@@ -566,7 +566,7 @@ fn critical(
 /// `kiri-design branches`: every equilibrium branch between two loads; the report (points,
 /// bifurcations, energy crossings, branch origins) as JSON text. See `kiri.branches`.
 #[pyfunction]
-#[pyo3(signature = (design, is_path, from_, to, intervals=12, at=Vec::new(), modes=vec![2, 3, 4, 5], edge_mm=None, allow_large_mesh=false, model="full"))]
+#[pyo3(signature = (design, is_path, from_, to, intervals=12, at=Vec::new(), modes=vec![2, 3, 4, 5], edge_mm=None, allow_large_mesh=false, model="full", contact=false))]
 #[allow(clippy::too_many_arguments)]
 fn branches(
     py: Python<'_>,
@@ -580,10 +580,14 @@ fn branches(
     edge_mm: Option<f64>,
     allow_large_mesh: bool,
     model: &str,
+    contact: bool,
 ) -> PyResult<String> {
     let mut design = load_design(design, is_path)?;
     if let Some(h) = edge_mm {
         design.mesh_mut().edge_mm = h;
+    }
+    if contact {
+        design.solver_mut().contact.enabled = true;
     }
     design.validate().map_err(value_error)?;
     check_size(&design, allow_large_mesh).map_err(value_error)?;

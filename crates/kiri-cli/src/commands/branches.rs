@@ -26,13 +26,19 @@ use super::size_check::check_size;
 /// Writes into DIR:
 ///   branches.csv   branch, lambda (or kappa0), energy (kPa·mm³), height_mm, mode_k, stable,
 ///                  min_eigenvalue (lowest eigenvalue of the rigid-mode-free Hessian),
-///                  self_intersections (triangle pairs passing through each other: the
-///                  study has no contact, so such a state is marked, not physical)
+///                  self_intersections (triangle pairs passing through each other:
+///                  without --contact such a state is marked, not physical)
 ///   branches.svg   energy and H vs the parameter per branch; stable solid, unstable dashed
 ///   critical.json  bifurcations (parameter, mode k, precision), energy crossings (parameter
 ///                  where two branches of different modes have equal energy), branch ends
 ///                  (where a followed branch stops inside the range, bisected to 1e-4: a
-///                  fold, a mode change or a failed solve), branch origins
+///                  fold, a mode change or a failed solve), branch origins, contact
+///
+/// With --contact (or the design's solver.contact.enabled) every full-disc solve carries
+/// the self-contact barrier from the start, so no state passes through itself and the
+/// energies include the barrier's; the critical-point search and the sector model run
+/// without it (their states are symmetric and far from touching). There is no `auto`
+/// here: a branch study compares states, so they all need the same energy.
 #[derive(Args)]
 #[command(verbatim_doc_comment)]
 pub struct BranchesArgs {
@@ -72,6 +78,10 @@ pub struct BranchesArgs {
     /// (kirigami discs with n_c ≥ 3).
     #[arg(long, value_name = "MODEL", default_value = "full", value_parser = ["full", "sector"])]
     pub model: String,
+    /// Solve every full-disc state with the self-contact barrier (as the design's
+    /// `solver.contact.enabled` does).
+    #[arg(long)]
+    pub contact: bool,
 }
 
 /// Runs the command.
@@ -88,11 +98,13 @@ pub fn run(a: BranchesArgs) -> Result<()> {
     settings.symmetric =
         SymmetricModel::for_design(&a.model, &design).map_err(|e| bad(format!("--{e}")))?;
     prepare_out_dir(&a.out).map_err(|e| bad(format!("{e:#}")))?;
-    if design.solver().contact.enabled {
+    if a.contact {
+        design.solver_mut().contact.enabled = true;
+    }
+    if design.solver().contact.enabled && settings.symmetric == SymmetricModel::Sector {
         eprintln!(
-            "note: branches runs without self-contact (the design's solver.contact.enabled is \
-             not used here); states that pass through themselves are marked in the \
-             self_intersections column"
+            "note: with --model sector the symmetric branch runs without self-contact; the \
+             other branches' full-disc solves carry the barrier"
         );
     }
     let what = format!("tracing branches on ~{} faces", size.faces);

@@ -364,6 +364,7 @@ def branches(
     edge_mm: Optional[float] = None,
     allow_large_mesh: bool = False,
     model: str = "full",
+    contact: bool = False,
 ) -> Dict[str, Any]:
     """Every equilibrium branch between two loads, as ``kiri-design branches``.
 
@@ -379,12 +380,14 @@ def branches(
         model: ``"full"`` or ``"sector"``: the model that follows the n_c-fold symmetric
             branch (``--model``; sector: over the whole range, every branch on the cyclic
             mesh; kirigami discs with n_c ≥ 3).
+        contact: solve every full-disc state with the self-contact barrier (``--contact``;
+            also on when the design's ``solver.contact.enabled`` is).
 
     Returns:
         A dict: ``points`` (one dict per equilibrium: branch, param, energy, height_mm,
         mode_k, stable, min_eigenvalue, self_intersections — the rows of ``branches.csv`` at full precision),
         and ``critical.json``'s ``param``, ``bifurcations``, ``energy_crossings``,
-        ``branch_ends``, ``branches`` (origins), ``faces``, ``symmetric_model``, ``wall_s``.
+        ``branch_ends``, ``branches`` (origins), ``faces``, ``contact``, ``symmetric_model``, ``wall_s``.
 
     Raises:
         ValueError: bad input.
@@ -404,6 +407,7 @@ def branches(
             edge_mm=edge_mm,
             allow_large_mesh=allow_large_mesh,
             model=model,
+            contact=contact,
         )
     )
 

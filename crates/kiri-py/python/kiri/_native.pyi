@@ -94,6 +94,7 @@ def branches(
     edge_mm: Optional[float] = None,
     allow_large_mesh: bool = False,
     model: str = "full",
+    contact: bool = False,
 ) -> str:
     """``kiri-design branches``: the report as JSON (see ``kiri.branches``)."""
 

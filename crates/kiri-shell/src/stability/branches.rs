@@ -110,8 +110,9 @@ pub struct BranchPoint {
     pub stable: bool,
     /// Lowest eigenvalue of that Hessian.
     pub min_eigenvalue: f64,
-    /// Triangle pairs of the state that pass through each other (0: a physical state; the
-    /// branch study has no contact, so a state with pairs is marked, not corrected).
+    /// Triangle pairs of the state that pass through each other (0: a physical state;
+    /// without contact a state with pairs is marked, not corrected; with the design's
+    /// `solver.contact.enabled` every state is solved with the barrier and has none).
     pub self_intersections: usize,
 }
 
@@ -184,6 +185,9 @@ pub struct BranchReport {
     pub ends: Vec<BranchEnd>,
     /// Mesh faces.
     pub faces: usize,
+    /// The full-disc solves ran with the contact barrier (the design's
+    /// `solver.contact.enabled`): energies include the barrier's.
+    pub contact: bool,
     /// Wall time (s).
     pub wall_s: f64,
 }
@@ -198,6 +202,7 @@ impl BranchReport {
             "bifurcations": self.bifurcations,
             "energy_crossings": self.crossings,
             "branch_ends": self.ends,
+            "contact": self.contact,
             "branches": self.origins,
             "faces": self.faces,
             "symmetric_model": symmetric,
@@ -249,7 +254,14 @@ impl<'a, 'p> Study<'a, 'p> {
         progress: &'p mut dyn FnMut(&str),
     ) -> Result<Study<'a, 'p>, BranchError> {
         let shell0 = scene.shell_at(design.param_rest())?;
-        let newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
+        let mut newton = NewtonSolver::new(&shell0, &scene.pins, design.solver().newton.clone())?;
+        let contact = &design.solver().contact;
+        if contact.enabled {
+            newton.set_contact(Some(crate::solve::contact::ContactState::new(
+                &shell0,
+                contact.clone(),
+            )));
+        }
         Ok(Study {
             scene,
             newton,
@@ -510,9 +522,13 @@ impl<'a, 'p> Study<'a, 'p> {
         .unwrap_or(usize::MAX)
     }
 
-    /// Minimizes from `x` at `param`.
+    /// Minimizes from `x` at `param` (with contact on, only from a start that does not pass
+    /// through itself: a perturbed or extrapolated state can).
     fn minimize(&mut self, param: f64, x: &mut [f64]) -> Option<(f64, usize)> {
         let shell = self.scene.shell_at(param).ok()?;
+        if !self.newton.admits_start(&shell, x) {
+            return None;
+        }
         let g = self.g_ref(&shell);
         let r = self.newton.solve(&shell, x, g).ok()?;
         Some((r.energy, r.inertia.negative))
@@ -666,6 +682,7 @@ pub fn trace_branches_reporting(
         None => Scene::new(design)?,
     };
     let mut st = Study::new(design, &scene, progress)?;
+    let contact = design.solver().contact.enabled;
     let flat = st.flat.clone();
     let grid = settings.grid();
     let mut points = Vec::new();
@@ -688,9 +705,15 @@ pub fn trace_branches_reporting(
                 t = lam;
             }
             let shell = scene.shell_at(lam)?;
-            let (energy, negative) = match st.newton.inertia_at(&shell, &x) {
-                Ok(inertia) => (shell.energy(&x).unwrap_or(f64::NAN), inertia.negative),
-                Err(_) => (f64::NAN, 0),
+            let (energy, negative) = if contact {
+                // The converged state again (no step): its energy with the barrier's, as
+                // every other branch's points have it.
+                st.minimize(lam, &mut x).unwrap_or((f64::NAN, 0))
+            } else {
+                match st.newton.inertia_at(&shell, &x) {
+                    Ok(inertia) => (shell.energy(&x).unwrap_or(f64::NAN), inertia.negative),
+                    Err(_) => (f64::NAN, 0),
+                }
             };
             points.push(st.point(0, lam, &shell, &x, energy, negative));
             primary_states[i] = Some(x.clone());
@@ -902,6 +925,7 @@ pub fn trace_branches_reporting(
         crossings,
         ends: std::mem::take(&mut st.ends),
         faces: scene.mesh.faces.len(),
+        contact,
         wall_s: start.elapsed().as_secs_f64(),
     })
 }
