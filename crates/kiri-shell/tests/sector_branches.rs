@@ -194,3 +194,49 @@ fn a_subcritical_crossing_is_bisected_below_the_bifurcation() {
     );
     assert!(x.energy_gap_above > 0.0, "{x:?}");
 }
+
+/// A branch study's energy crossing is narrowed to 1e-4 (relative) inside its grid bracket:
+/// the four-gap disc at α = 0.1 (2 mm mesh, grid 1.19, 1.21, 1.23) sheds a two-fold branch
+/// at λ_bif ≈ 1.2146 that persists below it and crosses the four-fold symmetric state
+/// between 1.19 and 1.21. The symmetric state is there twice, independently: the full
+/// disc's minimizer (the primary branch, four-fold below λ_bif) and the sector model. Both
+/// crossings with the two-fold branch are narrowed, each bracket holds a sign change of
+/// E_sym − E_k2 by construction, and the two agree within their brackets.
+#[test]
+fn a_branch_study_narrows_its_energy_crossing() {
+    let d: Design = serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
+            "pattern":{"n_c":4,"gap_rad":0.18699956271367818,"inner_ratio":0.4},
+            "mesh":{"edge_mm":2.0}}"#,
+    )
+    .unwrap();
+    let mut settings = BranchSettings::for_design(&d, 1.19, 1.23, 2, &[], &[2]).unwrap();
+    settings.symmetric = SymmetricModel::Sector;
+    let r = trace_branches(&d, &settings).unwrap();
+    let two_fold = r
+        .points
+        .iter()
+        .find(|p| p.mode_k == 2)
+        .expect("a two-fold branch")
+        .branch;
+    let narrowed: Vec<_> = r
+        .crossings
+        .iter()
+        .filter(|c| c.branches[1] == two_fold && c.modes == [4, 2])
+        .collect();
+    assert_eq!(narrowed.len(), 2, "{:?}", r.crossings);
+    for c in &narrowed {
+        assert!(c.bracket[0] > 1.19 && c.bracket[1] < 1.21, "{c:?}");
+        assert!(c.bracket[0] <= c.param && c.param <= c.bracket[1], "{c:?}");
+        assert!(c.precision > 0.0 && c.precision <= 1e-4 * c.param, "{c:?}");
+        assert_eq!(
+            c.sign_above, 1,
+            "the two-fold state is the lower one above: {c:?}"
+        );
+    }
+    let (a, b) = (narrowed[0], narrowed[1]);
+    assert!(
+        (a.param - b.param).abs() <= a.precision + b.precision,
+        "primary {a:?} and sector {b:?}"
+    );
+}

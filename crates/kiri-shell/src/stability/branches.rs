@@ -17,8 +17,10 @@
 //!   up and down the grid by minimization until it changes mode or fails. Multi-start is
 //!   cheap, needs no deflation operator, and finds exactly the stable states a physical
 //!   composite can rest in, which is what a designer asks for;
-//! - **energy crossings**: where two branches' energies are equal (linear interpolation of
-//!   their difference between common grid points).
+//! - **energy crossings**: where two branches' energies are equal, bracketed between common
+//!   grid points and narrowed to [`END_TOL`] by solving both branches again inside the
+//!   bracket ([`super::root_bracket`]: each step one solve per branch, from its nearest
+//!   state, accepted only on the same rim mode and stability).
 
 use serde::Serialize;
 
@@ -31,6 +33,7 @@ use crate::solve::continuation::continue_to;
 use crate::solve::eigen::EigenSettings;
 use crate::solve::newton::NewtonSolver;
 use crate::stability::critical::{find_critical_reporting, CriticalSettings};
+use crate::stability::root_bracket::{narrow, Bracket};
 
 /// Settings of a branch study.
 #[derive(Clone, Debug)]
@@ -138,6 +141,12 @@ pub struct Crossing {
     pub modes: [usize; 2],
     /// Sign of E_a − E_b above the crossing (+1: branch b has lower energy above it).
     pub sign_above: i32,
+    /// The parameter interval known to hold the crossing (E_a − E_b changes sign over it).
+    pub bracket: [f64; 2],
+    /// Its width: at most [`END_TOL`] relative once narrowed; the grid interval when the
+    /// branches could not be solved again inside it (a branch changes mode or stability
+    /// over it, or a solve failed).
+    pub precision: f64,
 }
 
 /// Where a followed branch stops inside the grid, located by bisection in the parameter.
@@ -165,8 +174,52 @@ pub struct BranchEnd {
     pub beyond_state: String,
 }
 
-/// Relative parameter tolerance of a located branch end (1e-4 in λ ≈ 1).
+/// Relative parameter tolerance of a located branch end or energy crossing (1e-4 in λ ≈ 1).
 pub const END_TOL: f64 = 1e-4;
+
+/// Most solves per branch spent narrowing one energy crossing.
+const CROSSING_EVALUATIONS: usize = 12;
+
+/// How a branch's state is solved again at another load.
+enum Resolve {
+    /// Minimized from its nearest state (the primary, switched and multi-start branches).
+    Minimizer,
+    /// Newton with the critical modes held (the symmetric branch of the full model).
+    Constrained {
+        x_ref: Vec<f64>,
+        modes: Vec<Vec<f64>>,
+    },
+    /// The sector model (its symmetric branch).
+    Sector,
+}
+
+/// A branch's re-solver and its states so far `(load, state)`.
+struct Track {
+    resolve: Resolve,
+    states: Vec<(f64, Vec<f64>)>,
+}
+
+impl Track {
+    fn minimizer(states: Vec<(f64, Vec<f64>)>) -> Track {
+        Track {
+            resolve: Resolve::Minimizer,
+            states,
+        }
+    }
+
+    /// The stored state nearest `t` (the lower one on a tie).
+    fn nearest(&self, t: f64) -> Option<&Vec<f64>> {
+        self.states
+            .iter()
+            .min_by(|a, b| {
+                (a.0 - t)
+                    .abs()
+                    .total_cmp(&(b.0 - t).abs())
+                    .then(a.0.total_cmp(&b.0))
+            })
+            .map(|(_, x)| x)
+    }
+}
 
 /// Result of a branch study.
 #[derive(Clone, Debug, Serialize)]
@@ -398,7 +451,7 @@ impl<'a, 'p> Study<'a, 'p> {
         mu0: f64,
         dir: i64,
         branch: usize,
-    ) -> Result<Vec<BranchPoint>, BranchError> {
+    ) -> Result<Vec<(BranchPoint, Vec<f64>)>, BranchError> {
         let mut out = Vec::new();
         let mut good = (grid[i0], x.to_vec(), mu0);
         let mut i = i0 as i64 + dir;
@@ -430,8 +483,8 @@ impl<'a, 'p> Study<'a, 'p> {
                 self.ends.push(end);
                 break;
             };
-            good = (lam, y, p.min_eigenvalue);
-            out.push(p);
+            good = (lam, y.clone(), p.min_eigenvalue);
+            out.push((p, y));
             i += dir;
         }
         Ok(out)
@@ -687,6 +740,8 @@ pub fn trace_branches_reporting(
     let grid = settings.grid();
     let mut points = Vec::new();
     let mut origins = Vec::new();
+    // One per branch, in the order of `origins`.
+    let mut tracks: Vec<Track> = Vec::new();
     // 1. Primary branch: minimizer continuation across the grid.
     let mut primary_states: Vec<Option<Vec<f64>>> = vec![None; grid.len()];
     {
@@ -718,6 +773,12 @@ pub fn trace_branches_reporting(
             points.push(st.point(0, lam, &shell, &x, energy, negative));
             primary_states[i] = Some(x.clone());
         }
+        tracks.push(Track::minimizer(
+            grid.iter()
+                .zip(&primary_states)
+                .filter_map(|(&t, x)| x.clone().map(|x| (t, x)))
+                .collect(),
+        ));
         origins.push(match primary_end {
             None => "primary: minimizer continuation from the flat state".to_string(),
             Some(e) => format!("primary: minimizer continuation from the flat state, ended: {e}"),
@@ -728,13 +789,13 @@ pub fn trace_branches_reporting(
     if let Some(sb) = sector.as_mut() {
         let found = symmetric_by_sector(design, settings, &grid, sb, &mut st)?;
         bifurcations.extend(found.bifurcation);
-        for (origin, branch_points) in found.branches {
+        for (origin, branch_points, ends, track) in found.branches {
             let branch = origins.len();
             // Ends the sector study located before the branch had its index.
-            for e in st.ends.iter_mut().filter(|e| e.branch == usize::MAX) {
-                e.branch = branch;
-            }
+            st.ends
+                .extend(ends.into_iter().map(|e| BranchEnd { branch, ..e }));
             origins.push(origin);
+            tracks.push(track);
             points.extend(
                 branch_points
                     .into_iter()
@@ -800,11 +861,16 @@ pub fn trace_branches_reporting(
                     let mode = p0.mode_k;
                     let mu0 = p0.min_eigenvalue;
                     points.push(BranchPoint { branch, ..p0 });
+                    let mut track = Track::minimizer(vec![(lam, x.clone())]);
                     // Up the grid, and down below the bifurcation (a subcritical branch
                     // persists there; a supercritical one falls back at once).
                     for dir in [1, -1] {
-                        points.extend(st.follow(&grid, i_s, &x, mode, mu0, dir, branch)?);
+                        for (p, y) in st.follow(&grid, i_s, &x, mode, mu0, dir, branch)? {
+                            track.states.push((p.param, y));
+                            points.push(p);
+                        }
                     }
+                    tracks.push(track);
                     break;
                 }
             }
@@ -818,7 +884,7 @@ pub fn trace_branches_reporting(
                     let branch = origins.len();
                     let mut prev: Option<(f64, Vec<f64>)> = None;
                     let mut t_prev = grid[i0];
-                    let mut any = false;
+                    let mut states = Vec::new();
                     'grid: for &lam in &grid[i0 + 1..] {
                         // Constrained continuation in SUBSTEPS sub-steps per grid interval.
                         let mut rep = None;
@@ -859,12 +925,16 @@ pub fn trace_branches_reporting(
                             break;
                         }
                         points.push(p);
-                        any = true;
+                        states.push((lam, x.clone()));
                     }
-                    if any {
+                    if !states.is_empty() {
                         origins.push(
                             "symmetric branch past its bifurcation (Newton with the critical modes held)".to_string(),
                         );
+                        tracks.push(Track {
+                            resolve: Resolve::Constrained { x_ref, modes },
+                            states,
+                        });
                     }
                 }
             }
@@ -909,14 +979,22 @@ pub fn trace_branches_reporting(
             let mode = p0.mode_k;
             let mu0 = p0.min_eigenvalue;
             points.push(BranchPoint { branch, ..p0 });
+            let mut track = Track::minimizer(vec![(lam0, x.clone())]);
             // Follow down and up the grid while the mode persists.
             for dir in [-1i64, 1] {
-                points.extend(st.follow(&grid, i0, &x, mode, mu0, dir, branch)?);
+                for (p, y) in st.follow(&grid, i0, &x, mode, mu0, dir, branch)? {
+                    track.states.push((p.param, y));
+                    points.push(p);
+                }
             }
+            tracks.push(track);
         }
     }
     points.sort_by(|a, b| a.branch.cmp(&b.branch).then(a.param.total_cmp(&b.param)));
-    let crossings = energy_crossings(&points, origins.len());
+    let mut crossings = energy_crossings(&points, origins.len());
+    for c in crossings.iter_mut() {
+        narrow_crossing(c, &points, &mut tracks, &mut st, sector.as_mut());
+    }
     Ok(BranchReport {
         param: design.param_name(),
         points,
@@ -948,7 +1026,8 @@ fn sector_branch(design: &Design) -> Result<SectorBranch, BranchError> {
 /// branches (origin, points with `branch` unset) to add to the study.
 struct SectorFindings {
     bifurcation: Option<Bifurcation>,
-    branches: Vec<(String, Vec<BranchPoint>)>,
+    /// Per branch: origin, points, the ends its following located, its track.
+    branches: Vec<(String, Vec<BranchPoint>, Vec<BranchEnd>, Track)>,
 }
 
 /// Step 2 with the sector model: locate the symmetric branch's first loss of stability
@@ -1022,6 +1101,11 @@ fn symmetric_by_sector(
                 ended.map(|e| format!(", {e}")).unwrap_or_default()
             ),
             symmetric,
+            Vec::new(),
+            Track {
+                resolve: Resolve::Sector,
+                states: Vec::new(),
+            },
         ));
     }
     // Branch switching past the bifurcation: the unstable harmonic's rim wave.
@@ -1055,10 +1139,16 @@ fn symmetric_by_sector(
             let mode = p0.mode_k;
             let mu0 = p0.min_eigenvalue;
             let mut followed = vec![p0];
+            let mut track = Track::minimizer(vec![(lam, x.clone())]);
+            let ends_before = st.ends.len();
             for dir in [1, -1] {
-                followed.extend(st.follow(grid, i_s, &x, mode, mu0, dir, usize::MAX)?);
+                for (p, y) in st.follow(grid, i_s, &x, mode, mu0, dir, usize::MAX)? {
+                    track.states.push((p.param, y));
+                    followed.push(p);
+                }
             }
-            branches.push((origin, followed));
+            let ends = st.ends.split_off(ends_before);
+            branches.push((origin, followed, ends, track));
             break;
         }
     }
@@ -1066,6 +1156,107 @@ fn symmetric_by_sector(
         bifurcation,
         branches,
     })
+}
+
+/// Narrows the crossing `c` (bracketed between two grid points) to [`END_TOL`] by solving
+/// both branches again inside the bracket, when each keeps its rim mode and stability over
+/// it; leaves it at the grid bracket otherwise.
+fn narrow_crossing(
+    c: &mut Crossing,
+    points: &[BranchPoint],
+    tracks: &mut [Track],
+    st: &mut Study,
+    mut sector: Option<&mut SectorBranch>,
+) {
+    let [t0, t1] = c.bracket;
+    let at = |b: usize, t: f64| {
+        points
+            .iter()
+            .find(|p| p.branch == b && (p.param - t).abs() < 1e-12)
+    };
+    let mut ends = Vec::new();
+    for b in c.branches {
+        let (Some(p0), Some(p1)) = (at(b, t0), at(b, t1)) else {
+            return;
+        };
+        if p0.mode_k != p1.mode_k || p0.stable != p1.stable || b >= tracks.len() {
+            return;
+        }
+        ends.push((p0.energy, p1.energy, p0.mode_k, p0.stable));
+    }
+    let bracket = Bracket {
+        lo: t0,
+        f_lo: ends[0].0 - ends[1].0,
+        hi: t1,
+        f_hi: ends[0].1 - ends[1].1,
+    };
+    let tol = END_TOL * t0.abs().max(t1.abs());
+    let branches = c.branches;
+    let name = st.name;
+    let mut energy_difference = |t: f64| -> Option<f64> {
+        let mut e = [0.0; 2];
+        for (j, &b) in branches.iter().enumerate() {
+            let (_, _, mode, stable) = ends[j];
+            e[j] = resolve_at(&mut tracks[b], st, sector.as_deref_mut(), t, mode, stable)?;
+        }
+        (st.progress)(&format!(
+            "energy crossing of branches {} and {}: {name} = {t:.6}, ΔE = {:.3e}",
+            branches[0],
+            branches[1],
+            e[0] - e[1]
+        ));
+        Some(e[0] - e[1])
+    };
+    let (out, _, _) = narrow(bracket, tol, CROSSING_EVALUATIONS, &mut energy_difference);
+    c.param = out.secant_root();
+    c.bracket = [out.lo, out.hi];
+    c.precision = out.width();
+}
+
+/// The energy of `track`'s branch solved again at `t` (from its nearest state; the sector
+/// model for the symmetric branch), `None` unless it converges to rim mode `mode` with the
+/// stability `stable` (the symmetric branch is held symmetric: its mode only). The new
+/// state joins the track.
+fn resolve_at(
+    track: &mut Track,
+    st: &mut Study,
+    sector: Option<&mut SectorBranch>,
+    t: f64,
+    mode: usize,
+    stable: bool,
+) -> Option<f64> {
+    let shell = st.scene.shell_at(t).ok()?;
+    let (energy, x) = match &track.resolve {
+        Resolve::Minimizer => {
+            let mut y = track.nearest(t)?.clone();
+            let (e, negative) = st.minimize(t, &mut y)?;
+            if (negative == 0) != stable {
+                return None;
+            }
+            (e, y)
+        }
+        Resolve::Constrained { x_ref, modes } => {
+            let mut y = track.nearest(t)?.clone();
+            let g = st.g_ref(&shell);
+            let r = st
+                .newton
+                .solve_constrained(&shell, &mut y, x_ref, modes, g)
+                .ok()?;
+            (r.energy, y)
+        }
+        Resolve::Sector => {
+            let sb = sector?;
+            sb.solve_at(t).ok()?;
+            let y = sb.states.iter().find(|(s, _)| *s == t).map(|(_, y)| y)?;
+            let x = sb.solver.map().replicate(y);
+            (shell.energy(&x).ok()?, x)
+        }
+    };
+    if st.mode_of(&x) != mode {
+        return None;
+    }
+    track.states.push((t, x));
+    Some(energy)
 }
 
 /// Parameter values where two branches of different modes have equal energy.
@@ -1099,6 +1290,8 @@ pub fn energy_crossings(points: &[BranchPoint], n_branches: usize) -> Vec<Crossi
                         branches: [a, b],
                         modes: [w[1].0.mode_k, w[1].1.mode_k],
                         sign_above: if d1 > 0.0 { 1 } else { -1 },
+                        bracket: [t0, t1],
+                        precision: t1 - t0,
                     });
                 }
             }
@@ -1202,5 +1395,6 @@ mod tests {
         assert_eq!(c.len(), 1);
         assert!((c[0].param - 1.0).abs() < 1e-12);
         assert_eq!(c[0].sign_above, 1);
+        assert_eq!((c[0].bracket, c[0].precision), ([0.5, 1.5], 1.0));
     }
 }

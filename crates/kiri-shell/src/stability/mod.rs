@@ -2,4 +2,5 @@
 
 pub mod branches;
 pub mod critical;
+pub mod root_bracket;
 pub mod wave_states;
