@@ -240,3 +240,61 @@ fn a_branch_study_narrows_its_energy_crossing() {
         "primary {a:?} and sector {b:?}"
     );
 }
+
+/// Past the fold that ends a subcritical branch, pseudo-arclength continuation follows its
+/// unstable part back to the bifurcation it came from: the six-gap disc at α = 0.15 (2 mm
+/// mesh) sheds its two-fold branch at λ_bif, the stable branch runs down to a fold below
+/// it, and the path around the fold is a saddle (one negative eigenvalue, the stable
+/// branch's zero eigenvalue crossing at the fold) whose load rises from the fold towards
+/// λ_bif while its lowest eigenvalue rises towards zero, meeting the symmetric branch
+/// where that one loses stability: the path ends at its first state whose rim wave is below
+/// 0.1% of R (at the 1% of R of the rim-mode threshold it is 0.01 below λ_bif here, and at
+/// a pitchfork the wave's square falls linearly to zero at λ_bif, so a tenth of the wave
+/// is a hundredth of that distance: the bound below leaves a factor 10).
+#[test]
+fn the_unstable_part_past_a_fold_rejoins_the_bifurcation() {
+    let d: Design = serde_json::from_str(
+        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
+            "pattern":{"n_c":6,"gap_rad":0.18699956271367815,"inner_ratio":0.4},
+            "mesh":{"edge_mm":2.0}}"#,
+    )
+    .unwrap();
+    let mut settings = BranchSettings::for_design(&d, 1.15, 1.2, 5, &[], &[2]).unwrap();
+    settings.symmetric = SymmetricModel::Sector;
+    let r = trace_branches(&d, &settings).unwrap();
+    let bif = r
+        .bifurcations
+        .first()
+        .expect("the six-fold branch loses stability")
+        .param;
+    let fold = r
+        .ends
+        .iter()
+        .find(|e| e.kind == "fold" && e.mode_k == 2 && e.last < bif)
+        .unwrap_or_else(|| panic!("a fold below λ_bif = {bif}: {:?}", r.ends));
+    let path = r
+        .origins
+        .iter()
+        .position(|o| o.starts_with("pseudo-arclength around the fold"))
+        .unwrap_or_else(|| panic!("no path past the fold: {:?}", r.origins));
+    let pts: Vec<_> = r.points.iter().filter(|p| p.branch == path).collect();
+    assert!(pts.len() >= 5, "{pts:?}");
+    // From the second point on: saddles with rising load and rising lowest eigenvalue.
+    for w in pts[1..].windows(2) {
+        assert!(w[1].param > w[0].param, "{w:?}");
+    }
+    let last = pts.last().unwrap();
+    assert!((last.param - bif).abs() < 1e-3, "{last:?}, bif {bif}");
+    let inner = &pts[1..pts.len() - 1];
+    for p in inner {
+        assert!(!p.stable && p.min_eigenvalue < 0.0, "{p:?}");
+        assert!(
+            p.param > fold.last - 1e-4 && p.param < bif,
+            "{p:?}, bif {bif}"
+        );
+    }
+    let tail = &inner[inner.len() - 4..];
+    for w in tail.windows(2) {
+        assert!(w[1].min_eigenvalue > w[0].min_eigenvalue, "{tail:?}");
+    }
+}

@@ -21,7 +21,10 @@ use super::size_check::check_size;
 /// symmetric branch is followed past its bifurcation by unshifted Newton (--model full) or
 /// over the whole range by the sector model (--model sector); other branches come from
 /// multi-start (k-fold rim-wave perturbations of the primary state, minimized) at the --at
-/// values and are followed up and down the grid while their mode persists.
+/// values and are followed up and down the grid while their mode persists. Where a followed
+/// branch ends at a fold, pseudo-arclength continuation goes around it onto the branch's
+/// unstable part (a branch of its own in the files) and follows it while it stays in range
+/// and keeps its rim wave, e.g. back to the bifurcation a subcritical branch came from.
 ///
 /// Writes into DIR:
 ///   branches.csv   branch, lambda (or kappa0), energy (kPa·mm³), height_mm, mode_k, stable,

@@ -1,6 +1,7 @@
 //! Equilibrium solvers: sparse factorization with inertia, Newton with line search and
 //! inertia-aware shifts, continuation in the load parameter.
 
+pub mod arclength;
 pub mod backtracking;
 pub mod branch_switch;
 pub mod ccd;

@@ -17,6 +17,10 @@
 //!   up and down the grid by minimization until it changes mode or fails. Multi-start is
 //!   cheap, needs no deflation operator, and finds exactly the stable states a physical
 //!   composite can rest in, which is what a designer asks for;
+//! - **past a fold**: where a followed branch ends at a fold (bisected), pseudo-arclength
+//!   continuation ([`crate::solve::arclength`]) goes around it onto the branch's unstable
+//!   part and follows it while it stays in range and keeps its rim wave (a subcritical
+//!   branch's unstable part rejoins the symmetric branch at its bifurcation);
 //! - **energy crossings**: where two branches' energies are equal, bracketed between common
 //!   grid points and narrowed to [`END_TOL`] by solving both branches again inside the
 //!   bracket ([`super::root_bracket`]: each step one solve per branch, from its nearest
@@ -29,6 +33,7 @@ use crate::design::Design;
 use crate::energy::shell::Shell;
 use crate::reduced::sector::critical::{sector_critical, SectorBranch, SectorCriticalSettings};
 use crate::scene::{Scene, SceneError};
+use crate::solve::arclength::{follow_path, ArclengthSettings, PathControl, PathPoint};
 use crate::solve::continuation::continue_to;
 use crate::solve::eigen::EigenSettings;
 use crate::solve::newton::NewtonSolver;
@@ -177,8 +182,16 @@ pub struct BranchEnd {
 /// Relative parameter tolerance of a located branch end or energy crossing (1e-4 in λ ≈ 1).
 pub const END_TOL: f64 = 1e-4;
 
+/// A path past a fold ends where its rim wave falls below this fraction of R: it has
+/// rejoined the symmetric branch (at a pitchfork the wave's square falls linearly to zero
+/// at the bifurcation, so a tenth of the rim-mode threshold is a hundredth of the way).
+const FOLD_PATH_WAVE: f64 = 1e-3;
+
 /// Most solves per branch spent narrowing one energy crossing.
 const CROSSING_EVALUATIONS: usize = 12;
+
+/// A classified point with its state.
+type PointState = (BranchPoint, Vec<f64>);
 
 /// How a branch's state is solved again at another load.
 enum Resolve {
@@ -191,6 +204,8 @@ enum Resolve {
     },
     /// The sector model (its symmetric branch).
     Sector,
+    /// A path past a fold (unstable; not solved again: its points lie off the grid).
+    Path,
 }
 
 /// A branch's re-solver and its states so far `(load, state)`.
@@ -298,6 +313,15 @@ struct Study<'a, 'p> {
     ends: Vec<BranchEnd>,
     /// The load parameter's name, for the progress lines.
     name: &'static str,
+    /// The study's load range.
+    range: (f64, f64),
+    /// Grid spacing of the study's load.
+    grid_step: f64,
+    /// The last state on the branch whose end [`Self::locate_end`] located last.
+    last_on_branch: Option<Vec<f64>>,
+    /// Unstable parts found past the folds of followed branches: (origin, points with
+    /// `branch` unset, and their states).
+    past_folds: Vec<(String, Vec<PointState>)>,
 }
 
 impl<'a, 'p> Study<'a, 'p> {
@@ -328,6 +352,10 @@ impl<'a, 'p> Study<'a, 'p> {
             progress,
             name: design.param_name(),
             ends: Vec::new(),
+            range: (f64::NEG_INFINITY, f64::INFINITY),
+            last_on_branch: None,
+            grid_step: f64::INFINITY,
+            past_folds: Vec::new(),
         })
     }
 
@@ -451,7 +479,7 @@ impl<'a, 'p> Study<'a, 'p> {
         mu0: f64,
         dir: i64,
         branch: usize,
-    ) -> Result<Vec<(BranchPoint, Vec<f64>)>, BranchError> {
+    ) -> Result<Vec<PointState>, BranchError> {
         let mut out = Vec::new();
         let mut good = (grid[i0], x.to_vec(), mu0);
         let mut i = i0 as i64 + dir;
@@ -467,7 +495,10 @@ impl<'a, 'p> Study<'a, 'p> {
                 None => None,
             };
             let Some(p) = reached else {
-                let end = self.locate_end(good, lam, mode, branch)?;
+                let (end, before) = self.locate_end(good, lam, mode, branch)?;
+                if end.kind == "fold" {
+                    self.around_fold(&end, before)?;
+                }
                 (self.progress)(&format!(
                     "branch {}: mode k = {mode} ends between {} = {:.5} and {:.5} ({})",
                     if branch == usize::MAX {
@@ -500,8 +531,10 @@ impl<'a, 'p> Study<'a, 'p> {
         bad: f64,
         mode: usize,
         branch: usize,
-    ) -> Result<BranchEnd, BranchError> {
+    ) -> Result<(BranchEnd, (f64, Vec<f64>)), BranchError> {
         let (mut lo, mut x_lo, grid_mu) = good;
+        // The on-branch state before `x_lo` (the secant into the end).
+        let mut before = (lo, x_lo.clone());
         let mut hi = bad;
         let mut beyond_state = String::new();
         let tol = END_TOL * lo.abs().max(hi.abs());
@@ -512,8 +545,8 @@ impl<'a, 'p> Study<'a, 'p> {
                 Some((_, neg)) => {
                     let k = self.mode_of(&y);
                     if k == mode {
+                        before = (lo, std::mem::replace(&mut x_lo, y));
                         lo = mid;
-                        x_lo = y;
                         continue;
                     }
                     beyond_state =
@@ -547,7 +580,7 @@ impl<'a, 'p> Study<'a, 'p> {
         } else {
             "solve failed"
         };
-        Ok(BranchEnd {
+        let end = BranchEnd {
             branch,
             mode_k: mode,
             last: lo,
@@ -556,23 +589,100 @@ impl<'a, 'p> Study<'a, 'p> {
             grid_min_eigenvalue: grid_mu,
             kind: kind.to_string(),
             beyond_state,
-        })
+        };
+        // The secant into the end: `before`, then the last state on the branch.
+        self.last_on_branch = Some(x_lo);
+        Ok((end, before))
+    }
+
+    /// Goes around the fold `end` by pseudo-arclength continuation (from the secant of
+    /// `before` and the branch's last state), keeping the path's points while they stay in
+    /// the load range, up to the first whose rim wave has fallen below [`FOLD_PATH_WAVE`] of
+    /// R: the unstable part of a subcritical branch ends where it rejoins the symmetric
+    /// branch it came from, its rim wave gone.
+    fn around_fold(&mut self, end: &BranchEnd, before: (f64, Vec<f64>)) -> Result<(), BranchError> {
+        let Some(last) = self.last_on_branch.take() else {
+            return Ok(());
+        };
+        if before.0 == end.last || self.newton.contact_state().is_some() {
+            return Ok(());
+        }
+        let scene = self.scene;
+        let shell_at = |t: f64| {
+            scene
+                .shell_at(t)
+                .expect("reference faces checked at set-up")
+        };
+        let Some(g_ref) = self.g_ref(&shell_at(end.last)) else {
+            return Ok(());
+        };
+        let settings = ArclengthSettings {
+            rel_tol: self.newton.settings.rel_tol,
+            ..Default::default()
+        };
+        let (lo, hi) = self.range;
+        let mode = end.mode_k;
+        let mut kept = Vec::new();
+        let path = {
+            let mut stop = |p: &PathPoint| {
+                let inside = p.param >= lo && p.param <= hi;
+                let wave = wave_amplitude(scene, &p.x, mode);
+                let same = wave >= FOLD_PATH_WAVE * scene.size_mm;
+                if inside {
+                    // The point where the wave is gone is kept too: the path's end, where
+                    // it has rejoined the symmetric branch.
+                    kept.push(p.param);
+                }
+                if inside && same {
+                    PathControl::Continue
+                } else {
+                    PathControl::Stop
+                }
+            };
+            follow_path(
+                &mut self.newton,
+                &shell_at,
+                (before.0, &before.1),
+                (end.last, &last),
+                g_ref,
+                &settings,
+                &mut stop,
+            )
+        };
+        let Ok(path) = path else {
+            return Ok(());
+        };
+        let mut points = Vec::new();
+        let mut turned = false;
+        // Kept at load spacings of a tenth of the grid's at least (the path's own steps
+        // start at the bisected end's scale), and its last point.
+        let spacing = 0.1 * self.grid_step;
+        let n_kept = kept.len();
+        let mut last_kept = f64::NAN;
+        for (i, p) in path.into_iter().take(n_kept).enumerate() {
+            if (p.param - last_kept).abs() < spacing && i + 1 < n_kept {
+                continue;
+            }
+            last_kept = p.param;
+            let shell = scene.shell_at(p.param)?;
+            let bp = self.point(usize::MAX, p.param, &shell, &p.x, p.energy, p.negative);
+            turned |= p.negative > 0;
+            points.push((bp, p.x));
+        }
+        if turned {
+            let origin = format!(
+                "pseudo-arclength around the fold at {} = {:.5} of the mode {mode} branch: its \
+                 unstable part",
+                self.name, end.last
+            );
+            self.past_folds.push((origin, points));
+        }
+        Ok(())
     }
 
     /// Rim mode of the state `x`.
     fn mode_of(&self, x: &[f64]) -> usize {
-        let deformed: Vec<[f64; 3]> = (0..self.scene.mesh.vertices.len())
-            .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
-            .collect();
-        shape_metrics(
-            &deformed,
-            &self.scene.mesh.vertices,
-            self.scene.center_vertex,
-            &self.scene.rim,
-            self.scene.size_mm,
-        )
-        .map(|m| m.mode_k)
-        .unwrap_or(usize::MAX)
+        mode_of_scene(self.scene, x)
     }
 
     /// Minimizes from `x` at `param` (with contact on, only from a start that does not pass
@@ -586,6 +696,40 @@ impl<'a, 'p> Study<'a, 'p> {
         let r = self.newton.solve(&shell, x, g).ok()?;
         Some((r.energy, r.inertia.negative))
     }
+}
+
+/// Rim mode of the state `x` of `scene` (`usize::MAX` when it cannot be measured).
+fn mode_of_scene(scene: &Scene, x: &[f64]) -> usize {
+    let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
+        .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+        .collect();
+    shape_metrics(
+        &deformed,
+        &scene.mesh.vertices,
+        scene.center_vertex,
+        &scene.rim,
+        scene.size_mm,
+    )
+    .map(|m| m.mode_k)
+    .unwrap_or(usize::MAX)
+}
+
+/// Amplitude (mm) of the rim wave of wavenumber `k` in the state `x` of `scene` (0 when
+/// it cannot be measured).
+fn wave_amplitude(scene: &Scene, x: &[f64], k: usize) -> f64 {
+    let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
+        .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
+        .collect();
+    shape_metrics(
+        &deformed,
+        &scene.mesh.vertices,
+        scene.center_vertex,
+        &scene.rim,
+        scene.size_mm,
+    )
+    .ok()
+    .filter(|m| k < m.rim_fourier.cos.len())
+    .map_or(0.0, |m| m.rim_fourier.cos[k].hypot(m.rim_fourier.sin[k]))
 }
 
 /// `x` with the rim wave `δz = A R (r/R)^k cos kθ` added (A = `amplitude`).
@@ -735,6 +879,8 @@ pub fn trace_branches_reporting(
         None => Scene::new(design)?,
     };
     let mut st = Study::new(design, &scene, progress)?;
+    st.range = (settings.from, settings.to);
+    st.grid_step = (settings.to - settings.from) / settings.intervals.max(1) as f64;
     let contact = design.solver().contact.enabled;
     let flat = st.flat.clone();
     let grid = settings.grid();
@@ -990,6 +1136,18 @@ pub fn trace_branches_reporting(
             tracks.push(track);
         }
     }
+    // 4. The unstable parts past folds, as branches of their own.
+    for (origin, part) in std::mem::take(&mut st.past_folds) {
+        let branch = origins.len();
+        origins.push(origin);
+        let mut track = Track::minimizer(Vec::new());
+        track.resolve = Resolve::Path;
+        for (p, y) in part {
+            track.states.push((p.param, y));
+            points.push(BranchPoint { branch, ..p });
+        }
+        tracks.push(track);
+    }
     points.sort_by(|a, b| a.branch.cmp(&b.branch).then(a.param.total_cmp(&b.param)));
     let mut crossings = energy_crossings(&points, origins.len());
     for c in crossings.iter_mut() {
@@ -1159,8 +1317,8 @@ fn symmetric_by_sector(
 }
 
 /// Narrows the crossing `c` (bracketed between two grid points) to [`END_TOL`] by solving
-/// both branches again inside the bracket, when each keeps its rim mode and stability over
-/// it; leaves it at the grid bracket otherwise.
+/// both branches again inside the bracket, when each keeps its rim mode over it (and, for
+/// a branch a minimizer follows, its stability); leaves it at the grid bracket otherwise.
 fn narrow_crossing(
     c: &mut Crossing,
     points: &[BranchPoint],
@@ -1179,7 +1337,12 @@ fn narrow_crossing(
         let (Some(p0), Some(p1)) = (at(b, t0), at(b, t1)) else {
             return;
         };
-        if p0.mode_k != p1.mode_k || p0.stable != p1.stable || b >= tracks.len() {
+        if b >= tracks.len() || p0.mode_k != p1.mode_k {
+            return;
+        }
+        // A minimizer cannot be held on a branch that changes stability (the held-mode
+        // Newton and the sector model can).
+        if p0.stable != p1.stable && matches!(tracks[b].resolve, Resolve::Minimizer) {
             return;
         }
         ends.push((p0.energy, p1.energy, p0.mode_k, p0.stable));
@@ -1244,6 +1407,7 @@ fn resolve_at(
                 .ok()?;
             (r.energy, y)
         }
+        Resolve::Path => return None,
         Resolve::Sector => {
             let sb = sector?;
             sb.solve_at(t).ok()?;
