@@ -195,6 +195,24 @@ fn a_subcritical_crossing_is_bisected_below_the_bifurcation() {
     assert!(x.energy_gap_above > 0.0, "{x:?}");
 }
 
+/// The branch study (`--model sector`, k = 2 multi-start) of a paper-vhb disc of R = 20 mm
+/// with `n_c` gaps of `gap_rad` from r̄ = 0.4 on a 2 mm mesh, over `(from, to, intervals)`.
+fn sector_study(
+    n_c: usize,
+    gap_rad: f64,
+    (from, to, intervals): (f64, f64, usize),
+) -> kiri_shell::stability::branches::BranchReport {
+    let d: Design = serde_json::from_str(&format!(
+        r#"{{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
+            "pattern":{{"n_c":{n_c},"gap_rad":{gap_rad},"inner_ratio":0.4}},
+            "mesh":{{"edge_mm":2.0}}}}"#
+    ))
+    .unwrap();
+    let mut settings = BranchSettings::for_design(&d, from, to, intervals, &[], &[2]).unwrap();
+    settings.symmetric = SymmetricModel::Sector;
+    trace_branches(&d, &settings).unwrap()
+}
+
 /// A branch study's energy crossing is narrowed to 1e-4 (relative) inside its grid bracket:
 /// the four-gap disc at α = 0.1 (2 mm mesh, grid 1.19, 1.21, 1.23) sheds a two-fold branch
 /// at λ_bif ≈ 1.2146 that persists below it and crosses the four-fold symmetric state
@@ -204,15 +222,7 @@ fn a_subcritical_crossing_is_bisected_below_the_bifurcation() {
 /// E_sym − E_k2 by construction, and the two agree within their brackets.
 #[test]
 fn a_branch_study_narrows_its_energy_crossing() {
-    let d: Design = serde_json::from_str(
-        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
-            "pattern":{"n_c":4,"gap_rad":0.18699956271367818,"inner_ratio":0.4},
-            "mesh":{"edge_mm":2.0}}"#,
-    )
-    .unwrap();
-    let mut settings = BranchSettings::for_design(&d, 1.19, 1.23, 2, &[], &[2]).unwrap();
-    settings.symmetric = SymmetricModel::Sector;
-    let r = trace_branches(&d, &settings).unwrap();
+    let r = sector_study(4, 0.18699956271367818, (1.19, 1.23, 2));
     let two_fold = r
         .points
         .iter()
@@ -253,15 +263,7 @@ fn a_branch_study_narrows_its_energy_crossing() {
 /// is a hundredth of that distance: the bound below leaves a factor 10).
 #[test]
 fn the_unstable_part_past_a_fold_rejoins_the_bifurcation() {
-    let d: Design = serde_json::from_str(
-        r#"{"kind":"bilayer","radius_mm":20,"layers":"paper-vhb","lambda":1.2,
-            "pattern":{"n_c":6,"gap_rad":0.18699956271367815,"inner_ratio":0.4},
-            "mesh":{"edge_mm":2.0}}"#,
-    )
-    .unwrap();
-    let mut settings = BranchSettings::for_design(&d, 1.15, 1.2, 5, &[], &[2]).unwrap();
-    settings.symmetric = SymmetricModel::Sector;
-    let r = trace_branches(&d, &settings).unwrap();
+    let r = sector_study(6, 0.18699956271367815, (1.15, 1.2, 5));
     let bif = r
         .bifurcations
         .first()

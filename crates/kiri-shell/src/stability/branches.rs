@@ -698,25 +698,8 @@ impl<'a, 'p> Study<'a, 'p> {
     }
 }
 
-/// Rim mode of the state `x` of `scene` (`usize::MAX` when it cannot be measured).
-fn mode_of_scene(scene: &Scene, x: &[f64]) -> usize {
-    let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
-        .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
-        .collect();
-    shape_metrics(
-        &deformed,
-        &scene.mesh.vertices,
-        scene.center_vertex,
-        &scene.rim,
-        scene.size_mm,
-    )
-    .map(|m| m.mode_k)
-    .unwrap_or(usize::MAX)
-}
-
-/// Amplitude (mm) of the rim wave of wavenumber `k` in the state `x` of `scene` (0 when
-/// it cannot be measured).
-fn wave_amplitude(scene: &Scene, x: &[f64], k: usize) -> f64 {
+/// The shape metrics of the state `x` of `scene` (`None` when they cannot be measured).
+fn metrics_of(scene: &Scene, x: &[f64]) -> Option<crate::analysis::ShapeMetrics> {
     let deformed: Vec<[f64; 3]> = (0..scene.mesh.vertices.len())
         .map(|v| [x[3 * v], x[3 * v + 1], x[3 * v + 2]])
         .collect();
@@ -728,8 +711,19 @@ fn wave_amplitude(scene: &Scene, x: &[f64], k: usize) -> f64 {
         scene.size_mm,
     )
     .ok()
-    .filter(|m| k < m.rim_fourier.cos.len())
-    .map_or(0.0, |m| m.rim_fourier.cos[k].hypot(m.rim_fourier.sin[k]))
+}
+
+/// Rim mode of the state `x` of `scene` (`usize::MAX` when it cannot be measured).
+fn mode_of_scene(scene: &Scene, x: &[f64]) -> usize {
+    metrics_of(scene, x).map_or(usize::MAX, |m| m.mode_k)
+}
+
+/// Amplitude (mm) of the rim wave of wavenumber `k` in the state `x` of `scene` (0 when
+/// it cannot be measured).
+fn wave_amplitude(scene: &Scene, x: &[f64], k: usize) -> f64 {
+    metrics_of(scene, x)
+        .filter(|m| k < m.rim_fourier.cos.len())
+        .map_or(0.0, |m| m.rim_fourier.cos[k].hypot(m.rim_fourier.sin[k]))
 }
 
 /// `x` with the rim wave `δz = A R (r/R)^k cos kθ` added (A = `amplitude`).

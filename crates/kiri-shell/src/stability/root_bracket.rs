@@ -20,6 +20,16 @@ pub struct Bracket {
 }
 
 impl Bracket {
+    /// The bracket closed at a zero `t` of the function.
+    pub fn at(t: f64) -> Bracket {
+        Bracket {
+            lo: t,
+            f_lo: 0.0,
+            hi: t,
+            f_hi: 0.0,
+        }
+    }
+
     /// The linear interpolant's root, inside the bracket.
     pub fn secant_root(&self) -> f64 {
         if self.f_lo == self.f_hi {
@@ -56,12 +66,7 @@ pub fn narrow(
             } else {
                 bracket.hi
             };
-            bracket = Bracket {
-                lo: t,
-                f_lo: 0.0,
-                hi: t,
-                f_hi: 0.0,
-            };
+            bracket = Bracket::at(t);
             break;
         }
         // The secant root, kept at least a tenth of the tolerance inside the bracket so the
@@ -75,12 +80,7 @@ pub fn narrow(
         };
         evaluations += 1;
         if v == 0.0 {
-            bracket = Bracket {
-                lo: t,
-                f_lo: 0.0,
-                hi: t,
-                f_hi: 0.0,
-            };
+            bracket = Bracket::at(t);
             break;
         }
         if v.signum() == bracket.f_lo.signum() {
