@@ -69,6 +69,8 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     )?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    // (iterations + coarse iterations, energy) of each design with the default predictor.
+    let mut secant = Vec::new();
     for (name, json) in DESIGNS {
         eprintln!("{name} ...");
         let d: Design = serde_json::from_str(json).context("built-in design")?;
@@ -81,6 +83,13 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
         let warm =
             pool.install(|| resolve_from(&sim.scene, p_new, &sim, &WarmStartSettings::default()))?;
         let warm_wall = t1.elapsed().as_secs_f64();
+        secant.push((
+            s.newton_iterations
+                + s.sequencing
+                    .as_ref()
+                    .map_or(0, |q| q.coarse_newton_iterations),
+            s.energy,
+        ));
         writeln!(
             md,
             "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {wall:.2} | {:.0}% | {:.0}% | {:.1}% | {:.9e} | {} | {} | {:.4} | {} | {:?} | {warm_wall:.2} |",
@@ -110,6 +119,47 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
          Newton iterations, \"outcome\" whether it stayed on the branch (same inertia, rim mode \
          and continuous energy) or fell back to continuation from flat."
     )?;
+    writeln!(
+        md,
+        "\n## With the tangent predictor\n\nThe same runs with `solver.continuation.predictor: \
+         \"tangent\"` (each step after the first starts from the path's tangent at the last \
+         equilibrium, `dx/dλ = −H⁻¹ ∂g/∂λ`, instead of the secant; not the default yet). \
+         \"All it.\" adds the coarse levels' iterations; \"ΔE\" is the final energy minus \
+         the default predictor's (relative).\n"
+    )?;
+    writeln!(
+        md,
+        "| design (n_c, dθ, r̄, λ) | Newton it. | coarse it. | all it. (default predictor) | rejected | wall s | energy kPa·mm³ | ΔE | stable | k | warm start +1%: it. |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|")?;
+    for ((name, json), (it0, e0)) in DESIGNS.iter().zip(&secant) {
+        eprintln!("{name} (tangent predictor) ...");
+        let mut d: Design = serde_json::from_str(json).context("built-in design")?;
+        d.solver_mut().continuation.predictor = kiri_shell::solve::continuation::Predictor::Tangent;
+        let t0 = Instant::now();
+        let sim = pool.install(|| simulate(&d, &mut |_| {}))?;
+        let wall = t0.elapsed().as_secs_f64();
+        let s = sim.summary();
+        let p_new = d.param_rest() + 1.01 * (d.param() - d.param_rest());
+        let warm =
+            pool.install(|| resolve_from(&sim.scene, p_new, &sim, &WarmStartSettings::default()))?;
+        let coarse = s
+            .sequencing
+            .as_ref()
+            .map_or(0, |q| q.coarse_newton_iterations);
+        writeln!(
+            md,
+            "| {name} | {} | {coarse} | {} ({it0}) | {} | {wall:.2} | {:.9e} | {:+.1e} | {} | {} | {} |",
+            s.newton_iterations,
+            s.newton_iterations + coarse,
+            s.rejected_steps,
+            s.energy,
+            (s.energy - e0) / e0.abs(),
+            s.stable,
+            s.mode_k.unwrap_or(0),
+            warm.warm_iterations,
+        )?;
+    }
     write_atomic(out, md.as_bytes()).with_context(|| format!("writing {}", out.display()))?;
     super::output::print_stdout(&md)
 }

@@ -1,6 +1,7 @@
 //! Continuation in the load parameter (λ or κ0): march from the stress-free value to the
-//! target, each step a Newton solve from a secant predictor; steps shrink on failure and
-//! grow when Newton converges quickly. One step when one step is enough.
+//! target, each step a Newton solve from a predicted state (the secant of the last two
+//! equilibria, or the path's tangent); steps shrink on failure and grow when Newton
+//! converges quickly. One step when one step is enough.
 
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +31,29 @@ pub struct ContinuationSettings {
     /// loss of stability is halved, one past a single loss starts Newton from the prediction
     /// moved along the critical eigenvector ([`super::branch_switch`]) [true].
     pub branch_switch: bool,
+    /// Predictor of each step's start after the first [secant].
+    #[serde(skip_serializing_if = "Predictor::is_secant")]
+    pub predictor: Predictor,
+}
+
+/// How a continuation step predicts its start from the last equilibrium.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Predictor {
+    /// Extrapolation along the secant through the last two equilibria.
+    #[default]
+    Secant,
+    /// The path's tangent at the last equilibrium, `dx/dλ = −H⁻¹ ∂g/∂λ`, from the
+    /// factorization its converged solve holds and a central difference of the gradient in
+    /// the load: first order in the step without the secant's lag behind a curving path.
+    Tangent,
+}
+
+impl Predictor {
+    /// Whether this is the secant predictor (the default, left out of written settings).
+    pub fn is_secant(&self) -> bool {
+        *self == Predictor::Secant
+    }
 }
 
 impl Default for ContinuationSettings {
@@ -43,6 +67,7 @@ impl Default for ContinuationSettings {
             jump_after_failures: 4,
             jump_iterations: 400,
             branch_switch: true,
+            predictor: Predictor::Secant,
         }
     }
 }
@@ -153,7 +178,12 @@ pub fn continue_to(
         let shell = shell_at(t_next);
         // Secant predictor from the last two equilibria.
         let mut trial = x.clone();
-        if let Some((tp, xp)) = &prev {
+        if settings.predictor == Predictor::Tangent && prev.is_some() {
+            tangent_prediction(newton, shell_at, x, t, t_next, &mut trial);
+            if !newton.admits_start(&shell, &trial) {
+                trial.copy_from_slice(x);
+            }
+        } else if let Some((tp, xp)) = &prev {
             let r = (t_next - t) / (t - tp);
             for ((xi, &xc), &xo) in trial.iter_mut().zip(x.iter()).zip(xp.iter()) {
                 *xi = xc + r * (xc - xo);
@@ -330,5 +360,34 @@ fn failed_iterations(error: Option<&NewtonError>) -> usize {
         Some(NewtonError::LineSearch { iteration, .. })
         | Some(NewtonError::NonFinite { iteration }) => *iteration,
         _ => 0,
+    }
+}
+
+/// `trial = x + (t_next − t) dx/dλ` with `dx/dλ = −H⁻¹ ∂g/∂λ` at the equilibrium `x` at `t`,
+/// through the factorization the converged solve holds; `trial` is left as it is when a
+/// gradient or the solve fails.
+fn tangent_prediction(
+    newton: &mut NewtonSolver,
+    shell_at: &dyn Fn(f64) -> Shell,
+    x: &[f64],
+    t: f64,
+    t_next: f64,
+    trial: &mut [f64],
+) {
+    let h = 1e-6 * t.abs().max(1.0);
+    let n = x.len();
+    let (mut gp, mut gm) = (vec![0.0; n], vec![0.0; n]);
+    if shell_at(t + h).evaluate(x, &mut gp, None).is_err()
+        || shell_at(t - h).evaluate(x, &mut gm, None).is_err()
+    {
+        return;
+    }
+    let free = newton.free_dofs.clone();
+    let mut a: Vec<f64> = free.iter().map(|&d| (gp[d] - gm[d]) / (2.0 * h)).collect();
+    if newton.solve_held(&mut a).is_err() || a.iter().any(|v| !v.is_finite()) {
+        return;
+    }
+    for (k, &d) in free.iter().enumerate() {
+        trial[d] = x[d] - (t_next - t) * a[k];
     }
 }
