@@ -153,10 +153,8 @@ pub fn press_stack(spec: &StackSpec) -> Result<StackResult, StackError> {
     shell.thickness = (0..n).flat_map(|_| one.thickness.iter().copied()).collect();
 
     // The state: sheet s lies at height s·(h + d̂/2), its x and y those of the strip.
-    let dhat = {
-        let probe = ContactState::new(&shell, spec.contact.clone());
-        probe.report.dhat_mm
-    };
+    let contact = ContactState::new(&shell, spec.contact.clone());
+    let dhat = contact.report.dhat_mm;
     let lift = h + 0.5 * dhat;
     let mut x = shell.flat_state();
     for s in 0..n {
@@ -224,7 +222,7 @@ pub fn press_stack(spec: &StackSpec) -> Result<StackResult, StackError> {
     };
     let mut newton = NewtonSolver::new(&shell, &pinned, settings)?;
     if n == 2 {
-        newton.set_contact(Some(ContactState::new(&shell, spec.contact.clone())));
+        newton.set_contact(Some(contact));
     }
     let t0 = Instant::now();
     let g_ref = Some(load_mn.max(f64::MIN_POSITIVE));
