@@ -3,8 +3,9 @@
 //! alone (or a minimizer) cannot follow. Used to go around the fold that ends a stable
 //! branch onto its unstable part.
 //!
-//! Predictor: the secant of the last two points, of length `ds` in the scaled norm
-//! `‖z‖² = ‖x‖² + θ² λ²` (θ makes the first secant's two parts equal). Corrector: Newton on
+//! Predictor: the path's tangent at the start, then the secant of the last two points, of
+//! length `ds` in the scaled norm `‖z‖² = ‖x‖² + θ² λ²` (θ makes the first secant's two
+//! parts equal). Corrector: Newton on
 //! `g(x, λ) = 0` with the hyperplane through the prediction orthogonal to the secant,
 //! `tₓ·(x − xₚ) + θ² t_λ (λ − λₚ) = 0`, solved by bordering through the LDLᵀ factorization
 //! of the (indefinite) Hessian: `H a = ∂g/∂λ`, `H b = −g`, then
@@ -70,6 +71,10 @@ pub enum ArclengthError {
     /// The starting points coincide.
     #[error("the two starting points coincide")]
     DegenerateStart,
+    /// The path's tangent at the start could not be computed (a gradient or the solve
+    /// with the Hessian failed).
+    #[error("the path's tangent at the start could not be computed")]
+    Tangent,
     /// The Newton machinery failed.
     #[error("{0}")]
     Newton(#[from] NewtonError),
@@ -110,16 +115,18 @@ pub fn follow_path(
     // The first direction is the path's tangent at `start`, `(−H⁻¹ ∂g/∂λ, 1)`, oriented
     // along the secant: near a fold the secant points past it (λ cannot go farther), while
     // the tangent turns with the path (it tends to the critical eigenvector).
-    let mut first = Some(tangent(newton, shell_at, &free, &z1.1, z1.0)?).map(|(mut tx, mut tl)| {
+    let mut first = {
+        let shell = shell_at(z1.0);
+        newton.inertia_at(&shell, &z1.1)?;
+        let mut tx = held_tangent(newton, shell_at, &z1.1, z1.0).ok_or(ArclengthError::Tangent)?;
         let sec_x = diff(&z1.1, &z0.1);
         let sec_l = z1.0 - z0.0;
-        let len = norm(&tx, tl);
-        let dot: f64 = free.iter().map(|&d| tx[d] * sec_x[d]).sum::<f64>() + theta2 * tl * sec_l;
+        let len = norm(&tx, 1.0);
+        let dot: f64 = free.iter().map(|&d| tx[d] * sec_x[d]).sum::<f64>() + theta2 * sec_l;
         let sign = if dot < 0.0 { -1.0 } else { 1.0 };
         tx.iter_mut().for_each(|v| *v *= sign / len);
-        tl *= sign / len;
-        (tx, tl)
-    });
+        Some((tx, sign / len))
+    };
     for _ in 0..settings.max_steps {
         let mut halvings = 0;
         let point = loop {
@@ -182,34 +189,44 @@ pub fn follow_path(
     Ok(out)
 }
 
-/// The path's tangent `(−H⁻¹ ∂g/∂λ, 1)` at the equilibrium `x` at `lam` (unnormalized; full
-/// DOF vector with zeros on pinned DOFs).
-fn tangent(
-    newton: &mut NewtonSolver,
+/// `∂g/∂λ` on the free DOFs `free` at the fixed state `x` and load `lam`: the central
+/// difference of the gradient in the load (the energy is smooth in λ); `None` when a
+/// gradient cannot be evaluated.
+pub(crate) fn gradient_load_derivative(
     shell_at: &dyn Fn(f64) -> Shell,
     free: &[usize],
     x: &[f64],
     lam: f64,
-) -> Result<(Vec<f64>, f64), ArclengthError> {
+) -> Option<Vec<f64>> {
     let n = x.len();
     let (mut gp, mut gm) = (vec![0.0; n], vec![0.0; n]);
     let h = 1e-6 * lam.abs().max(1.0);
-    shell_at(lam + h)
-        .evaluate(x, &mut gp, None)
-        .map_err(NewtonError::Shell)?;
-    shell_at(lam - h)
-        .evaluate(x, &mut gm, None)
-        .map_err(NewtonError::Shell)?;
-    let mut a: Vec<f64> = free.iter().map(|&d| (gp[d] - gm[d]) / (2.0 * h)).collect();
-    newton.inertia_at(&shell_at(lam), x)?;
-    newton
-        .solve_held(&mut a)
-        .map_err(|e| ArclengthError::Newton(NewtonError::Linear(e)))?;
-    let mut tx = vec![0.0; n];
+    shell_at(lam + h).evaluate(x, &mut gp, None).ok()?;
+    shell_at(lam - h).evaluate(x, &mut gm, None).ok()?;
+    Some(free.iter().map(|&d| (gp[d] - gm[d]) / (2.0 * h)).collect())
+}
+
+/// The path's tangent in the state, `dx/dλ = −H⁻¹ ∂g/∂λ`, at the equilibrium `x` at `lam`,
+/// through the factorization `newton` holds (that of the Hessian at `x`: after a converged
+/// solve or [`NewtonSolver::inertia_at`] there). Full DOF vector, zero on pinned DOFs;
+/// `None` when a gradient or the solve fails.
+pub(crate) fn held_tangent(
+    newton: &mut NewtonSolver,
+    shell_at: &dyn Fn(f64) -> Shell,
+    x: &[f64],
+    lam: f64,
+) -> Option<Vec<f64>> {
+    let free = newton.free_dofs.clone();
+    let mut a = gradient_load_derivative(shell_at, &free, x, lam)?;
+    newton.solve_held(&mut a).ok()?;
+    if a.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut tx = vec![0.0; x.len()];
     for (k, &d) in free.iter().enumerate() {
         tx[d] = -a[k];
     }
-    Ok((tx, 1.0))
+    Some(tx)
 }
 
 fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
@@ -233,7 +250,7 @@ fn correct(
 ) -> Option<usize> {
     let n = x.len();
     let mut grad = vec![0.0; n];
-    let (mut gp, mut gm) = (vec![0.0; n], vec![0.0; n]);
+    let mut trial_grad = vec![0.0; n];
     for iteration in 0..=settings.max_iterations {
         let shell = shell_at(*lam);
         shell.evaluate(x, &mut grad, None).ok()?;
@@ -247,11 +264,7 @@ fn correct(
         if iteration == settings.max_iterations {
             return None;
         }
-        // ∂g/∂λ at fixed x.
-        let h = 1e-6 * lam.abs().max(1.0);
-        shell_at(*lam + h).evaluate(x, &mut gp, None).ok()?;
-        shell_at(*lam - h).evaluate(x, &mut gm, None).ok()?;
-        let mut a: Vec<f64> = free.iter().map(|&d| (gp[d] - gm[d]) / (2.0 * h)).collect();
+        let mut a = gradient_load_derivative(shell_at, free, x, *lam)?;
         let mut b: Vec<f64> = free.iter().map(|&d| -grad[d]).collect();
         newton.inertia_at(&shell, x).ok()?;
         newton.solve_held(&mut a).ok()?;
@@ -276,8 +289,12 @@ fn correct(
                 x[d] = x0[d] + alpha * (b[k] - a[k] * dl);
             }
             *lam = lam0 + alpha * dl;
-            if shell_at(*lam).evaluate(x, &mut gp, None).is_ok() {
-                let r = free.iter().map(|&d| gp[d] * gp[d]).sum::<f64>().sqrt();
+            if shell_at(*lam).evaluate(x, &mut trial_grad, None).is_ok() {
+                let r = free
+                    .iter()
+                    .map(|&d| trial_grad[d] * trial_grad[d])
+                    .sum::<f64>()
+                    .sqrt();
                 if r.is_finite() && r < residual {
                     accepted = true;
                     break;

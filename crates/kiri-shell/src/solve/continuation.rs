@@ -363,9 +363,9 @@ fn failed_iterations(error: Option<&NewtonError>) -> usize {
     }
 }
 
-/// `trial = x + (t_next − t) dx/dλ` with `dx/dλ = −H⁻¹ ∂g/∂λ` at the equilibrium `x` at `t`,
-/// through the factorization the converged solve holds; `trial` is left as it is when a
-/// gradient or the solve fails.
+/// `trial = x + (t_next − t) dx/dλ` at the equilibrium `x` at `t` (through the factorization
+/// the converged solve holds, [`super::arclength::held_tangent`]); `trial` is left as it is
+/// when that fails.
 fn tangent_prediction(
     newton: &mut NewtonSolver,
     shell_at: &dyn Fn(f64) -> Shell,
@@ -374,20 +374,9 @@ fn tangent_prediction(
     t_next: f64,
     trial: &mut [f64],
 ) {
-    let h = 1e-6 * t.abs().max(1.0);
-    let n = x.len();
-    let (mut gp, mut gm) = (vec![0.0; n], vec![0.0; n]);
-    if shell_at(t + h).evaluate(x, &mut gp, None).is_err()
-        || shell_at(t - h).evaluate(x, &mut gm, None).is_err()
-    {
-        return;
-    }
-    let free = newton.free_dofs.clone();
-    let mut a: Vec<f64> = free.iter().map(|&d| (gp[d] - gm[d]) / (2.0 * h)).collect();
-    if newton.solve_held(&mut a).is_err() || a.iter().any(|v| !v.is_finite()) {
-        return;
-    }
-    for (k, &d) in free.iter().enumerate() {
-        trial[d] = x[d] - (t_next - t) * a[k];
+    if let Some(dx) = super::arclength::held_tangent(newton, shell_at, x, t) {
+        for ((p, &xi), &v) in trial.iter_mut().zip(x).zip(&dx) {
+            *p = xi + (t_next - t) * v;
+        }
     }
 }
