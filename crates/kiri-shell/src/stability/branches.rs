@@ -193,6 +193,10 @@ const CROSSING_EVALUATIONS: usize = 12;
 /// A classified point with its state.
 type PointState = (BranchPoint, Vec<f64>);
 
+/// A located branch end, the on-branch state before the last one `(load, state)`, and the
+/// last one.
+type LocatedEnd = (BranchEnd, (f64, Vec<f64>), Vec<f64>);
+
 /// How a branch's state is solved again at another load.
 enum Resolve {
     /// Minimized from its nearest state (the primary, switched and multi-start branches).
@@ -317,8 +321,6 @@ struct Study<'a, 'p> {
     range: (f64, f64),
     /// Grid spacing of the study's load.
     grid_step: f64,
-    /// The last state on the branch whose end [`Self::locate_end`] located last.
-    last_on_branch: Option<Vec<f64>>,
     /// Unstable parts found past the folds of followed branches: (origin, points with
     /// `branch` unset, and their states).
     past_folds: Vec<(String, Vec<PointState>)>,
@@ -353,7 +355,6 @@ impl<'a, 'p> Study<'a, 'p> {
             name: design.param_name(),
             ends: Vec::new(),
             range: (f64::NEG_INFINITY, f64::INFINITY),
-            last_on_branch: None,
             grid_step: f64::INFINITY,
             past_folds: Vec::new(),
         })
@@ -495,9 +496,9 @@ impl<'a, 'p> Study<'a, 'p> {
                 None => None,
             };
             let Some(p) = reached else {
-                let (end, before) = self.locate_end(good, lam, mode, branch)?;
+                let (end, before, last) = self.locate_end(good, lam, mode, branch)?;
                 if end.kind == "fold" {
-                    self.around_fold(&end, before)?;
+                    self.around_fold(&end, before, &last)?;
                 }
                 (self.progress)(&format!(
                     "branch {}: mode k = {mode} ends between {} = {:.5} and {:.5} ({})",
@@ -524,14 +525,16 @@ impl<'a, 'p> Study<'a, 'p> {
     /// Bisects between `good` (parameter, equilibrium and lowest eigenvalue of the last grid
     /// point where the branch was reached) and `bad` (the next grid value, where it was not)
     /// to [`END_TOL`] (relative): a midpoint is on the branch when the minimizer started from the last
-    /// state on it converges to a state of the same rim mode (as on the grid).
+    /// state on it converges to a state of the same rim mode (as on the grid). Returns the
+    /// end, the on-branch state before the last one and the last one (the secant into the
+    /// end).
     fn locate_end(
         &mut self,
         good: (f64, Vec<f64>, f64),
         bad: f64,
         mode: usize,
         branch: usize,
-    ) -> Result<(BranchEnd, (f64, Vec<f64>)), BranchError> {
+    ) -> Result<LocatedEnd, BranchError> {
         let (mut lo, mut x_lo, grid_mu) = good;
         // The on-branch state before `x_lo` (the secant into the end).
         let mut before = (lo, x_lo.clone());
@@ -591,8 +594,7 @@ impl<'a, 'p> Study<'a, 'p> {
             beyond_state,
         };
         // The secant into the end: `before`, then the last state on the branch.
-        self.last_on_branch = Some(x_lo);
-        Ok((end, before))
+        Ok((end, before, x_lo))
     }
 
     /// Goes around the fold `end` by pseudo-arclength continuation (from the secant of
@@ -600,10 +602,12 @@ impl<'a, 'p> Study<'a, 'p> {
     /// the load range, up to the first whose rim wave has fallen below [`FOLD_PATH_WAVE`] of
     /// R: the unstable part of a subcritical branch ends where it rejoins the symmetric
     /// branch it came from, its rim wave gone.
-    fn around_fold(&mut self, end: &BranchEnd, before: (f64, Vec<f64>)) -> Result<(), BranchError> {
-        let Some(last) = self.last_on_branch.take() else {
-            return Ok(());
-        };
+    fn around_fold(
+        &mut self,
+        end: &BranchEnd,
+        before: (f64, Vec<f64>),
+        last: &[f64],
+    ) -> Result<(), BranchError> {
         if before.0 == end.last || self.newton.contact_state().is_some() {
             return Ok(());
         }
@@ -622,7 +626,8 @@ impl<'a, 'p> Study<'a, 'p> {
         };
         let (lo, hi) = self.range;
         let mode = end.mode_k;
-        let mut kept = Vec::new();
+        // Path points inside the range, the one where the wave is gone included.
+        let mut kept = 0;
         let path = {
             let mut stop = |p: &PathPoint| {
                 let inside = p.param >= lo && p.param <= hi;
@@ -631,7 +636,7 @@ impl<'a, 'p> Study<'a, 'p> {
                 if inside {
                     // The point where the wave is gone is kept too: the path's end, where
                     // it has rejoined the symmetric branch.
-                    kept.push(p.param);
+                    kept += 1;
                 }
                 if inside && same {
                     PathControl::Continue
@@ -643,7 +648,7 @@ impl<'a, 'p> Study<'a, 'p> {
                 &mut self.newton,
                 &shell_at,
                 (before.0, &before.1),
-                (end.last, &last),
+                (end.last, last),
                 g_ref,
                 &settings,
                 &mut stop,
@@ -657,7 +662,7 @@ impl<'a, 'p> Study<'a, 'p> {
         // Kept at load spacings of a tenth of the grid's at least (the path's own steps
         // start at the bisected end's scale), and its last point.
         let spacing = 0.1 * self.grid_step;
-        let n_kept = kept.len();
+        let n_kept = kept;
         let mut last_kept = f64::NAN;
         for (i, p) in path.into_iter().take(n_kept).enumerate() {
             if (p.param - last_kept).abs() < spacing && i + 1 < n_kept {
@@ -1134,8 +1139,10 @@ pub fn trace_branches_reporting(
     for (origin, part) in std::mem::take(&mut st.past_folds) {
         let branch = origins.len();
         origins.push(origin);
-        let mut track = Track::minimizer(Vec::new());
-        track.resolve = Resolve::Path;
+        let mut track = Track {
+            resolve: Resolve::Path,
+            states: Vec::new(),
+        };
         for (p, y) in part {
             track.states.push((p.param, y));
             points.push(BranchPoint { branch, ..p });
@@ -1382,7 +1389,6 @@ fn resolve_at(
     mode: usize,
     stable: bool,
 ) -> Option<f64> {
-    let shell = st.scene.shell_at(t).ok()?;
     let (energy, x) = match &track.resolve {
         Resolve::Minimizer => {
             let mut y = track.nearest(t)?.clone();
@@ -1394,6 +1400,7 @@ fn resolve_at(
         }
         Resolve::Constrained { x_ref, modes } => {
             let mut y = track.nearest(t)?.clone();
+            let shell = st.scene.shell_at(t).ok()?;
             let g = st.g_ref(&shell);
             let r = st
                 .newton
@@ -1407,7 +1414,7 @@ fn resolve_at(
             sb.solve_at(t).ok()?;
             let y = sb.states.iter().find(|(s, _)| *s == t).map(|(_, y)| y)?;
             let x = sb.solver.map().replicate(y);
-            (shell.energy(&x).ok()?, x)
+            (st.scene.shell_at(t).ok()?.energy(&x).ok()?, x)
         }
     };
     if st.mode_of(&x) != mode {
