@@ -69,8 +69,8 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     )?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
-    // (iterations + coarse iterations, energy) of each design with the default predictor.
-    let mut secant = Vec::new();
+    // (iterations + coarse iterations, energy) of each design with the default settings.
+    let mut defaults = Vec::new();
     for (name, json) in DESIGNS {
         eprintln!("{name} ...");
         let d: Design = serde_json::from_str(json).context("built-in design")?;
@@ -83,7 +83,7 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
         let warm =
             pool.install(|| resolve_from(&sim.scene, p_new, &sim, &WarmStartSettings::default()))?;
         let warm_wall = t1.elapsed().as_secs_f64();
-        secant.push((
+        defaults.push((
             s.newton_iterations
                 + s.sequencing
                     .as_ref()
@@ -121,21 +121,21 @@ pub fn run(out: &Path, command: &str) -> Result<()> {
     )?;
     writeln!(
         md,
-        "\n## With the tangent predictor\n\nThe same runs with `solver.continuation.predictor: \
-         \"tangent\"` (each step after the first starts from the path's tangent at the last \
-         equilibrium, `dx/dλ = −H⁻¹ ∂g/∂λ`, instead of the secant; not the default yet). \
-         \"All it.\" adds the coarse levels' iterations; \"ΔE\" is the final energy minus \
-         the default predictor's (relative).\n"
+        "\n## With the secant predictor\n\nThe same runs with `solver.continuation.predictor: \
+         \"secant\"` (each step after the first starts from the secant through the last two \
+         equilibria instead of the path's tangent `dx/dλ = −H⁻¹ ∂g/∂λ`). \"All it.\" adds the \
+         coarse levels' iterations; \"ΔE\" is the final energy minus the default's \
+         (relative).\n"
     )?;
     writeln!(
         md,
-        "| design (n_c, dθ, r̄, λ) | Newton it. | coarse it. | all it. (default predictor) | rejected | wall s | energy kPa·mm³ | ΔE | stable | k | warm start +1%: it. |"
+        "| design (n_c, dθ, r̄, λ) | Newton it. | coarse it. | all it. (default) | rejected | wall s | energy kPa·mm³ | ΔE | stable | k | warm start +1%: it. |"
     )?;
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|")?;
-    for ((name, json), (it0, e0)) in DESIGNS.iter().zip(&secant) {
-        eprintln!("{name} (tangent predictor) ...");
+    for ((name, json), (it0, e0)) in DESIGNS.iter().zip(&defaults) {
+        eprintln!("{name} (secant predictor) ...");
         let mut d: Design = serde_json::from_str(json).context("built-in design")?;
-        d.solver_mut().continuation.predictor = kiri_shell::solve::continuation::Predictor::Tangent;
+        d.solver_mut().continuation.predictor = kiri_shell::solve::continuation::Predictor::Secant;
         let t0 = Instant::now();
         let sim = pool.install(|| simulate(&d, &mut |_| {}))?;
         let wall = t0.elapsed().as_secs_f64();

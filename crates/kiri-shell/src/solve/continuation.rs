@@ -1,7 +1,7 @@
 //! Continuation in the load parameter (λ or κ0): march from the stress-free value to the
-//! target, each step a Newton solve from a predicted state (the secant of the last two
-//! equilibria, or the path's tangent); steps shrink on failure and grow when Newton
-//! converges quickly. One step when one step is enough.
+//! target, each step a Newton solve from a predicted state (the path's tangent, or the
+//! secant of the last two equilibria); steps shrink on failure or on a stalling solve and
+//! grow when Newton converges quickly. One step when one step is enough.
 
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +23,11 @@ pub struct ContinuationSettings {
     pub growth: f64,
     /// Newton iteration cap per continuation step [40].
     pub step_iterations: usize,
+    /// A step's solve that goes this many iterations without reducing its best residual
+    /// tenfold is abandoned and the step shortened, as one that ran out of iterations; 0
+    /// never (see [`NewtonSolver::stall_window`]) [8]. Measured on cut discs past their
+    /// loss of symmetry: such a solve creeps for its whole budget.
+    pub stall_iterations: usize,
     /// Consecutive failed steps after which a snap-through is attempted [4].
     pub jump_after_failures: usize,
     /// Newton iteration cap of a snap-through minimization [400].
@@ -31,8 +36,8 @@ pub struct ContinuationSettings {
     /// loss of stability is halved, one past a single loss starts Newton from the prediction
     /// moved along the critical eigenvector ([`super::branch_switch`]) [true].
     pub branch_switch: bool,
-    /// Predictor of each step's start after the first [secant].
-    #[serde(skip_serializing_if = "Predictor::is_secant")]
+    /// Predictor of each step's start after the first [tangent].
+    #[serde(skip_serializing_if = "Predictor::is_tangent")]
     pub predictor: Predictor,
 }
 
@@ -41,18 +46,18 @@ pub struct ContinuationSettings {
 #[serde(rename_all = "snake_case")]
 pub enum Predictor {
     /// Extrapolation along the secant through the last two equilibria.
-    #[default]
     Secant,
     /// The path's tangent at the last equilibrium, `dx/dλ = −H⁻¹ ∂g/∂λ`, from the
     /// factorization its converged solve holds and a central difference of the gradient in
     /// the load: first order in the step without the secant's lag behind a curving path.
+    #[default]
     Tangent,
 }
 
 impl Predictor {
-    /// Whether this is the secant predictor (the default, left out of written settings).
-    pub fn is_secant(&self) -> bool {
-        *self == Predictor::Secant
+    /// Whether this is the tangent predictor (the default, left out of written settings).
+    pub fn is_tangent(&self) -> bool {
+        *self == Predictor::Tangent
     }
 }
 
@@ -64,10 +69,11 @@ impl Default for ContinuationSettings {
             fast_iterations: 6,
             growth: 1.6,
             step_iterations: 40,
+            stall_iterations: 8,
             jump_after_failures: 4,
             jump_iterations: 400,
             branch_switch: true,
-            predictor: Predictor::Secant,
+            predictor: Predictor::Tangent,
         }
     }
 }
@@ -176,7 +182,7 @@ pub fn continue_to(
         };
         let step_start = std::time::Instant::now();
         let shell = shell_at(t_next);
-        // Secant predictor from the last two equilibria.
+        // The predicted start: the path's tangent, or the secant of the last two equilibria.
         let mut trial = x.clone();
         if settings.predictor == Predictor::Tangent && prev.is_some() {
             tangent_prediction(newton, shell_at, x, t, t_next, &mut trial);
@@ -215,10 +221,14 @@ pub fn continue_to(
                 _ => {}
             }
         }
-        newton.settings.max_iterations = if steps.is_empty() && prev.is_none() && t_next == t1 {
-            saved_cap
+        let whole_way = steps.is_empty() && prev.is_none() && t_next == t1;
+        (newton.settings.max_iterations, newton.stall_window) = if whole_way {
+            (saved_cap, 0)
         } else {
-            settings.step_iterations.min(saved_cap)
+            (
+                settings.step_iterations.min(saved_cap),
+                settings.stall_iterations,
+            )
         };
         let reference = g_ref(&shell, newton);
         steps_s += step_start.elapsed().as_secs_f64();
@@ -258,6 +268,7 @@ pub fn continue_to(
                 consecutive_failures = 0;
                 trial.copy_from_slice(x);
                 newton.settings.max_iterations = settings.jump_iterations;
+                newton.stall_window = 0;
                 let reference = g_ref(&shell, newton);
                 let jump_start = newton.spent().total_s();
                 match newton.solve(&shell, &mut trial, reference) {
@@ -337,6 +348,7 @@ pub fn continue_to(
         }
     };
     newton.settings.max_iterations = saved_cap;
+    newton.stall_window = 0;
     result
 }
 

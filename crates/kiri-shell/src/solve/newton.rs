@@ -279,6 +279,11 @@ pub struct NewtonSolver {
     current_iteration: usize,
     /// Wall time of every solve so far, converged or not (s).
     spent: NewtonTimings,
+    /// A solve gives up (as [`NewtonError::NotConverged`]) once this many iterations in a
+    /// row have not brought the residual below a tenth of its best before them; 0 never.
+    /// Set by callers that have a cheaper way on than a stagnating solve (continuation
+    /// shortens the step).
+    pub stall_window: usize,
 }
 
 impl NewtonSolver {
@@ -342,6 +347,7 @@ impl NewtonSolver {
             pattern_generation: 0,
             current_iteration: 0,
             spent: NewtonTimings::default(),
+            stall_window: 0,
             regauge: super::rigid::PinSet::from_pins(pinned)
                 .filter(|_| settings_regauge)
                 .map(|p| {
@@ -738,6 +744,8 @@ impl NewtonSolver {
         let mut last_alpha = 0.0;
         let mut pcg_steps = 0;
         let mut previous = f64::INFINITY;
+        // Per iteration: the least residual so far.
+        let mut best: Vec<f64> = Vec::new();
         let debug = self.debug;
         if let Some(c) = self.contact.as_mut() {
             c.begin_solve(shell);
@@ -792,7 +800,17 @@ impl NewtonSolver {
                     timings: *timings,
                 });
             }
-            if iteration >= s.max_iterations {
+            best.push(residual.min(best.last().copied().unwrap_or(f64::INFINITY)));
+            let w = self.stall_window;
+            let stalled = w > 0 && iteration > w && best[iteration] > 0.1 * best[iteration - w];
+            if stalled && debug {
+                eprintln!(
+                    "newton {iteration}: stalled (best residual {:.3e}, {w} iterations ago {:.3e})",
+                    best[iteration],
+                    best[iteration - w]
+                );
+            }
+            if iteration >= s.max_iterations || stalled {
                 return Err(NewtonError::NotConverged {
                     iterations: iteration,
                     residual,
