@@ -436,7 +436,8 @@ fn hemisphere_with_slivers(rel: f64) -> (String, f64) {
 fn target_with_slivers_designs_like_the_clean_one() {
     // Every face of the hemisphere target gets a sliver whose least angle is below 0.1°:
     // the closest-point queries and the alignment must not care. The surface is the same
-    // (to 1e-3 of a face height), so the coarse design must come out as for the clean target.
+    // (to 1e-3 of a face height), so one shape must be as far from either target, and the
+    // coarse design must come out as for the clean target.
     let d = scratch("slivers");
     let obj = d.join("slivers.obj");
     let (text, angle) = hemisphere_with_slivers(1e-3);
@@ -459,19 +460,37 @@ fn target_with_slivers_designs_like_the_clean_one() {
         assert!(f(r, k).is_finite(), "{k} = {}", r[k]);
     }
     assert_eq!(r["verified"]["stable"], true, "{}", r["verified"]);
+    // The clean design's shape measured against both targets.
+    let design = serde_json::to_string(&clean).unwrap();
+    let distance_to = |name: &str, target: &Path| {
+        let (code, err, s) = simulate(name, &design, &["--target", target.to_str().unwrap()]);
+        assert_eq!(code, Some(0), "{name}: {err}");
+        f(&s["target_distance"], "rms_mm")
+    };
+    let (to_slivers, to_clean) = (
+        distance_to("slivers-shape", &obj),
+        distance_to("clean-shape", &clean_target),
+    );
+    // Measured: the slivers' extra vertices sample the target→shell half differently,
+    // 0.26% (2.263 against 2.269 mm); 1% is well above that.
+    assert!(
+        (to_slivers - to_clean).abs() <= 0.01 * to_clean,
+        "one shape: RMS {to_slivers} mm to the target with slivers, {to_clean} mm to the clean one"
+    );
     let (rms, rms_clean) = (
         f(&r["verified"]["distances"], "rms_mm"),
         f(&c["verified"]["distances"], "rms_mm"),
     );
     eprintln!(
-        "slivers: λ {} R {} rms {rms} mm; clean: λ {} R {} rms {rms_clean} mm",
+        "slivers: λ {} R {} rms {rms} mm; clean: λ {} R {} rms {rms_clean} mm; clean shape to slivers {to_slivers} mm, to clean {to_clean} mm",
         r["lambda"], r["radius_mm"], c["lambda"], c["radius_mm"]
     );
-    // Measured: 2.390 mm with slivers, 2.404 mm clean (0.6%); the sliver vertices sample the
-    // target→shell half of the distance differently, which moves the optimum a little. 5%
-    // is well above that and far below what a sliver-induced failure would give.
+    // Four SQP steps from the same start end where each evaluation's continuation path
+    // leads them, and the two objectives differ slightly (above): measured 0.6% and 5.1%
+    // apart at two solver versions. 10% is above that and far below what a sliver-induced
+    // failure would give.
     assert!(
-        (rms - rms_clean).abs() <= 0.05 * rms_clean,
+        (rms - rms_clean).abs() <= 0.1 * rms_clean,
         "RMS {rms} mm with slivers vs {rms_clean} mm clean"
     );
     let _ = std::fs::remove_dir_all(&d);

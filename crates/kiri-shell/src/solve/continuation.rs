@@ -24,9 +24,10 @@ pub struct ContinuationSettings {
     /// Newton iteration cap per continuation step [40].
     pub step_iterations: usize,
     /// A step's solve that goes this many iterations without reducing its best residual
-    /// tenfold is abandoned and the step shortened, as one that ran out of iterations; 0
-    /// never (see [`NewtonSolver::stall_window`]) [8]. Measured on cut discs past their
-    /// loss of symmetry: such a solve creeps for its whole budget.
+    /// tenfold or its energy by 1e-4 of itself is abandoned and the step shortened, as one
+    /// that ran out of iterations; 0 never (see [`NewtonSolver::stall_window`]) [8].
+    /// Measured on cut discs past their loss of symmetry: such a solve creeps for its whole
+    /// budget. The first try of the whole way at once gets twice the window.
     pub stall_iterations: usize,
     /// Consecutive failed steps after which a snap-through is attempted [4].
     pub jump_after_failures: usize,
@@ -222,23 +223,24 @@ pub fn continue_to(
             }
         }
         let whole_way = steps.is_empty() && prev.is_none() && t_next == t1;
-        (newton.settings.max_iterations, newton.stall_window) = if whole_way {
-            (saved_cap, 0)
+        // The whole way in one solve saves every step when it converges: it gets twice the
+        // window (measured: a hemisphere design's 2 mm mesh converges in 46 iterations
+        // after 8 that lowered the energy by 9e-5 of itself).
+        newton.stall_window = settings.stall_iterations * if whole_way { 2 } else { 1 };
+        newton.settings.max_iterations = if whole_way {
+            saved_cap
         } else {
-            (
-                settings.step_iterations.min(saved_cap),
-                settings.stall_iterations,
-            )
+            settings.step_iterations.min(saved_cap)
         };
         let reference = g_ref(&shell, newton);
         steps_s += step_start.elapsed().as_secs_f64();
         let solve_start = newton.spent().total_s();
         let mut outcome = newton.solve(&shell, &mut trial, reference);
-        // The secant predictor can overshoot into a state Newton cannot leave (a failed line
-        // search, a degenerate face): retry from the last equilibrium. A solve that ran out
-        // of iterations was making progress from there; the same step from the last
+        // The predictor can overshoot into a state Newton cannot leave (a failed line search,
+        // a degenerate face): retry from the last equilibrium. A solve that ran out of
+        // iterations or stalled was making progress from there; the same step from the last
         // equilibrium fails the same way (measured), so the step is shortened instead.
-        let retry = matches!(&outcome, Err(e) if !matches!(e, NewtonError::NotConverged { .. }));
+        let retry = matches!(&outcome, Err(e) if !matches!(e, NewtonError::NotConverged { .. } | NewtonError::Stalled { .. }));
         if retry && prev.is_some() {
             rejected += 1;
             total_iterations += failed_iterations(outcome.as_ref().err());
@@ -253,7 +255,10 @@ pub fn continue_to(
             rejected_s += newton.spent().total_s() - solve_start;
         }
         let mut jumped = false;
-        let capped = matches!(&outcome, Err(NewtonError::NotConverged { .. }));
+        let capped = matches!(
+            &outcome,
+            Err(NewtonError::NotConverged { .. } | NewtonError::Stalled { .. })
+        );
         let tried = t_next - t;
         let next = shortened(tried, capped, min_step);
         if let Err(cause) = &outcome {
@@ -368,7 +373,8 @@ fn shortened(tried: f64, capped: bool, min_step: f64) -> f64 {
 /// Newton iterations spent by a failed solve.
 fn failed_iterations(error: Option<&NewtonError>) -> usize {
     match error {
-        Some(NewtonError::NotConverged { iterations, .. }) => *iterations,
+        Some(NewtonError::NotConverged { iterations, .. })
+        | Some(NewtonError::Stalled { iterations, .. }) => *iterations,
         Some(NewtonError::LineSearch { iteration, .. })
         | Some(NewtonError::NonFinite { iteration }) => *iteration,
         _ => 0,

@@ -50,6 +50,12 @@ pub const PCG_CONTRACTION: f64 = 0.25;
 /// converged, and a wide-gap kirigami disc lost its continuation path).
 pub const EXTRAPOLATION_ENTRY: f64 = 1e-3;
 
+/// A stalling solve (see [`NewtonSolver::stall_window`]) has lowered its energy by less
+/// than this fraction over the window: it creeps along a flat valley (measured on cut
+/// discs past their loss of symmetry: 1e-6 per iteration), where a long descent from a
+/// poor start (the paper's disc from flat: 1e-3 per iteration) is still on its way.
+pub const STALL_ENERGY: f64 = 1e-4;
+
 /// Settings of the Newton solver (defaults in brackets).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -173,6 +179,18 @@ pub enum NewtonError {
         /// Residual required.
         target: f64,
     },
+    /// The residual stagnated (see [`NewtonSolver::stall_window`]).
+    #[error("Newton stalled at iteration {iterations}: in {window} iterations neither had its best residual {residual:.3e} fallen tenfold nor its energy by 1e-4 of itself (target residual {target:.3e})")]
+    Stalled {
+        /// Iterations taken.
+        iterations: usize,
+        /// Best residual reached.
+        residual: f64,
+        /// Residual required.
+        target: f64,
+        /// The stall window.
+        window: usize,
+    },
     /// The line search could not decrease the energy.
     #[error("line search failed at Newton iteration {iteration} (residual {residual:.3e})")]
     LineSearch {
@@ -279,8 +297,9 @@ pub struct NewtonSolver {
     current_iteration: usize,
     /// Wall time of every solve so far, converged or not (s).
     spent: NewtonTimings,
-    /// A solve gives up (as [`NewtonError::NotConverged`]) once this many iterations in a
-    /// row have not brought the residual below a tenth of its best before them; 0 never.
+    /// A solve gives up ([`NewtonError::Stalled`]) once this many iterations in a
+    /// row have neither brought the residual below a tenth of its best before them nor
+    /// lowered the energy by [`STALL_ENERGY`] of itself; 0 never.
     /// Set by callers that have a cheaper way on than a stagnating solve (continuation
     /// shortens the step).
     pub stall_window: usize,
@@ -744,8 +763,9 @@ impl NewtonSolver {
         let mut last_alpha = 0.0;
         let mut pcg_steps = 0;
         let mut previous = f64::INFINITY;
-        // Per iteration: the least residual so far.
+        // Per iteration: the least residual so far, and the energy.
         let mut best: Vec<f64> = Vec::new();
+        let mut energies: Vec<f64> = Vec::new();
         let debug = self.debug;
         if let Some(c) = self.contact.as_mut() {
             c.begin_solve(shell);
@@ -801,8 +821,12 @@ impl NewtonSolver {
                 });
             }
             best.push(residual.min(best.last().copied().unwrap_or(f64::INFINITY)));
+            energies.push(energy);
             let w = self.stall_window;
-            let stalled = w > 0 && iteration > w && best[iteration] > 0.1 * best[iteration - w];
+            let stalled = w > 0
+                && iteration > w
+                && best[iteration] > 0.1 * best[iteration - w]
+                && energies[iteration - w] - energy < STALL_ENERGY * energy.abs();
             if stalled && debug {
                 eprintln!(
                     "newton {iteration}: stalled (best residual {:.3e}, {w} iterations ago {:.3e})",
@@ -810,7 +834,15 @@ impl NewtonSolver {
                     best[iteration - w]
                 );
             }
-            if iteration >= s.max_iterations || stalled {
+            if stalled {
+                return Err(NewtonError::Stalled {
+                    iterations: iteration,
+                    residual: best[iteration],
+                    target,
+                    window: w,
+                });
+            }
+            if iteration >= s.max_iterations {
                 return Err(NewtonError::NotConverged {
                     iterations: iteration,
                     residual,
