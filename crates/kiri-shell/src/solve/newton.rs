@@ -827,14 +827,14 @@ impl NewtonSolver {
                 && iteration > w
                 && best[iteration] > 0.1 * best[iteration - w]
                 && energies[iteration - w] - energy < STALL_ENERGY * energy.abs();
-            if stalled && debug {
-                eprintln!(
-                    "newton {iteration}: stalled (best residual {:.3e}, {w} iterations ago {:.3e})",
-                    best[iteration],
-                    best[iteration - w]
-                );
-            }
             if stalled {
+                if debug {
+                    eprintln!(
+                        "newton {iteration}: stalled (best residual {:.3e}, {w} iterations ago {:.3e})",
+                        best[iteration],
+                        best[iteration - w]
+                    );
+                }
                 return Err(NewtonError::Stalled {
                     iterations: iteration,
                     residual: best[iteration],
